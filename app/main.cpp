@@ -1,0 +1,113 @@
+// dextrack: the command line. Parses arguments, loads the config and the plugins, runs a stage.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/experiment.hpp"
+#include "core/plugin_host.hpp"
+#include "core/simulate.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void print_plugins(const dt::PluginHost& host, std::ostream& out) {
+  out << "Plugin search path:\n";
+  for (const auto& p : host.searched())
+    out << "  " << p.string() << (fs::exists(p) ? "" : "  (does not exist)") << "\n";
+  out << "\nLoaded plugins (" << host.plugins().size() << "):\n";
+  out << std::left << "  " << std::setw(30) << "NAME" << std::setw(9) << "KIND" << std::setw(9) << "VERSION"
+      << std::setw(6) << "ABI" << "CAPABILITIES\n";
+  for (const auto& p : host.plugins()) {
+    out << "  " << std::setw(30) << p->name << std::setw(9) << dt::kind_name(p->kind) << std::setw(9) << p->version
+        << std::setw(6) << dt::abi_text(p->abi_version) << dt::capability_names(p->kind, p->capabilities) << "\n"
+        << "  " << std::setw(30) << "" << p->description << "  [" << p->path.filename().string() << "]\n";
+  }
+  if (!host.refusals().empty()) {
+    out << "\nRefused (" << host.refusals().size() << "):\n";
+    for (const auto& r : host.refusals())
+      out << "  " << r.path.string() << (r.name.empty() ? "" : " (" + r.name + ")") << ": " << r.reason << "\n";
+  }
+}
+
+dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& host,
+                               const std::vector<std::string>& extra_paths) {
+  const dt::ExperimentConfig config = dt::load_config(config_path);
+  std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
+  for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
+  host.load_from(path);
+  return dt::prepare_experiment(config, host);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dextrack: learn a neural tracking controller for dexterous hands from human references"};
+  app.require_subcommand(1);
+  std::vector<std::string> plugin_paths;
+  app.add_option("--plugin-path", plugin_paths, "extra plugin directory or library (repeatable)");
+
+  auto* plugins = app.add_subcommand("plugins", "list the plugins found, loaded and refused (and why)");
+  auto* schema = app.add_subcommand("schema", "print every config key with its default and documentation");
+
+  std::string config_path;
+  auto* validate = app.add_subcommand("validate", "check a config against the schema and the plugins");
+  validate->add_option("config", config_path, "experiment YAML")->required();
+
+  auto* simulate = app.add_subcommand("simulate", "step the scene with scripted targets and summarise");
+  simulate->add_option("config", config_path, "experiment YAML")->required();
+  unsigned worlds = 0, threads = 0;
+  double duration = -1;
+  simulate->add_option("--worlds", worlds, "override simulate.worlds");
+  simulate->add_option("--threads", threads, "override simulate.threads");
+  simulate->add_option("--duration", duration, "override simulate.duration_s");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    dt::PluginHost host;
+    if (plugins->parsed()) {
+      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
+      for (const auto& p : dt::PluginHost::default_search_path()) path.push_back(p);
+      host.load_from(path);
+      print_plugins(host, std::cout);
+      return 0;
+    }
+    if (schema->parsed()) {
+      std::cout << dt::config_schema();
+      return 0;
+    }
+    if (validate->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      std::cout << config_path << ": OK (" << e.physics->name << ", " << e.hand_plugin->name << ", "
+                << e.scene.bodies.size() << " bodies, " << e.scene.dof_count() << " hand DoF)\n";
+      return 0;
+    }
+    if (simulate->parsed()) {
+      dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      if (worlds > 0) e.config.simulate.worlds = worlds;
+      if (threads > 0) e.config.simulate.threads = std::min(threads, e.config.simulate.worlds);
+      if (duration >= 0) e.config.simulate.duration_s = duration;
+      e = dt::prepare_experiment(e.config, host);  // re-check capabilities for the overrides
+      const fs::path run_dir(e.config.run_dir);
+      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+      const dt::SimulateSummary s = dt::run_simulate(e);
+      dt::print_summary(s, std::cout);
+      dt::write_file_atomic((run_dir / "simulate.json").string(), dt::summary_json(s));
+      std::cout << "results in " << run_dir.string() << "/ (config.yaml, simulate.json)\n";
+      return 0;
+    }
+  } catch (const dt::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,413 @@
+#include "core/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace dt {
+namespace {
+
+// --- checks a key may carry ------------------------------------------------------------------
+struct Range {
+  double lo, hi;
+};
+struct Choices {
+  std::vector<std::string> values;
+};
+struct Count {
+  std::size_t min, max;
+};
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+std::string number_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+// ============================================================================================
+// The schema: every key, its default (the struct's initialiser) and its documentation.
+// ============================================================================================
+template <class V>
+void visit(V& v, PluginsConfig& c) {
+  v.key("physics", c.physics, "physics plugin, by name (`dextrack plugins` lists them)");
+  v.key("hand", c.hand, "hand plugin, by name");
+  v.key("search_path", c.search_path, "extra plugin directories, searched before the default path");
+}
+
+template <class V>
+void visit(V& v, GainsOverride& c) {
+  v.key("kp", c.kp, "stiffness (N m/rad or N/m); unset = the hand plugin's", Range{0, 1e7});
+  v.key("kd", c.kd, "PD damping (N m s/rad or N s/m)", Range{0, 1e6});
+  v.key("effort_limit", c.effort_limit, "actuator force/torque limit (N m or N)", Range{0, 1e6});
+  v.key("damping", c.damping, "passive joint damping", Range{0, 1e6});
+  v.key("armature", c.armature, "reflected rotor inertia added to the joint", Range{0, 1e3});
+}
+
+template <class V>
+void visit(V& v, HandConfig& c) {
+  v.key("wrist", c.wrist, "initial wrist: x, y, z (m), then rotations about x, y, z (rad, intrinsic)",
+        Range{-10, 10});
+  v.key("fingers", c.fingers, "initial finger joints in the hand's DoF order; [] = zeros clamped to limits");
+  v.section("finger_gains", c.finger_gains, "overrides for every finger joint");
+  v.section("wrist_translation_gains", c.wrist_translation_gains, "overrides for the 3 wrist translations");
+  v.section("wrist_rotation_gains", c.wrist_rotation_gains, "overrides for the 3 wrist rotations");
+}
+
+template <class V>
+void visit(V& v, ObjectConfig& c) {
+  v.key("shape", c.shape, "box | sphere | cylinder | capsule | mesh",
+        Choices{{"box", "sphere", "cylinder", "capsule", "mesh"}});
+  v.key("size", c.size,
+        "box: 3 half extents; sphere: radius; cylinder, capsule: radius and half-length (m)", Range{1e-4, 1.0},
+        Count{1, 3});
+  v.key("mesh", c.mesh, "OBJ file of a convex object (shape: mesh), relative to this file");
+  v.key("mesh_scale", c.mesh_scale, "factor applied to the mesh's vertices (0.01 for centimetres)",
+        Range{1e-6, 1e3});
+  v.key("density", c.density, "kg/m^3", Range{1, 1e5});
+  v.key("friction", c.friction, "sliding friction coefficient", Range{0, 10});
+  v.key("position", c.position, "initial position (m)", Range{-10, 10});
+  v.key("orientation", c.orientation, "initial orientation, quaternion w, x, y, z (unit)", Range{-1, 1});
+}
+
+template <class V>
+void visit(V& v, TableConfig& c) {
+  v.key("enabled", c.enabled, "put a table under the object");
+  v.key("height", c.height, "height of the table top (m)", Range{-10, 10});
+  v.key("half_extent", c.half_extent, "half size of the table top in x and y (m)", Range{0.01, 100});
+  v.key("friction", c.friction, "sliding friction coefficient", Range{0, 10});
+}
+
+template <class V>
+void visit(V& v, SceneConfig& c) {
+  v.key("timestep_s", c.timestep_s, "physics step (s); DexTrack: 1/120", Range{1e-5, 0.1});
+  v.key("substeps", c.substeps, "physics steps per control step (60 Hz control with 1/120 s: 2)", Range{1, 1000});
+  v.key("gravity", c.gravity, "m/s^2", Range{-100, 100});
+  v.key("hand_gravity", c.hand_gravity, "false: the hand is gravity compensated (DexTrack)");
+  v.key("hand_self_collision", c.hand_self_collision, "let hand links collide with each other");
+  v.section("hand", c.hand, "the hand's initial state and gain overrides");
+  v.section("object", c.object, "the manipulated object");
+  v.section("table", c.table, "the support under the object");
+}
+
+template <class V>
+void visit(V& v, GraspScriptConfig& c) {
+  v.key("approach_offset", c.approach_offset, "wrist displacement during the approach (m)", Range{-2, 2});
+  v.key("approach_s", c.approach_s, "duration of the approach (s)", Range{0, 100});
+  v.key("close_s", c.close_s, "duration of the finger closing (s)", Range{0, 100});
+  v.key("lift_s", c.lift_s, "duration of the lift (s)", Range{0, 100});
+  v.key("lift_height", c.lift_height, "how far the wrist rises (m)", Range{-2, 2});
+  v.key("closed_fingers", c.closed_fingers, "finger targets when closed, DoF order; [] = close_fraction");
+  v.key("close_fraction", c.close_fraction, "closed target as a fraction of each finger joint's range",
+        Range{0, 1});
+}
+
+template <class V>
+void visit(V& v, SimulateConfig& c) {
+  v.key("script", c.script, "zero: all targets 0 | hold: keep the initial pose | grasp_lift",
+        Choices{{"zero", "hold", "grasp_lift"}});
+  v.key("duration_s", c.duration_s, "simulated time (s)", Range{0, 3600});
+  v.key("worlds", c.worlds, "independent worlds stepped side by side", Range{1, 4096});
+  v.key("threads", c.threads, "worker threads stepping the worlds", Range{1, 256});
+  v.section("grasp", c.grasp, "the grasp_lift script");
+  v.key("export_native", c.export_native, "write the engine's own model file here (inside run_dir); '' = no");
+}
+
+template <class V>
+void visit(V& v, ExperimentConfig& c) {
+  v.key("experiment", c.experiment, "the experiment's name");
+  v.key("run_dir", c.run_dir, "where results go; '' = runs/<experiment>");
+  v.section("plugins", c.plugins, "which plugins the experiment uses");
+  v.section("scene", c.scene, "the simulated scene");
+  v.section("simulate", c.simulate, "the `simulate` stage");
+}
+
+// ============================================================================================
+// Reading YAML.
+// ============================================================================================
+class Reader {
+ public:
+  Reader(YAML::Node node, std::string prefix, ExperimentConfig& root)
+      : node_(std::move(node)), prefix_(std::move(prefix)), root_(root) {}
+
+  template <class T, class... Checks>
+  void key(const char* name, T& field, const char* /*doc*/, const Checks&... checks) {
+    known_.push_back(name);
+    const YAML::Node n = child(name);
+    if (!n) return;
+    const std::string path = full(name);
+    root_.locations[path] = mark(n);
+    decode(n, field, path);
+    (check(n, field, checks, path), ...);
+  }
+
+  template <class S>
+  void section(const char* name, S& sub, const char* /*doc*/) {
+    known_.push_back(name);
+    const YAML::Node n = child(name);
+    if (!n) return;
+    const std::string path = full(name);
+    root_.locations[path] = mark(n);
+    if (n.IsNull()) return;
+    if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
+    Reader r(n, path, root_);
+    visit(r, sub);
+    r.finish();
+  }
+
+  void finish() const {
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.Scalar();
+      if (std::find(known_.begin(), known_.end(), k) == known_.end())
+        fail(kv.first, full(k), "unknown key (known here: " + join(known_) + ")");
+    }
+  }
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& what) const {
+    throw ConfigError(mark(n) + ": " + path + ": " + what);
+  }
+
+ private:
+  YAML::Node child(const char* name) const {
+    for (const auto& kv : node_)
+      if (kv.first.Scalar() == name) return kv.second;
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  std::string full(const std::string& name) const { return prefix_.empty() ? name : prefix_ + "." + name; }
+  std::string mark(const YAML::Node& n) const {
+    const YAML::Mark m = n.Mark();
+    return root_.source_file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+  }
+  std::string shown(const YAML::Node& n) const {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a sequence";
+    if (n.IsMap()) return "a mapping";
+    return "nothing";
+  }
+
+  void decode(const YAML::Node& n, double& out, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a number, got " + shown(n));
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected a number, got " + shown(n));
+    }
+    if (!std::isfinite(v)) fail(n, path, "expected a finite number, got " + shown(n));
+    out = v;
+  }
+  void decode(const YAML::Node& n, unsigned& out, const std::string& path) const {
+    double v = 0;
+    decode(n, v, path);
+    if (v < 0 || v != std::floor(v) || v > 4e9) fail(n, path, "expected a non-negative integer, got " + shown(n));
+    out = static_cast<unsigned>(v);
+  }
+  void decode(const YAML::Node& n, bool& out, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected true or false, got " + shown(n));
+    try {
+      out = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected true or false, got " + shown(n));
+    }
+  }
+  void decode(const YAML::Node& n, std::string& out, const std::string& path) const {
+    if (n.IsNull()) {
+      out.clear();
+      return;
+    }
+    if (!n.IsScalar()) fail(n, path, "expected a string, got " + shown(n));
+    out = n.Scalar();
+  }
+  void decode(const YAML::Node& n, std::optional<double>& out, const std::string& path) const {
+    if (n.IsNull()) {
+      out.reset();
+      return;
+    }
+    double v = 0;
+    decode(n, v, path);
+    out = v;
+  }
+  template <class T>
+  void decode(const YAML::Node& n, std::vector<T>& out, const std::string& path) const {
+    if (!n.IsSequence()) fail(n, path, "expected a sequence, got " + shown(n));
+    out.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      T v{};
+      decode(n[i], v, path + "[" + std::to_string(i) + "]");
+      out.push_back(v);
+    }
+  }
+  template <std::size_t N>
+  void decode(const YAML::Node& n, std::array<double, N>& out, const std::string& path) const {
+    if (!n.IsSequence() || n.size() != N)
+      fail(n, path, "expected a sequence of " + std::to_string(N) + " numbers, got " +
+                        (n.IsSequence() ? std::to_string(n.size()) + " values" : shown(n)));
+    for (std::size_t i = 0; i < N; ++i) decode(n[i], out[i], path + "[" + std::to_string(i) + "]");
+  }
+
+  void in_range(const YAML::Node& n, double v, const Range& r, const std::string& path) const {
+    if (v < r.lo || v > r.hi)
+      fail(n, path, "expected a value in [" + number_text(r.lo) + ", " + number_text(r.hi) + "], got " +
+                        number_text(v));
+  }
+  void check(const YAML::Node& n, double v, const Range& r, const std::string& path) const { in_range(n, v, r, path); }
+  void check(const YAML::Node& n, unsigned v, const Range& r, const std::string& path) const {
+    in_range(n, v, r, path);
+  }
+  void check(const YAML::Node& n, const std::optional<double>& v, const Range& r, const std::string& path) const {
+    if (v) in_range(n, *v, r, path);
+  }
+  template <class Seq>
+  void check(const YAML::Node& n, const Seq& v, const Range& r, const std::string& path) const {
+    for (std::size_t i = 0; i < v.size(); ++i) in_range(n[i], v[i], r, path + "[" + std::to_string(i) + "]");
+  }
+  void check(const YAML::Node& n, const std::vector<double>& v, const Count& c, const std::string& path) const {
+    if (v.size() < c.min || v.size() > c.max)
+      fail(n, path, "expected " + std::to_string(c.min) + " to " + std::to_string(c.max) + " values, got " +
+                        std::to_string(v.size()));
+  }
+  void check(const YAML::Node& n, const std::string& v, const Choices& c, const std::string& path) const {
+    if (std::find(c.values.begin(), c.values.end(), v) == c.values.end())
+      fail(n, path, "expected one of " + join(c.values, " | ") + ", got '" + v + "'");
+  }
+
+  YAML::Node node_;
+  std::string prefix_;
+  ExperimentConfig& root_;
+  std::vector<std::string> known_;
+};
+
+// ============================================================================================
+// Printing: the schema (with docs) and a resolved config (values only).
+// ============================================================================================
+class Printer {
+ public:
+  explicit Printer(bool with_docs, int depth = 0) : docs_(with_docs), depth_(depth) {}
+
+  template <class T, class... Checks>
+  void key(const char* name, const T& field, const char* doc, const Checks&...) {
+    line(std::string(name) + ": " + text(field), doc);
+  }
+  template <class S>
+  void section(const char* name, S& sub, const char* doc) {
+    line(std::string(name) + ":", doc);
+    Printer p(docs_, depth_ + 1);
+    visit(p, sub);
+    out_ << p.str();
+  }
+  std::string str() const { return out_.str(); }
+
+ private:
+  void line(const std::string& s, const char* doc) {
+    out_ << std::string(static_cast<std::size_t>(2 * depth_), ' ') << s;
+    if (docs_) out_ << std::string(s.size() < 44 - 2 * static_cast<std::size_t>(depth_) ? 44 - 2 * depth_ - s.size() : 1, ' ')
+                    << "# " << doc;
+    out_ << "\n";
+  }
+  static std::string quoted(const std::string& s) {
+    if (s.empty()) return "''";
+    return s;
+  }
+  static std::string text(const std::string& s) { return quoted(s); }
+  static std::string text(double v) { return number_text(v); }
+  static std::string text(unsigned v) { return std::to_string(v); }
+  static std::string text(bool v) { return v ? "true" : "false"; }
+  static std::string text(const std::optional<double>& v) { return v ? number_text(*v) : "null"; }
+  template <class Seq>
+  static std::string text(const Seq& v) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + text(v[i]);
+    return out + "]";
+  }
+
+  bool docs_;
+  int depth_;
+  std::ostringstream out_;
+};
+
+// Checks that need more than one key.
+void check_semantics(ExperimentConfig& c, const std::string& base_dir) {
+  auto fail = [&](const std::string& key, const std::string& what) { throw ConfigError(c.where(key) + ": " + what); };
+  ObjectConfig& o = c.scene.object;
+  const std::size_t want = o.shape == "box" ? 3 : o.shape == "sphere" ? 1 : o.shape == "mesh" ? 0 : 2;
+  if (want != 0 && o.size.size() != want)
+    fail("scene.object.size", "a " + o.shape + " needs " + std::to_string(want) + " size value(s), got " +
+                                  std::to_string(o.size.size()));
+  if (o.shape == "mesh") {
+    if (o.mesh.empty()) fail("scene.object.mesh", "shape: mesh needs a mesh file");
+    const std::filesystem::path p(o.mesh);
+    if (p.is_relative()) o.mesh = (std::filesystem::path(base_dir) / p).lexically_normal().string();
+  }
+  double norm = 0;
+  for (double q : o.orientation) norm += q * q;
+  if (std::abs(std::sqrt(norm) - 1.0) > 1e-3)
+    fail("scene.object.orientation", "expected a unit quaternion (w, x, y, z), its norm is " +
+                                         number_text(std::sqrt(norm)));
+  if (c.simulate.threads > c.simulate.worlds) c.simulate.threads = c.simulate.worlds;
+  if (c.run_dir.empty()) c.run_dir = "runs/" + c.experiment;
+  if (c.experiment.empty() || c.experiment.find('/') != std::string::npos)
+    fail("experiment", "expected a non-empty name without '/'");
+}
+
+}  // namespace
+
+std::string ExperimentConfig::where(const std::string& key) const {
+  const auto it = locations.find(key);
+  return (it != locations.end() ? it->second : source_file) + ": " + key;
+}
+
+ExperimentConfig parse_config(const std::string& text, const std::string& source_name) {
+  ExperimentConfig c;
+  c.source_file = source_name;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap())
+    throw ConfigError(source_name + ": expected a mapping of keys at the top level (see `dextrack schema`)");
+  Reader r(root, "", c);
+  visit(r, c);
+  r.finish();
+  const std::filesystem::path base = std::filesystem::path(source_name).parent_path();
+  check_semantics(c, base.string());
+  return c;
+}
+
+ExperimentConfig load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the config file");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse_config(s.str(), path);
+}
+
+std::string config_schema() {
+  ExperimentConfig defaults;
+  Printer p(true);
+  visit(p, defaults);
+  return p.str();
+}
+
+std::string to_yaml(const ExperimentConfig& config) {
+  ExperimentConfig copy = config;
+  Printer p(false);
+  visit(p, copy);
+  return p.str();
+}
+
+}  // namespace dt

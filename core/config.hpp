@@ -1,0 +1,103 @@
+// Experiment configuration: typed structs, read from YAML with every key checked. The keys, their
+// defaults and their documentation live in one place, config.cpp's visit() functions, which both
+// read a file and print the schema (`dextrack schema`).
+#pragma once
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dt {
+
+struct PluginsConfig {
+  std::string physics = "dextrack.physics.mujoco";
+  std::string hand = "dextrack.hand.allegro";
+  std::vector<std::string> search_path;
+};
+
+// Optional overrides of a hand plugin's gains; unset values keep the plugin's.
+struct GainsOverride {
+  std::optional<double> kp, kd, effort_limit, damping, armature;
+};
+
+struct HandConfig {
+  // Initial wrist: x, y, z (m), then the x, y, z wrist rotations (rad, intrinsic).
+  std::array<double, 6> wrist{0.0, 0.0, 0.2, 0.0, 0.0, 0.0};
+  std::vector<double> fingers;  // initial finger joints; empty = zeros clamped to the limits
+  GainsOverride finger_gains, wrist_translation_gains, wrist_rotation_gains;
+};
+
+struct ObjectConfig {
+  std::string shape = "box";  // box | sphere | cylinder | capsule | mesh
+  std::vector<double> size{0.03, 0.03, 0.03};
+  std::string mesh;           // OBJ file for shape: mesh (relative to the config file)
+  double mesh_scale = 1.0;
+  double density = 500.0;
+  double friction = 1.0;
+  std::array<double, 3> position{0.0, 0.0, 0.03};
+  std::array<double, 4> orientation{1.0, 0.0, 0.0, 0.0};
+};
+
+struct TableConfig {
+  bool enabled = true;
+  double height = 0.0;
+  std::array<double, 2> half_extent{0.5, 0.5};
+  double friction = 1.0;
+};
+
+struct SceneConfig {
+  double timestep_s = 1.0 / 120.0;
+  unsigned substeps = 2;
+  std::array<double, 3> gravity{0.0, 0.0, -9.81};
+  bool hand_gravity = false;
+  bool hand_self_collision = false;
+  HandConfig hand;
+  ObjectConfig object;
+  TableConfig table;
+};
+
+// The scripted grasp of `dextrack simulate`: approach, close the fingers, lift, hold.
+struct GraspScriptConfig {
+  std::array<double, 3> approach_offset{0.0, 0.0, -0.05};  // wrist displacement while approaching, m
+  double approach_s = 0.5;
+  double close_s = 0.6;
+  double lift_s = 1.0;
+  double lift_height = 0.15;
+  std::vector<double> closed_fingers;  // finger targets when closed; empty = close_fraction of range
+  double close_fraction = 0.6;
+};
+
+struct SimulateConfig {
+  std::string script = "grasp_lift";  // zero | hold | grasp_lift
+  double duration_s = 3.0;
+  unsigned worlds = 1;
+  unsigned threads = 1;
+  GraspScriptConfig grasp;
+  std::string export_native;  // write the engine's own model file here (relative to run_dir)
+};
+
+struct ExperimentConfig {
+  std::string experiment = "experiment";
+  std::string run_dir;  // default runs/<experiment>
+  PluginsConfig plugins;
+  SceneConfig scene;
+  SimulateConfig simulate;
+
+  std::string source_file;                        // the file it was read from
+  std::map<std::string, std::string> locations;   // key path -> "file:line:column"
+  std::string where(const std::string& key) const;  // "file:line:col: key" for error messages
+};
+
+// Reads and checks a YAML experiment; throws ConfigError naming file, line, key and expectation.
+ExperimentConfig load_config(const std::string& path);
+ExperimentConfig parse_config(const std::string& yaml_text, const std::string& source_name);
+
+// Every key with its type, default and documentation, as YAML comments.
+std::string config_schema();
+
+// The resolved configuration as YAML (written into the run directory).
+std::string to_yaml(const ExperimentConfig& config);
+
+}  // namespace dt

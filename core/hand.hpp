@@ -1,0 +1,51 @@
+// A hand plugin's description, copied into C++ values (the plugin's pointers are not kept).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/plugin_host.hpp"
+
+namespace dt {
+
+struct JointGains {
+  double kp = 0, kd = 0, effort_limit = 0, velocity_limit = 0, damping = 0, armature = 0, frictionloss = 0;
+};
+
+struct LinkPoint {
+  std::string name;
+  std::string link;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+};
+
+struct ManoPoint {
+  int keypoint = 0;
+  std::string link;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  double weight = 1.0;
+};
+
+struct HandDescription {
+  std::string plugin_name;
+  std::string urdf_xml;
+  std::string palm_link;
+  std::vector<std::string> finger_joints;
+  std::vector<JointGains> finger_gains;
+  JointGains wrist_translation, wrist_rotation;
+  double wrist_translation_range[2] = {-1, 1};
+  double wrist_rotation_range[2] = {-3.14, 3.14};
+  LinkPoint palm_center;
+  std::vector<LinkPoint> fingertips;
+  std::vector<ManoPoint> mano;
+  std::vector<std::pair<std::string, std::string>> contact_excludes;
+
+  std::size_t dof_count() const { return 6 + finger_joints.size(); }
+};
+
+// Asks the plugin (a hand plugin) for its description.
+HandDescription describe_hand(const std::shared_ptr<const Plugin>& plugin);
+
+}  // namespace dt

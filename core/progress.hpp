@@ -1,0 +1,25 @@
+// A progress line with rate and ETA on stderr: redrawn in place on a terminal, every 10 % in a log.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace dt {
+
+class Progress {
+ public:
+  Progress(std::string label, long total, std::string unit);
+  void update(long done);  // cheap when nothing is printed
+  void finish();
+
+ private:
+  void print(long done, bool final_line);
+
+  std::string label_, unit_;
+  long total_;
+  bool tty_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_, last_print_;
+};
+
+}  // namespace dt

@@ -1,0 +1,20 @@
+// Builds the engine-neutral scene: the hand from its plugin's URDF (urdfdom) behind DexTrack's
+// 6-joint floating wrist, the object and the table from the config.
+#pragma once
+
+#include "core/config.hpp"
+#include "core/hand.hpp"
+#include "core/scene.hpp"
+
+namespace dt {
+
+// The hand's description with the config's gain overrides applied.
+HandDescription with_overrides(HandDescription hand, const HandConfig& config);
+
+// Throws InputError (bad URDF, missing joint or link, bad mesh) naming what is wrong.
+Scene build_scene(const HandDescription& hand, const SceneConfig& config);
+
+// Names of the 6 wrist DoF, then the finger joints: the hand DoF order.
+std::vector<std::string> dof_names(const HandDescription& hand);
+
+}  // namespace dt

@@ -1,0 +1,2 @@
+dextrack_add_plugin(dextrack_physics_mujoco mujoco_plugin.cpp mjcf_writer.cpp)
+target_link_libraries(dextrack_physics_mujoco PRIVATE mujoco::mujoco)
