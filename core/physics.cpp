@@ -2,6 +2,8 @@
 
 #include <dextrack/sdk.hpp>
 
+#include <filesystem>
+
 #include "core/error.hpp"
 
 namespace dt {
@@ -42,6 +44,8 @@ uint32_t PhysicsModel::state_size() const {
 void PhysicsModel::export_native(const std::string& path) const {
   if (!has(DT_PHYSICS_CAP_EXPORT_NATIVE) || vt_.export_native == nullptr)
     throw Error(plugin_->name + " cannot export its native model (capability export_native)");
+  const std::filesystem::path target(path);
+  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
   check(vt_.export_native(handle_, path.c_str()), "export_native");
 }
 

@@ -1,1 +1,49 @@
+find_package(Catch2 REQUIRED)
+include(Catch)
 
+# --- the C headers, compiled as C11 with every warning an error ----------------------------------
+add_executable(c_headers_test c_headers/c_headers_test.c)
+target_link_libraries(c_headers_test PRIVATE dextrack::sdk)
+set_target_properties(c_headers_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(c_headers_test PRIVATE -Wall -Wextra -pedantic -Werror)
+add_test(NAME sdk/c_headers_compile_as_c11 COMMAND c_headers_test)
+
+# --- deliberately broken plugins (and one good one), outside the real plugin directory -----------
+set(DEXTRACK_FIXTURE_DIR ${CMAKE_BINARY_DIR}/test_fixtures)
+foreach(fixture wrong_abi missing_function throws duplicate_a duplicate_b good_hand bad_name)
+  add_library(fixture_${fixture} MODULE fixtures/${fixture}.cpp)
+  target_link_libraries(fixture_${fixture} PRIVATE dextrack::sdk)
+  set_target_properties(fixture_${fixture} PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${DEXTRACK_FIXTURE_DIR})
+  dextrack_warnings(fixture_${fixture})
+endforeach()
+file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not a shared library\n")
+
+add_executable(unit_tests
+  test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_allegro_mujoco.cpp
+  test_sdk_helper.cpp)
+target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
+target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_compile_definitions(unit_tests PRIVATE
+  DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dextrack_warnings(unit_tests)
+add_dependencies(unit_tests dextrack_physics_mujoco dextrack_hand_allegro
+  fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
+  fixture_good_hand fixture_bad_name)
+catch_discover_tests(unit_tests)
+
+# --- the physics conformance suite: compiled once, run against every physics plugin -------------
+add_executable(physics_conformance test_main.cpp physics_conformance.cpp)
+target_link_libraries(physics_conformance PRIVATE dextrack_core Catch2::Catch2)
+dextrack_warnings(physics_conformance)
+add_dependencies(physics_conformance dextrack_physics_mujoco)
+foreach(engine mujoco)
+  catch_discover_tests(physics_conformance TEST_PREFIX "${engine}/"
+    PROPERTIES ENVIRONMENT "DEXTRACK_TEST_PHYSICS=dextrack.physics.${engine}")
+endforeach()
+
+# --- the command line and the installed SDK, end to end -----------------------------------------
+add_test(NAME cli/commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:dextrack>
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME sdk/out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.sh
+  ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -40,6 +40,10 @@ void install_handlers() {
 }
 
 // Returns 0, or 1 with t_error_message set if MuJoCo raised an error.
+// A step is mj_step2 then mj_step1 (the same work as mj_step, in the other order): the world is
+// always left with its position-dependent quantities (body poses, contacts) computed for the
+// current qpos, so what read_state reports is consistent. mj_step1 does not read ctrl, so the
+// trajectory is the same as mj_step's with the targets set between steps.
 int guarded_step(const mjModel* m, mjData* d, unsigned n) {
   std::jmp_buf jump;
   std::jmp_buf* previous = t_error_jump;
@@ -48,7 +52,10 @@ int guarded_step(const mjModel* m, mjData* d, unsigned n) {
     return 1;
   }
   t_error_jump = &jump;
-  for (unsigned i = 0; i < n; ++i) mj_step(m, d);
+  for (unsigned i = 0; i < n; ++i) {
+    mj_step2(m, d);
+    mj_step1(m, d);
+  }
   t_error_jump = previous;
   return 0;
 }
@@ -367,7 +374,9 @@ dt_status restore_state(dt_physics_world* w, const double* buffer, uint32_t size
     std::memcpy(field, p, sizeof(double) * static_cast<size_t>(n));
     p += n;
   });
-  mj_forward(w->model->m.get(), w->d);
+  // Recompute what a step leaves behind (see guarded_step). Not mj_forward: it would overwrite
+  // the restored solver warm start and the next step would no longer be bit-identical.
+  mj_step1(w->model->m.get(), w->d);
   return DT_OK;
 }
 

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs every Debian package dextrack's build and tests need. Idempotent and non-interactive:
+# packages already present are not touched, so a second run does nothing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config        # toolchain
+  libmujoco-dev libqhull-dev              # MuJoCo 2.2 physics plugin
+  liburdfdom-dev                          # URDF parsing (scene model)
+  libboost-dev                            # Boost.DLL (plugin host)
+  libyaml-cpp-dev                         # configs
+  libeigen3-dev                           # math
+  libtbb-dev                              # parallel worlds
+  libcli11-dev nlohmann-json3-dev         # CLI, JSON outputs
+  catch2                                  # tests
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "setup: installing ${missing[*]}"
+$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

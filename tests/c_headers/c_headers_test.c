@@ -1,0 +1,53 @@
+/* The public headers compile as C11 with -Wall -Wextra -pedantic -Werror, and the layout of every
+ * struct that crosses the ABI is pinned: a change here is an ABI change and needs a version bump. */
+#include <dextrack/dt_abi.h>
+#include <dextrack/dt_hand.h>
+#include <dextrack/dt_physics.h>
+#include <dextrack/dt_scene.h>
+
+#include <stddef.h>
+#include <stdio.h>
+
+#define SIZE_PREFIXED(T)                                              \
+  _Static_assert(offsetof(T, struct_size) == 0, #T ": size first");   \
+  _Static_assert(offsetof(T, struct_version) == 4, #T ": version second")
+
+SIZE_PREFIXED(dt_host_services);
+SIZE_PREFIXED(dt_plugin_descriptor);
+SIZE_PREFIXED(dt_negotiate_request);
+SIZE_PREFIXED(dt_negotiate_response);
+SIZE_PREFIXED(dt_geom);
+SIZE_PREFIXED(dt_body);
+SIZE_PREFIXED(dt_scene);
+SIZE_PREFIXED(dt_contact);
+SIZE_PREFIXED(dt_state_view);
+SIZE_PREFIXED(dt_physics_vtable);
+SIZE_PREFIXED(dt_joint_gains);
+SIZE_PREFIXED(dt_link_point);
+SIZE_PREFIXED(dt_mano_correspondence);
+SIZE_PREFIXED(dt_hand_description);
+SIZE_PREFIXED(dt_hand_vtable);
+
+#if defined(__x86_64__) || defined(__aarch64__)
+/* LP64 layouts of ABI 1.0. */
+_Static_assert(sizeof(dt_host_services) == 24, "dt_host_services layout");
+_Static_assert(sizeof(dt_plugin_descriptor) == 64, "dt_plugin_descriptor layout");
+_Static_assert(sizeof(dt_negotiate_request) == 24, "dt_negotiate_request layout");
+_Static_assert(sizeof(dt_negotiate_response) == 32, "dt_negotiate_response layout");
+_Static_assert(sizeof(dt_geom) == 120, "dt_geom layout");
+_Static_assert(sizeof(dt_joint) == 104, "dt_joint layout");
+_Static_assert(sizeof(dt_body) == 272, "dt_body layout");
+_Static_assert(sizeof(dt_scene) == 128, "dt_scene layout");
+_Static_assert(sizeof(dt_contact) == 80, "dt_contact layout");
+_Static_assert(sizeof(dt_state_view) == 96, "dt_state_view layout");
+_Static_assert(sizeof(dt_physics_vtable) == 112, "dt_physics_vtable layout");
+_Static_assert(offsetof(dt_physics_vtable, export_native) == 104, "export_native is the last slot");
+_Static_assert(sizeof(dt_joint_gains) == 64, "dt_joint_gains layout");
+_Static_assert(sizeof(dt_hand_description) == 304, "dt_hand_description layout");
+_Static_assert(sizeof(dt_hand_vtable) == 24, "dt_hand_vtable layout");
+#endif
+
+int main(void) {
+  printf("ABI %u.%u: headers compile as C11\n", DT_VERSION_MAJOR(DT_ABI_VERSION), DT_VERSION_MINOR(DT_ABI_VERSION));
+  return DT_VERSION_MAJOR(DT_ABI_VERSION) == DT_ABI_VERSION_MAJOR ? 0 : 1;
+}

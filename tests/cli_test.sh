@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The command line as a user runs it: plugins, validate, simulate, and bad configs that must fail
+# with a named error and run nothing. Usage: cli_test.sh DEXTRACK_BINARY SOURCE_DIR
+set -euo pipefail
+dextrack="$1"
+src="$2"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+out=$("$dextrack" plugins)
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.0 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1\.0\.0 +1\.0" || fail "plugins lacks allegro: $out"
+
+valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
+echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"
+schema=$("$dextrack" schema)
+echo "$schema" | grep -q "timestep_s:" || fail "schema"
+
+# Bad configs: exit status 2, the file:line and key named, nothing written.
+check_bad() {
+  local yaml="$1" expect="$2"
+  printf '%s\n' "$yaml" > bad.yaml
+  set +e
+  msg=$("$dextrack" simulate bad.yaml 2>&1)
+  status=$?
+  set -e
+  [ "$status" -eq 2 ] || fail "expected exit 2 for [$yaml], got $status: $msg"
+  echo "$msg" | grep -qF "$expect" || fail "expected '$expect' in: $msg"
+  [ ! -e runs ] || fail "a bad config wrote a run directory"
+}
+check_bad "experiment: bad
+scene:
+  substep: 3" "bad.yaml:3:3: scene.substep: unknown key"
+check_bad "experiment: bad
+plugins:
+  physics: dextrack.physics.nope" "bad.yaml:3:12: plugins.physics: unknown physics plugin 'dextrack.physics.nope'"
+check_bad "experiment: [bad" "malformed YAML"
+check_bad "experiment: bad
+simulate:
+  worlds: -3" "simulate.worlds: expected a non-negative integer"
+
+# A short real run writes its results.
+cat > short.yaml <<YAML
+experiment: short
+scene:
+  hand:
+    wrist: [-0.07, 0.0, 0.16, 0.0, 1.5707963, 0.0]
+simulate:
+  duration_s: 0.2
+  worlds: 2
+  threads: 2
+YAML
+"$dextrack" simulate short.yaml > run.log 2>&1 || fail "simulate: $(cat run.log)"
+grep -q "object height" run.log || fail "no summary: $(cat run.log)"
+[ -s runs/short/simulate.json ] || fail "no simulate.json"
+grep -q '"worlds": 2' runs/short/simulate.json || fail "simulate.json: $(cat runs/short/simulate.json)"
+[ -s runs/short/config.yaml ] || fail "no resolved config"
+echo "cli: all checks passed"

@@ -1,0 +1,95 @@
+// The Allegro hand in MuJoCo, end to end: the engine's fingertips follow the URDF's forward
+// kinematics, and the hand closes around a box and lifts it under PD control.
+#include <urdf_parser/urdf_parser.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <functional>
+
+#include "core/config.hpp"
+#include "core/experiment.hpp"
+#include "core/kinematics.hpp"
+#include "core/physics.hpp"
+#include "core/scene_builder.hpp"
+#include "core/simulate.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+std::string quickstart() { return std::string(DEXTRACK_SOURCE_DIR) + "/configs/quickstart.yaml"; }
+
+dt::Pose urdf_pose(const urdf::Pose& p) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  return {Eigen::Vector3d(p.position.x, p.position.y, p.position.z), Eigen::Quaterniond(w, x, y, z)};
+}
+
+// World poses of every URDF link, computed straight from the URDF (independent of the scene
+// builder): palm = T(x, y, z) Rx Ry Rz, then each joint's origin and rotation about its axis.
+std::map<std::string, dt::Pose> urdf_fk(const std::string& xml, const dt::HandDescription& hand,
+                                        const std::vector<double>& q) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  std::map<std::string, dt::Pose> out;
+  dt::Pose palm{Eigen::Vector3d(q[0], q[1], q[2]), dt::quat_from_wrist_euler(q[3], q[4], q[5])};
+  std::function<void(const urdf::Link&, const dt::Pose&)> walk = [&](const urdf::Link& link, const dt::Pose& pose) {
+    out[link.name] = pose;
+    for (const auto& j : link.child_joints) {
+      dt::Pose child = pose * urdf_pose(j->parent_to_joint_origin_transform);
+      const auto it = std::find(hand.finger_joints.begin(), hand.finger_joints.end(), j->name);
+      if (it != hand.finger_joints.end()) {
+        const double angle = q[6 + static_cast<std::size_t>(it - hand.finger_joints.begin())];
+        child.rotation = child.rotation * Eigen::AngleAxisd(angle, Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z));
+      }
+      walk(*model->getLink(j->child_link_name), child);
+    }
+  };
+  walk(*model->getRoot(), palm);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Allegro fingertips in MuJoCo match forward kinematics of our URDF", "[allegro][mujoco]") {
+  dt::test::WarningCounter warnings;
+  const dt::Experiment e = dt::prepare_experiment(dt::load_config(quickstart()), dt::test::host());
+  auto model = dt::PhysicsModel::compile(e.physics, e.scene);
+  auto world = model->create_world();
+  dt::WorldState state(model->dof_count(), model->body_count());
+  std::vector<double> targets = e.scene.hand_initial_qpos;
+  for (int k = 1; k <= 60; ++k) {
+    // The wrist moves along a short arc while every finger closes towards 60 % of its range.
+    targets[0] = -0.07 + 0.001 * k;
+    targets[1] = 0.0005 * k;
+    targets[5] = 0.004 * k;
+    for (std::size_t d = 6; d < 22; ++d) {
+      const dt::Joint& j = e.scene.bodies[static_cast<std::size_t>(e.scene.hand_dofs[d])].joint;
+      targets[d] = j.lower + 0.6 * (j.upper - j.lower) * k / 60.0;
+    }
+    world->set_targets(targets.data(), targets.size());
+    world->step(2);
+    if (k % 20 != 0) continue;
+    world->read(state);
+    const auto fk = urdf_fk(e.hand.urdf_xml, e.hand, state.hand_qpos);
+    const std::vector<dt::Pose> bodies = dt::poses_from_buffer(state.body_poses);
+    for (const dt::LinkPoint& tip : e.hand.fingertips) {
+      const Eigen::Vector3d engine = dt::link_point(e.scene, bodies, tip.link, tip.offset);
+      const Eigen::Vector3d expected = fk.at(tip.link) * tip.offset;
+      INFO(tip.name << " at step " << k);
+      CHECK((engine - expected).norm() < 1e-9);
+    }
+    CHECK(state.hand_qpos[8] > 0.1);  // the fingers really moved
+  }
+  CHECK(warnings.count() == 0);
+}
+
+TEST_CASE("the Allegro hand closes around a box and lifts it", "[allegro][mujoco]") {
+  dt::test::WarningCounter warnings;
+  dt::ExperimentConfig config = dt::load_config(quickstart());
+  config.run_dir = (std::filesystem::temp_directory_path() / "dextrack_test_lift").string();
+  const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+  const dt::SimulateSummary s = dt::run_simulate(e);
+  INFO("object z: start " << s.object_start_z << ", end " << s.object_end_z);
+  CHECK(s.object_end_z - s.object_start_z > 0.10);  // the wrist rises 15 cm; the box goes with it
+  CHECK(s.final_contacts >= 2);
+  CHECK(warnings.count() == 0);
+}

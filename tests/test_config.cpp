@@ -1,0 +1,97 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/experiment.hpp"
+#include "test_support.hpp"
+
+using Catch::Contains;
+
+namespace {
+
+dt::ExperimentConfig parse(const std::string& yaml) { return dt::parse_config(yaml, "test.yaml"); }
+
+}  // namespace
+
+TEST_CASE("a minimal config takes every default", "[config]") {
+  const auto c = parse("experiment: tiny\n");
+  CHECK(c.experiment == "tiny");
+  CHECK(c.run_dir == "runs/tiny");
+  CHECK(c.plugins.physics == "dextrack.physics.mujoco");
+  CHECK(c.scene.timestep_s == Approx(1.0 / 120.0));
+  CHECK(c.scene.substeps == 2);
+  CHECK_FALSE(c.scene.hand_gravity);
+  CHECK(c.scene.object.density == 500);
+}
+
+TEST_CASE("the quickstart config is valid against the plugins", "[config]") {
+  const auto c = dt::load_config(std::string(DEXTRACK_SOURCE_DIR) + "/configs/quickstart.yaml");
+  const dt::Experiment e = dt::prepare_experiment(c, dt::test::host());
+  CHECK(e.scene.dof_count() == 22);
+}
+
+TEST_CASE("malformed YAML names the file, line and column", "[config]") {
+  CHECK_THROWS_WITH(parse("experiment: a\nscene: [1, 2\n"), Contains("test.yaml:") && Contains("malformed YAML"));
+}
+
+TEST_CASE("an unknown key is an error that lists the known ones", "[config]") {
+  CHECK_THROWS_WITH(parse("experiment: a\nscene:\n  timestep: 0.01\n"),
+                    Contains("test.yaml:3:3: scene.timestep: unknown key") && Contains("timestep_s"));
+  CHECK_THROWS_WITH(parse("experimnt: a\n"), Contains("test.yaml:1:1: experimnt: unknown key"));
+}
+
+TEST_CASE("a wrong type names the key and what was expected", "[config]") {
+  CHECK_THROWS_WITH(parse("scene:\n  substeps: many\n"),
+                    Contains("test.yaml:2:13: scene.substeps: expected a number, got 'many'"));
+  CHECK_THROWS_WITH(parse("scene:\n  hand_gravity: 3\n"), Contains("scene.hand_gravity: expected true or false"));
+  CHECK_THROWS_WITH(parse("scene:\n  object:\n    position: [0, 1]\n"),
+                    Contains("scene.object.position: expected a sequence of 3 numbers, got 2 values"));
+  CHECK_THROWS_WITH(parse("scene: 5\n"), Contains("scene: expected a mapping"));
+  CHECK_THROWS_WITH(parse("- a\n- b\n"), Contains("expected a mapping of keys at the top level"));
+  CHECK_THROWS_WITH(parse("scene:\n  timestep_s: .nan\n"), Contains("expected a finite number"));
+}
+
+TEST_CASE("an out-of-range value names the range", "[config]") {
+  CHECK_THROWS_WITH(parse("scene:\n  timestep_s: 2\n"),
+                    Contains("scene.timestep_s: expected a value in [1e-05, 0.1], got 2"));
+  CHECK_THROWS_WITH(parse("simulate:\n  worlds: 0\n"), Contains("simulate.worlds: expected a value in [1, 4096]"));
+  CHECK_THROWS_WITH(parse("simulate:\n  worlds: 1.5\n"), Contains("expected a non-negative integer"));
+  CHECK_THROWS_WITH(parse("simulate:\n  script: dance\n"),
+                    Contains("simulate.script: expected one of zero | hold | grasp_lift, got 'dance'"));
+}
+
+TEST_CASE("checks across keys name the key at fault", "[config]") {
+  CHECK_THROWS_WITH(parse("scene:\n  object:\n    shape: sphere\n    size: [0.02, 0.03]\n"),
+                    Contains("test.yaml:4:11: scene.object.size: a sphere needs 1 size value(s), got 2"));
+  CHECK_THROWS_WITH(parse("scene:\n  object:\n    shape: mesh\n"), Contains("scene.object.mesh"));
+  CHECK_THROWS_WITH(parse("scene:\n  object:\n    orientation: [1, 1, 0, 0]\n"),
+                    Contains("scene.object.orientation: expected a unit quaternion"));
+}
+
+TEST_CASE("an unknown plugin name is an error before anything runs", "[config]") {
+  const auto c = parse("plugins:\n  physics: dextrack.physics.havok\n");
+  CHECK_THROWS_WITH(dt::prepare_experiment(c, dt::test::host()),
+                    Contains("test.yaml:2:12: plugins.physics: unknown physics plugin 'dextrack.physics.havok'") &&
+                        Contains("dextrack.physics.mujoco"));
+  const auto wrong_kind = parse("plugins:\n  hand: dextrack.physics.mujoco\n");
+  CHECK_THROWS_WITH(dt::prepare_experiment(wrong_kind, dt::test::host()),
+                    Contains("plugins.hand") && Contains("not a hand plugin"));
+}
+
+TEST_CASE("a missing config or mesh file is named", "[config]") {
+  CHECK_THROWS_WITH(dt::load_config("/nonexistent/x.yaml"), Contains("/nonexistent/x.yaml: cannot open"));
+  const auto c = parse("scene:\n  object:\n    shape: mesh\n    mesh: missing.obj\n");
+  CHECK_THROWS_WITH(dt::prepare_experiment(c, dt::test::host()), Contains("missing.obj: cannot open the mesh file"));
+}
+
+TEST_CASE("the schema documents every key with its default", "[config]") {
+  const std::string schema = dt::config_schema();
+  CHECK_THAT(schema, Contains("timestep_s: 0.008333333333333333") && Contains("# physics step"));
+  CHECK_THAT(schema, Contains("physics: dextrack.physics.mujoco"));
+  // The resolved config reads back to the same values.
+  const auto c = parse("experiment: round\nscene:\n  substeps: 4\n");
+  const auto back = parse(dt::to_yaml(c));
+  CHECK(back.scene.substeps == 4);
+  CHECK(back.run_dir == "runs/round");
+}

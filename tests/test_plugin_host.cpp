@@ -1,0 +1,97 @@
+#include <dextrack/dt_physics.h>
+
+#include <catch2/catch.hpp>
+
+#include "core/error.hpp"
+#include "core/hand.hpp"
+#include "core/plugin_host.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+const dt::Refusal* refusal_of(const dt::PluginHost& host, const std::string& file) {
+  for (const auto& r : host.refusals())
+    if (r.path.filename() == file) return &r;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("the build tree's plugins load with their versions, ABI and capabilities", "[host]") {
+  const dt::PluginHost& host = dt::test::host();
+  const auto mujoco = host.get("dextrack.physics.mujoco", DT_KIND_PHYSICS);
+  CHECK(mujoco->version == "1.0.0");
+  CHECK(dt::abi_text(mujoco->abi_version) == "1.0");
+  CHECK(mujoco->has(DT_PHYSICS_CAP_CONTACTS | DT_PHYSICS_CAP_SAVE_RESTORE));
+  CHECK(dt::capability_names(DT_KIND_PHYSICS, mujoco->capabilities).find("save_restore") != std::string::npos);
+  const auto allegro = host.get("dextrack.hand.allegro", DT_KIND_HAND);
+  CHECK(allegro->kind == DT_KIND_HAND);
+  CHECK(host.refusals().empty());
+}
+
+TEST_CASE("broken plugins are each refused with the reason, and the rest still load", "[host]") {
+  dt::PluginHost host;
+  host.load_from({DEXTRACK_FIXTURE_DIR});
+
+  REQUIRE(host.find("dextrack.test.good_hand") != nullptr);
+
+  const auto* abi = refusal_of(host, "libfixture_wrong_abi.so");
+  REQUIRE(abi != nullptr);
+  CHECK_THAT(abi->reason, Catch::Contains("built for ABI 2.0") && Catch::Contains("speaks ABI 1.0"));
+
+  const auto* missing = refusal_of(host, "libfixture_missing_function.so");
+  REQUIRE(missing != nullptr);
+  CHECK(missing->name == "dextrack.test.missing_function");
+  CHECK_THAT(missing->reason, Catch::Contains("lacks required function") && Catch::Contains("step"));
+
+  const auto* throws = refusal_of(host, "libfixture_throws.so");
+  REQUIRE(throws != nullptr);
+  CHECK_THAT(throws->reason, Catch::Contains("threw an exception") && Catch::Contains("fixture: negotiate throws"));
+
+  const auto* dup = refusal_of(host, "libfixture_duplicate_b.so");
+  REQUIRE(dup != nullptr);
+  CHECK_THAT(dup->reason, Catch::Contains("duplicate plugin name 'dextrack.test.duplicate'") &&
+                              Catch::Contains("libfixture_duplicate_a.so"));
+  CHECK(host.find("dextrack.test.duplicate")->version == "1.0.0");  // the first one stays
+
+  const auto* text = refusal_of(host, "libnot_a_library.so");
+  REQUIRE(text != nullptr);
+  CHECK_THAT(text->reason, Catch::Contains("not a loadable shared library"));
+
+  const auto* name = refusal_of(host, "libfixture_bad_name.so");
+  REQUIRE(name != nullptr);
+  CHECK_THAT(name->reason, Catch::Contains("not a dotted"));
+
+  CHECK(host.refusals().size() == 6);
+  CHECK(host.plugins().size() == 2);  // good_hand and the first duplicate
+}
+
+TEST_CASE("asking for a refused, unknown or wrong-kind plugin names what was found", "[host]") {
+  dt::PluginHost host;
+  host.load_from({DEXTRACK_FIXTURE_DIR});
+  CHECK_THROWS_WITH(host.get("dextrack.test.missing_function", DT_KIND_PHYSICS),
+                    Catch::Contains("was refused") && Catch::Contains("step"));
+  CHECK_THROWS_WITH(host.get("dextrack.physics.nope", DT_KIND_PHYSICS), Catch::Contains("unknown physics plugin"));
+  CHECK_THROWS_WITH(host.get("dextrack.test.good_hand", DT_KIND_PHYSICS),
+                    Catch::Contains("is a hand plugin, not a physics plugin"));
+}
+
+TEST_CASE("a plugin's library stays loaded while anything made from it lives", "[host]") {
+  std::shared_ptr<const dt::Plugin> plugin;
+  {
+    dt::PluginHost host;
+    host.load_from({DEXTRACK_FIXTURE_DIR});
+    plugin = host.find("dextrack.test.good_hand");
+  }  // the host is gone; the plugin record still holds the library
+  REQUIRE(plugin != nullptr);
+  const dt::HandDescription hand = dt::describe_hand(plugin);
+  CHECK(hand.finger_joints == std::vector<std::string>{"j0"});
+  CHECK(hand.dof_count() == 7);
+}
+
+TEST_CASE("a search directory that does not exist is skipped; the same library is loaded once", "[host]") {
+  dt::PluginHost host;
+  host.load_from({"/nonexistent/dextrack", DEXTRACK_FIXTURE_DIR, DEXTRACK_FIXTURE_DIR});
+  CHECK(host.plugins().size() == 2);
+  CHECK(host.refusals().size() == 6);
+}
