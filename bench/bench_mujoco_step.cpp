@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
   }
   std::vector<mjData*> raw;
   for (int i = 0; i < worlds; ++i) raw.push_back(mj_makeData(m));
+  // Names as the plugin writes them (plugins/physics/mujoco/mjcf_writer.cpp).
+  const std::string object_body = "b" + std::to_string(scene.object_body) + "_object";
+  const int object_qpos = m->jnt_qposadr[m->body_jntadr[mj_name2id(m, mjOBJ_BODY, object_body.c_str())]];
   std::vector<int> actuator(scene.dof_count());
   for (std::size_t d = 0; d < actuator.size(); ++d)
     actuator[d] = mj_name2id(m, mjOBJ_ACTUATOR, ("dof" + std::to_string(d)).c_str());
@@ -115,7 +118,7 @@ int main(int argc, char** argv) {
     for (mjData* d : raw) {
       mj_resetData(m, d);
       load_plugin_state(m, d, start_state);
-      mj_forward(m, d);
+      mj_step1(m, d);  // as the plugin's restore does; mj_forward would touch the warm start
     }
     const auto t0 = Clock::now();
     for (long k = 0; k < control_steps; ++k) {
@@ -131,7 +134,7 @@ int main(int argc, char** argv) {
     Result r;
     r.steps_per_s = static_cast<double>(control_steps * substeps * static_cast<unsigned>(worlds)) /
                     std::chrono::duration<double>(Clock::now() - t0).count();
-    r.object_z = raw[0]->qpos[m->jnt_qposadr[m->body_jntadr[mj_name2id(m, mjOBJ_BODY, "b22_object")]]] + 0 * 2;
+    r.object_z = raw[0]->qpos[object_qpos + 2];
     return r;
   };
 

@@ -12,8 +12,11 @@ Progress::Progress(std::string label, long total, std::string unit)
 
 void Progress::update(long done) {
   const auto now = std::chrono::steady_clock::now();
+  // A terminal is redrawn 10 times a second; a log gets a line per 10 %, at most every 2 s.
   const int decile = static_cast<int>(10 * done / total_);
-  if (tty_ ? now - last_print_ < std::chrono::milliseconds(100) : decile == last_decile_) return;
+  if (tty_ ? now - last_print_ < std::chrono::milliseconds(100)
+           : decile == last_decile_ || now - last_print_ < std::chrono::seconds(2))
+    return;
   last_print_ = now;
   last_decile_ = decile;
   print(done, false);

@@ -41,7 +41,7 @@ SimulateSummary run_simulate(const Experiment& e) {
   const TargetScript script(cfg, scene);
   std::vector<double> targets(scene.dof_count());
   tbb::task_arena arena(static_cast<int>(cfg.threads));
-  Progress progress("simulate", s.control_steps, "steps");
+  Progress progress("simulate", s.control_steps, "control steps");
   const auto start = std::chrono::steady_clock::now();
   for (long k = 0; k < s.control_steps; ++k) {
     script.targets(static_cast<double>(k) * control_dt, targets.data());
