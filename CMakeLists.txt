@@ -46,6 +46,7 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(mujoco REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_subdirectory(sdk)
 add_subdirectory(core)

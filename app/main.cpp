@@ -4,12 +4,15 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/experiment.hpp"
 #include "core/plugin_host.hpp"
+#include "core/evaluate.hpp"
+#include "core/reference_generator.hpp"
 #include "core/simulate.hpp"
 
 namespace {
@@ -67,6 +70,11 @@ int main(int argc, char** argv) {
   simulate->add_option("--threads", threads, "override simulate.threads");
   simulate->add_option("--duration", duration, "override simulate.duration_s");
 
+  auto* generate = app.add_subcommand("generate", "write the synthetic benchmark to references.path");
+  generate->add_option("config", config_path, "experiment YAML")->required();
+  auto* eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
+  eval->add_option("config", config_path, "experiment YAML")->required();
+
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -100,6 +108,33 @@ int main(int argc, char** argv) {
       dt::print_summary(s, std::cout);
       dt::write_file_atomic((run_dir / "simulate.json").string(), dt::summary_json(s));
       std::cout << "results in " << run_dir.string() << "/ (config.yaml, simulate.json)\n";
+      return 0;
+    }
+    if (generate->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      dt::GenerateReport report;
+      const dt::ReferenceSet set = dt::generate_benchmark(e, &report);
+      dt::write_references(e.config.references.path, set);
+      std::cout << "wrote " << e.config.references.path << ": " << report.sequences << " sequences of "
+                << set.objects.size() << " objects (" << report.rejected_objects << " of " << report.objects
+                << " drawn objects redrawn: no grasp) in " << std::fixed << std::setprecision(1) << report.seconds << " s\n";
+      for (const std::string& split : set.split_names())
+        std::cout << "  " << std::left << std::setw(6) << split << set.split(split).size() << " sequences\n";
+      return 0;
+    }
+    if (eval->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::ReferenceSet refs = dt::load_experiment_references(e);
+      const auto sequences = dt::select_splits(refs, e.config);
+      dt::ReplayController replay;
+      const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay);
+      const fs::path run_dir(e.config.run_dir);
+      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+      dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
+      std::ostringstream table;
+      dt::print_metrics_table(result, table);
+      dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
+      std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, metrics.json, metrics.txt)\n";
       return 0;
     }
   } catch (const dt::Error& e) {

@@ -1,30 +1,24 @@
-# Quickstart: the Allegro hand in MuJoCo grasps a 6 cm box from above and lifts it.
-# Every key is documented by `dextrack schema`; unknown keys are errors.
+# Quickstart: generate a small synthetic benchmark (built-in objects and motions, nothing to
+# download), then evaluate the replay controller (the reference itself as PD targets) on every
+# generalisation split. Every key is documented by `dextrack schema`; unknown keys are errors.
 experiment: quickstart
 plugins:
   physics: dextrack.physics.mujoco   # swap the engine here
   hand: dextrack.hand.allegro        # swap the hand here
-scene:
-  timestep_s: 0.008333333333333333   # 1/120 s, DexTrack's physics step
-  substeps: 2                        # 60 Hz control
-  hand:
-    # Palm facing down (rotation about y by 90 deg), fingers pointing along +x, above the box.
-    wrist: [-0.07, 0.0, 0.16, 0.0, 1.5707963, 0.0]
-  object:
-    shape: box
-    size: [0.03, 0.03, 0.03]
-    density: 500
-    position: [0.0, 0.0, 0.03]
-simulate:
-  script: grasp_lift
-  duration_s: 3.0
-  worlds: 1
-  threads: 1
-  export_native: scene.xml
-  grasp:
-    approach_offset: [0.0, 0.0, -0.06]
-    approach_s: 0.6
-    close_s: 0.6
-    lift_s: 1.0
-    lift_height: 0.15
-    close_fraction: 0.6
+references:
+  path: runs/quickstart/benchmark.h5
+generate:
+  seed: 7
+  train: 0          # the quickstart only evaluates; training arrives with the learning issue
+  s0: 12
+  s1: 12
+  s2: 12
+  s3: 12
+  instances_seen: 2
+  instances_novel: 1
+env:
+  worlds: 16
+  threads: 2
+eval:
+  controller: replay
+  splits: [S0, S1, S2, S3]

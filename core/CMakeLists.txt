@@ -1,10 +1,12 @@
 # The host and the domain. Knows no engine, hand or learner by name.
 add_library(dextrack_core STATIC
-  atomic_file.cpp config.cpp experiment.cpp hand.cpp kinematics.cpp log.cpp mesh.cpp physics.cpp
-  plugin_host.cpp progress.cpp scene.cpp scene_builder.cpp simulate.cpp target_script.cpp)
+  atomic_file.cpp config.cpp evaluate.cpp experiment.cpp hand.cpp kinematics.cpp log.cpp mesh.cpp metrics.cpp
+  object_catalog.cpp object_model.cpp physics.cpp plugin_host.cpp progress.cpp reference.cpp
+  reference_generator.cpp residual_action.cpp reward.cpp scene.cpp scene_builder.cpp simulate.cpp
+  target_script.cpp tracking_env.cpp)
 target_include_directories(dextrack_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dextrack_core
   PUBLIC dextrack::sdk Eigen3::Eigen
-  PRIVATE yaml-cpp ${urdfdom_LIBRARIES} TBB::tbb nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE yaml-cpp ${urdfdom_LIBRARIES} hdf5::hdf5 TBB::tbb nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_include_directories(dextrack_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 dextrack_warnings(dextrack_core)

@@ -126,12 +126,83 @@ void visit(V& v, SimulateConfig& c) {
 }
 
 template <class V>
+void visit(V& v, ReferencesConfig& c) {
+  v.key("path", c.path, "HDF5 reference file (docs/reference-format.md), relative to the working directory");
+}
+
+template <class V>
+void visit(V& v, GenerateConfig& c) {
+  v.key("seed", c.seed, "the same seed gives the same file", Range{0, 4e9});
+  v.key("train", c.train, "training sequences (seen categories and motions)", Range{0, 100000});
+  v.key("s0", c.s0, "S0: seen objects, seen motions", Range{0, 100000});
+  v.key("s1", c.s1, "S1: novel geometry of seen categories, seen motions", Range{0, 100000});
+  v.key("s2", c.s2, "S2: seen objects, novel motions", Range{0, 100000});
+  v.key("s3", c.s3, "S3: novel categories and novel motions", Range{0, 100000});
+  v.key("instances_seen", c.instances_seen, "object instances per seen category", Range{1, 1000});
+  v.key("instances_novel", c.instances_novel, "novel instances per category (S1, S3)", Range{1, 1000});
+  v.key("frames_min", c.frames_min, "shortest sequence (frames at 60 Hz)", Range{60, 100000});
+  v.key("frames_max", c.frames_max, "longest sequence", Range{60, 100000});
+  v.key("approach_frames", c.approach_frames, "frames of the approach phase", Range{1, 10000});
+  v.key("close_frames", c.close_frames, "frames of the finger closing", Range{1, 10000});
+  v.key("jitter_qpos", c.jitter_qpos, "mocap-like noise on the hand joints (std per frame)", Range{0, 1});
+  v.key("jitter_object", c.jitter_object, "noise on the object position (std per frame, m)", Range{0, 1});
+  v.key("penetration", c.penetration, "push the hand this far into the object during manipulation (m)", Range{0, 0.05});
+  v.key("max_penetration", c.max_penetration, "reject synthesised grasps deeper than this (m)", Range{0, 0.05});
+}
+
+template <class V>
+void visit(V& v, ResidualActionConfig& c) {
+  v.key("wrist_translation_speed", c.wrist_translation_speed, "speed_scale of the wrist translations", Range{0, 1e3});
+  v.key("wrist_rotation_speed", c.wrist_rotation_speed, "speed_scale of the wrist rotations", Range{0, 1e3});
+  v.key("finger_speed", c.finger_speed, "speed_scale of the finger joints", Range{0, 1e3});
+}
+
+template <class V>
+void visit(V& v, RewardConfig& c) {
+  v.key("hand_weight", c.hand_weight, "hand tracking term weight", Range{0, 1e3});
+  v.key("wrist_position_weight", c.wrist_position_weight, "inside the hand term", Range{0, 1e3});
+  v.key("wrist_rotation_weight", c.wrist_rotation_weight, "inside the hand term", Range{0, 1e3});
+  v.key("finger_weight", c.finger_weight, "inside the hand term", Range{0, 1e3});
+  v.key("affinity_weight", c.affinity_weight, "hand-object affinity term weight", Range{0, 1e3});
+  v.key("fingertip_cap", c.fingertip_cap, "cap on each fingertip-object distance (m)", Range{0, 10});
+  v.key("palm_cap", c.palm_cap, "cap on the palm-object distance (m)", Range{0, 10});
+  v.key("contact_palm_distance", c.contact_palm_distance, "in contact: palm-object distance below (m)", Range{0, 10});
+  v.key("contact_finger_distance", c.contact_finger_distance, "in contact: summed fingertip distance below (m)",
+        Range{0, 10});
+  v.key("object_position_weight", c.object_position_weight, "object position term weight (in contact)", Range{0, 1e3});
+  v.key("object_rotation_weight", c.object_rotation_weight, "object orientation term weight", Range{0, 1e3});
+  v.key("bonus_distance", c.bonus_distance, "success bonus when the object is this close (m)", Range{0, 10});
+}
+
+template <class V>
+void visit(V& v, EnvConfig& c) {
+  v.key("worlds", c.worlds, "worlds stepped in parallel", Range{1, 100000});
+  v.key("threads", c.threads, "worker threads", Range{1, 256});
+  v.section("action", c.action, "the cumulative residual action");
+  v.section("reward", c.reward, "the tracking reward");
+  v.key("early_termination", c.early_termination, "end an episode when the object strays too far");
+  v.key("early_termination_distance", c.early_termination_distance, "object position error that ends it (m)",
+        Range{0, 10});
+}
+
+template <class V>
+void visit(V& v, EvalConfig& c) {
+  v.key("controller", c.controller, "replay: the reference itself as PD targets (zero residual)",
+        Choices{{"replay"}});
+  v.key("splits", c.splits, "splits to evaluate; [] = all in the file");
+}
+
+template <class V>
 void visit(V& v, ExperimentConfig& c) {
   v.key("experiment", c.experiment, "the experiment's name");
   v.key("run_dir", c.run_dir, "where results go; '' = runs/<experiment>");
   v.section("plugins", c.plugins, "which plugins the experiment uses");
   v.section("scene", c.scene, "the simulated scene");
   v.section("simulate", c.simulate, "the `simulate` stage");
+  v.section("references", c.references, "the kinematic references");
+  v.section("generate", c.generate, "the `generate` stage: a synthetic benchmark");
+  v.section("env", c.env, "the batched tracking environment");
+  v.section("eval", c.eval, "the `eval` stage");
 }
 
 // ============================================================================================
@@ -356,6 +427,10 @@ void check_semantics(ExperimentConfig& c, const std::string& base_dir) {
     fail("scene.object.orientation", "expected a unit quaternion (w, x, y, z), its norm is " +
                                          number_text(std::sqrt(norm)));
   if (c.simulate.threads > c.simulate.worlds) c.simulate.threads = c.simulate.worlds;
+  if (c.generate.frames_min > c.generate.frames_max)
+    fail("generate.frames_min", "must not exceed generate.frames_max (" + std::to_string(c.generate.frames_max) + ")");
+  if (c.generate.approach_frames + c.generate.close_frames + 30 > c.generate.frames_min)
+    fail("generate.frames_min", "must leave at least 30 manipulation frames after the approach and the closing");
   if (c.run_dir.empty()) c.run_dir = "runs/" + c.experiment;
   if (c.experiment.empty() || c.experiment.find('/') != std::string::npos)
     fail("experiment", "expected a non-empty name without '/'");

@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "core/residual_action.hpp"
+#include "core/reward.hpp"
+
 namespace dt {
 
 struct PluginsConfig {
@@ -78,12 +81,49 @@ struct SimulateConfig {
   std::string export_native;  // write the engine's own model file here (relative to run_dir)
 };
 
+// Where the experiment's kinematic references live (written by `generate`, read by `eval`).
+struct ReferencesConfig {
+  std::string path = "data/benchmark.h5";  // relative to the working directory
+};
+
+// The synthetic benchmark (`dextrack generate`).
+struct GenerateConfig {
+  unsigned seed = 1;
+  unsigned train = 120, s0 = 30, s1 = 30, s2 = 30, s3 = 30;  // sequences per split
+  unsigned instances_seen = 3;   // object instances per seen category (train, S0, S2)
+  unsigned instances_novel = 2;  // new instances per category for S1 and S3
+  unsigned frames_min = 150, frames_max = 300;
+  unsigned approach_frames = 30, close_frames = 20;
+  double jitter_qpos = 0.0;       // std of Gaussian noise on every hand joint, per frame (rad or m)
+  double jitter_object = 0.0;     // std of noise on the object position, per frame (m)
+  double penetration = 0.0;       // push the grasp this far into the object (m), like mocap error
+  double max_penetration = 0.005; // a synthesised grasp deeper than this is rejected (m)
+};
+
+struct EnvConfig {
+  unsigned worlds = 16;
+  unsigned threads = 2;
+  ResidualActionConfig action;
+  RewardConfig reward;
+  bool early_termination = false;
+  double early_termination_distance = 0.2;  // m of object position error
+};
+
+struct EvalConfig {
+  std::string controller = "replay";
+  std::vector<std::string> splits;  // [] = every split in the file
+};
+
 struct ExperimentConfig {
   std::string experiment = "experiment";
   std::string run_dir;  // default runs/<experiment>
   PluginsConfig plugins;
   SceneConfig scene;
   SimulateConfig simulate;
+  ReferencesConfig references;
+  GenerateConfig generate;
+  EnvConfig env;
+  EvalConfig eval;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 namespace dt {
 
@@ -47,6 +49,22 @@ inline Eigen::Quaterniond quat_from_wrist_euler(double a, double b, double c) {
   return (Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(b, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(c, Eigen::Vector3d::UnitZ()))
       .normalized();
+}
+
+}  // namespace dt
+
+namespace dt {
+
+// The inverse of quat_from_wrist_euler: angles (a, b, c) with R = Rx(a) Ry(b) Rz(c), each moved
+// by a multiple of 2 pi to lie nearest `near` (so a trajectory stays continuous).
+inline Eigen::Vector3d wrist_euler_from_quat(const Eigen::Quaterniond& q, const Eigen::Vector3d& near) {
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  const double a = std::atan2(-R(1, 2), R(2, 2));
+  const double c = std::atan2(-R(0, 1), R(0, 0));
+  Eigen::Vector3d e(a, b, c);
+  for (int k = 0; k < 3; ++k) e[k] = near[k] + std::remainder(e[k] - near[k], 2.0 * M_PI);
+  return e;
 }
 
 }  // namespace dt

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/mesh.hpp"
+#include "core/object_model.hpp"
 
 namespace dt {
 namespace {
@@ -208,69 +209,30 @@ class HandBuilder {
   std::vector<int> finger_bodies_;
 };
 
-// Solid primitives: volume and inertia per unit density about the centre.
-struct Solid {
-  double volume;
-  Eigen::Vector3d inertia_diag;
-};
-
-Solid solid(int type, const Eigen::Vector3d& s) {
-  const double r = s[0], h = s[1];
-  switch (type) {
-    case DT_GEOM_BOX: {
-      const double v = 8 * s.prod();
-      return {v, v / 3 * Eigen::Vector3d(s[1] * s[1] + s[2] * s[2], s[0] * s[0] + s[2] * s[2], s[0] * s[0] + s[1] * s[1])};
-    }
-    case DT_GEOM_SPHERE: {
-      const double v = 4.0 / 3.0 * kPi * r * r * r;
-      return {v, Eigen::Vector3d::Constant(0.4 * v * r * r)};
-    }
-    case DT_GEOM_CYLINDER: {
-      const double v = kPi * r * r * 2 * h;
-      const double ixx = v * (3 * r * r + 4 * h * h) / 12;
-      return {v, Eigen::Vector3d(ixx, ixx, v * r * r / 2)};
-    }
-    case DT_GEOM_CAPSULE: {
-      const double vc = kPi * r * r * 2 * h, vs = 4.0 / 3.0 * kPi * r * r * r;
-      const double ixx = vc * (4 * h * h / 12 + r * r / 4) + vs * (0.4 * r * r + h * h + 0.75 * h * r);
-      return {vc + vs, Eigen::Vector3d(ixx, ixx, vc * r * r / 2 + vs * 0.4 * r * r)};
-    }
-    default: throw Error("no solid formula for geom type " + std::to_string(type));
-  }
-}
-
-void add_object(Scene& scene, const ObjectConfig& o) {
+void add_object(Scene& scene, const ObjectModel& o, const Pose& pose) {
   Body b;
   b.name = "object";
   b.role = DT_BODY_OBJECT;
   b.joint.type = DT_JOINT_FREE;
-  b.pose.position = Eigen::Vector3d(o.position[0], o.position[1], o.position[2]);
-  b.pose.rotation = Eigen::Quaterniond(o.orientation[0], o.orientation[1], o.orientation[2], o.orientation[3]).normalized();
-  Geom g;
-  g.collision_group = DT_COLLISION_OBJECT;
-  g.friction = o.friction;
-  if (o.shape == "mesh") {
-    const TriangleMesh mesh = load_obj(o.mesh, o.mesh_scale);
-    MassProperties mp;
-    try {
-      mp = mass_properties(mesh);
-    } catch (const InputError& e) {
-      throw InputError(o.mesh + ": " + e.what());
-    }
+  b.pose = pose;
+  o.mass_properties(b.mass, b.com, b.inertia);
+  if (!o.mesh_vertices.empty()) {
+    Geom g;
     g.type = DT_GEOM_CONVEX_MESH;
-    for (const Eigen::Vector3d& v : mesh.vertices) g.mesh_vertices.insert(g.mesh_vertices.end(), {v.x(), v.y(), v.z()});
-    b.mass = o.density * mp.volume;
-    b.com = mp.centroid;
-    b.inertia = o.density * mp.inertia_per_density;
-  } else {
-    g.type = o.shape == "box" ? DT_GEOM_BOX : o.shape == "sphere" ? DT_GEOM_SPHERE
-             : o.shape == "cylinder" ? DT_GEOM_CYLINDER : DT_GEOM_CAPSULE;
-    for (std::size_t i = 0; i < o.size.size() && i < 3; ++i) g.size[static_cast<Eigen::Index>(i)] = o.size[i];
-    const Solid s = solid(g.type, g.size);
-    b.mass = o.density * s.volume;
-    b.inertia = (o.density * s.inertia_diag).asDiagonal();
+    g.collision_group = DT_COLLISION_OBJECT;
+    g.friction = o.friction;
+    g.mesh_vertices = o.mesh_vertices;
+    b.geoms.push_back(std::move(g));
   }
-  b.geoms.push_back(std::move(g));
+  for (const ObjectPart& p : o.parts) {
+    Geom g;
+    g.type = p.type;
+    g.collision_group = DT_COLLISION_OBJECT;
+    g.friction = o.friction;
+    g.size = p.size;
+    g.pose = p.pose;
+    b.geoms.push_back(std::move(g));
+  }
   scene.bodies.push_back(std::move(b));
   scene.object_body = static_cast<int>(scene.bodies.size()) - 1;
 }
@@ -305,6 +267,14 @@ std::vector<std::string> dof_names(const HandDescription& hand) {
 }
 
 Scene build_scene(const HandDescription& hand, const SceneConfig& config) {
+  const ObjectConfig& o = config.object;
+  const Pose pose{Eigen::Vector3d(o.position[0], o.position[1], o.position[2]),
+                  Eigen::Quaterniond(o.orientation[0], o.orientation[1], o.orientation[2], o.orientation[3]).normalized()};
+  return build_scene(hand, config, object_from_config(o), pose);
+}
+
+Scene build_scene(const HandDescription& hand, const SceneConfig& config, const ObjectModel& object,
+                  const Pose& object_pose) {
   Scene scene;
   scene.timestep_s = config.timestep_s;
   scene.substeps = config.substeps;
@@ -331,7 +301,7 @@ Scene build_scene(const HandDescription& hand, const SceneConfig& config) {
     scene.hand_initial_qpos[d] = std::clamp(scene.hand_initial_qpos[d], j.lower, j.upper);
   }
 
-  add_object(scene, config.object);
+  add_object(scene, object, object_pose);
   if (config.table.enabled) add_table(scene, config.table);
   return scene;
 }

@@ -4,6 +4,7 @@
 
 #include "core/config.hpp"
 #include "core/hand.hpp"
+#include "core/object_model.hpp"
 #include "core/scene.hpp"
 
 namespace dt {
@@ -12,7 +13,10 @@ namespace dt {
 HandDescription with_overrides(HandDescription hand, const HandConfig& config);
 
 // Throws InputError (bad URDF, missing joint or link, bad mesh) naming what is wrong.
+// The object comes from config.object, or is given (references bring their own objects).
 Scene build_scene(const HandDescription& hand, const SceneConfig& config);
+Scene build_scene(const HandDescription& hand, const SceneConfig& config, const ObjectModel& object,
+                  const Pose& object_pose);
 
 // Names of the 6 wrist DoF, then the finger joints: the hand DoF order.
 std::vector<std::string> dof_names(const HandDescription& hand);

@@ -12,6 +12,7 @@ PACKAGES=(
   libeigen3-dev                           # math
   libtbb-dev                              # parallel worlds
   libcli11-dev nlohmann-json3-dev         # CLI, JSON outputs
+  libhdf5-dev                             # reference datasets
   catch2                                  # tests
 )
 

@@ -1,0 +1,48 @@
+// The `eval` stage: a controller tracks every sequence of the chosen splits in the batched
+// environment; the paper's metrics per sequence and per split go to metrics.json and a table.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "core/experiment.hpp"
+#include "core/metrics.hpp"
+#include "core/reference.hpp"
+
+namespace dt {
+
+// A controller maps observations to actions in [-1, 1] (worlds x dofs). Learned controllers come
+// with the learning issue; replay is the open-loop baseline they must beat.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual std::string name() const = 0;
+  virtual void act(const double* observations, std::size_t worlds, std::size_t observation_dim, double* actions,
+                   std::size_t dofs) = 0;
+};
+
+// Zero residual: the PD targets are the reference itself.
+class ReplayController : public Controller {
+ public:
+  std::string name() const override { return "replay"; }
+  void act(const double*, std::size_t worlds, std::size_t, double* actions, std::size_t dofs) override;
+};
+
+struct EvalResult {
+  std::string controller;
+  std::vector<SequenceMetrics> sequences;
+  std::vector<SplitMetrics> splits;
+};
+
+ReferenceSet load_experiment_references(const Experiment& experiment);
+EvalResult evaluate(const Experiment& experiment, const ReferenceSet& references,
+                    const std::vector<const Reference*>& sequences, Controller& controller);
+
+// The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
+std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);
+
+std::string metrics_json(const EvalResult& result, const Experiment& experiment);
+void print_metrics_table(const EvalResult& result, std::ostream& out);
+
+}  // namespace dt

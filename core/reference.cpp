@@ -1,0 +1,405 @@
+#include "core/reference.hpp"
+
+#include <dextrack/dt_scene.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+
+namespace dt {
+namespace {
+
+constexpr const char* kSchema = "dextrack.references";
+constexpr int kSchemaVersion = 1;
+
+// --- a thin RAII layer over the HDF5 C API -----------------------------------------------------
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void quiet_hdf5() {
+  static const bool done = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become our exceptions, not stderr spam
+    return true;
+  }();
+  (void)done;
+}
+
+Handle string_type(std::size_t length) {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t.get(), std::max<std::size_t>(1, length));
+  H5Tset_strpad(t.get(), H5T_STR_NULLTERM);
+  return t;
+}
+
+void write_attr(hid_t loc, const char* name, const std::string& value) {
+  Handle type = string_type(value.size() + 1);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), type.get(), value.c_str()) < 0)
+    throw Error(std::string("HDF5: cannot write attribute ") + name);
+}
+
+void write_attr(hid_t loc, const char* name, double value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value) < 0)
+    throw Error(std::string("HDF5: cannot write attribute ") + name);
+}
+
+void write_attr(hid_t loc, const char* name, const std::vector<std::string>& values) {
+  std::size_t width = 1;
+  for (const auto& v : values) width = std::max(width, v.size() + 1);
+  std::vector<char> buffer(width * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i) std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<long>(i * width));
+  Handle type = string_type(width);
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), type.get(), buffer.data()) < 0)
+    throw Error(std::string("HDF5: cannot write attribute ") + name);
+}
+
+template <class T>
+void write_dataset(hid_t loc, const char* name, const std::vector<T>& data, const std::vector<hsize_t>& dims) {
+  const hid_t file_type = std::is_same<T, double>::value ? H5T_IEEE_F64LE : H5T_STD_I32LE;
+  const hid_t mem_type = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  Handle set(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!set.ok() || H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw Error(std::string("HDF5: cannot write dataset ") + name);
+}
+
+Handle create_group(hid_t loc, const std::string& name) {
+  Handle g(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!g.ok()) throw Error("HDF5: cannot create group " + name);
+  return g;
+}
+
+// --- reading, with every failure naming where it happened ---------------------------------------
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw InputError(file_ + ": " + where + ": " + what);
+  }
+
+  bool has_attr(hid_t loc, const char* name) const { return H5Aexists(loc, name) > 0; }
+
+  std::string attr_string(hid_t loc, const char* name, const std::string& where) const {
+    if (!has_attr(loc, name)) fail(where, std::string("missing attribute '") + name + "'");
+    Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+    Handle type(H5Aget_type(attr.get()), H5Tclose);
+    if (H5Tget_class(type.get()) != H5T_STRING) fail(where, std::string("attribute '") + name + "' is not a string");
+    if (H5Tis_variable_str(type.get()) > 0) {
+      char* value = nullptr;
+      Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+      H5Tset_size(mem.get(), H5T_VARIABLE);
+      if (H5Aread(attr.get(), mem.get(), &value) < 0) fail(where, std::string("cannot read '") + name + "'");
+      std::string out = value ? value : "";
+      H5free_memory(value);
+      return out;
+    }
+    std::vector<char> buffer(H5Tget_size(type.get()) + 1, '\0');
+    if (H5Aread(attr.get(), type.get(), buffer.data()) < 0) fail(where, std::string("cannot read '") + name + "'");
+    return std::string(buffer.data());
+  }
+
+  double attr_double(hid_t loc, const char* name, const std::string& where) const {
+    if (!has_attr(loc, name)) fail(where, std::string("missing attribute '") + name + "'");
+    Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+    double v = 0;
+    if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0) fail(where, std::string("attribute '") + name + "' is not a number");
+    return v;
+  }
+
+  std::vector<std::string> attr_strings(hid_t loc, const char* name, const std::string& where) const {
+    if (!has_attr(loc, name)) fail(where, std::string("missing attribute '") + name + "'");
+    Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+    Handle type(H5Aget_type(attr.get()), H5Tclose);
+    Handle space(H5Aget_space(attr.get()), H5Sclose);
+    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+    if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+      fail(where, std::string("attribute '") + name + "' must be an array of fixed-length strings");
+    const std::size_t width = H5Tget_size(type.get());
+    std::vector<char> buffer(width * static_cast<std::size_t>(n) + 1, '\0');
+    if (H5Aread(attr.get(), type.get(), buffer.data()) < 0) fail(where, std::string("cannot read '") + name + "'");
+    std::vector<std::string> out;
+    for (hssize_t i = 0; i < n; ++i) {
+      const char* s = buffer.data() + static_cast<std::size_t>(i) * width;
+      out.emplace_back(s, strnlen(s, width));
+    }
+    return out;
+  }
+
+  // A dataset of doubles (or ints, converted) whose trailing dimensions must equal `tail`.
+  std::vector<double> dataset(hid_t loc, const char* name, const std::vector<hsize_t>& tail, hsize_t& rows,
+                              const std::string& where, bool required = true) const {
+    if (H5Lexists(loc, name, H5P_DEFAULT) <= 0) {
+      if (required) fail(where, std::string("missing dataset '") + name + "'");
+      rows = 0;
+      return {};
+    }
+    Handle set(H5Dopen2(loc, name, H5P_DEFAULT), H5Dclose);
+    Handle space(H5Dget_space(set.get()), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    std::ostringstream want;
+    want << "(T";
+    for (hsize_t d : tail) want << ", " << d;
+    want << ")";
+    bool shape_ok = dims.size() == tail.size() + 1;
+    for (std::size_t i = 0; shape_ok && i < tail.size(); ++i) shape_ok = dims[i + 1] == tail[i];
+    if (!shape_ok) {
+      std::ostringstream got;
+      got << "(";
+      for (std::size_t i = 0; i < dims.size(); ++i) got << (i ? ", " : "") << dims[i];
+      got << ")";
+      fail(where, std::string(name) + ": expected shape " + want.str() + ", got " + got.str());
+    }
+    rows = dims[0];
+    std::size_t n = 1;
+    for (hsize_t d : dims) n *= d;
+    std::vector<double> out(n);
+    if (n > 0 && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+      fail(where, std::string(name) + ": not numeric");
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(out[i]))
+        fail(where, std::string(name) + ": value " + std::to_string(out[i]) + " at row " +
+                        std::to_string(i / std::max<std::size_t>(1, n / std::max<hsize_t>(1, rows))) +
+                        " is not finite");
+    return out;
+  }
+
+  std::vector<std::string> children(hid_t group) const {
+    std::vector<std::string> names;
+    H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+               [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+                 static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+                 return 0;
+               },
+               &names);
+    return names;
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+Pose Reference::object_pose(std::size_t t) const {
+  const double* p = object_pos.data() + 3 * t;
+  const double* q = object_quat.data() + 4 * t;
+  return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
+}
+
+const ObjectModel& ReferenceSet::object(const std::string& id) const {
+  const auto it = objects.find(id);
+  if (it == objects.end()) throw InputError("no object '" + id + "' in the reference set");
+  return it->second;
+}
+
+std::vector<const Reference*> ReferenceSet::split(const std::string& name) const {
+  std::vector<const Reference*> out;
+  for (const Reference& r : sequences)
+    if (r.split == name) out.push_back(&r);
+  return out;
+}
+
+std::vector<std::string> ReferenceSet::split_names() const {
+  std::vector<std::string> out;
+  for (const Reference& r : sequences)
+    if (std::find(out.begin(), out.end(), r.split) == out.end()) out.push_back(r.split);
+  return out;
+}
+
+void write_references(const std::string& path, const ReferenceSet& set) {
+  quiet_hdf5();
+  const std::filesystem::path target(path);
+  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  try {
+    Handle file(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) throw Error(path + ": cannot create the file");
+    write_attr(file.get(), "schema", std::string(kSchema));
+    write_attr(file.get(), "version", static_cast<double>(kSchemaVersion));
+    write_attr(file.get(), "hand", set.hand);
+    write_attr(file.get(), "dof_names", set.dof_names);
+    Handle objects = create_group(file.get(), "objects");
+    for (const auto& [id, o] : set.objects) {
+      Handle g = create_group(objects.get(), id);
+      write_attr(g.get(), "category", o.category);
+      write_attr(g.get(), "density", o.density);
+      write_attr(g.get(), "friction", o.friction);
+      std::vector<double> parts;
+      for (const ObjectPart& p : o.parts) {
+        const Eigen::Quaterniond& q = p.pose.rotation;
+        parts.insert(parts.end(), {static_cast<double>(p.type), p.size[0], p.size[1], p.size[2], p.pose.position[0],
+                                   p.pose.position[1], p.pose.position[2], q.w(), q.x(), q.y(), q.z()});
+      }
+      write_dataset(g.get(), "parts", parts, {o.parts.size(), 11});
+      if (!o.mesh_vertices.empty()) {
+        write_dataset(g.get(), "mesh_vertices", o.mesh_vertices, {o.mesh_vertices.size() / 3, 3});
+        write_dataset(g.get(), "mesh_faces", o.mesh_faces, {o.mesh_faces.size() / 3, 3});
+      }
+    }
+    Handle sequences = create_group(file.get(), "sequences");
+    for (const Reference& r : set.sequences) {
+      Handle g = create_group(sequences.get(), r.name);
+      write_attr(g.get(), "object_id", r.object_id);
+      write_attr(g.get(), "motion", r.motion);
+      write_attr(g.get(), "split", r.split);
+      write_attr(g.get(), "fps", r.fps);
+      const hsize_t T = r.frames();
+      write_dataset(g.get(), "hand_qpos", r.hand_qpos, {T, r.dofs});
+      write_dataset(g.get(), "object_pos", r.object_pos, {T, 3});
+      write_dataset(g.get(), "object_quat", r.object_quat, {T, 4});
+      if (!r.mano.empty()) write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3});
+    }
+  } catch (...) {
+    std::remove(temp.c_str());
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::remove(temp.c_str());
+    throw Error(path + ": cannot rename the temporary file into place: " + ec.message());
+  }
+}
+
+ReferenceSet read_references(const std::string& path, const ReadOptions& options) {
+  quiet_hdf5();
+  const Reader rd(path);
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such reference file");
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw InputError(path + ": not an HDF5 file");
+  const std::string schema = rd.attr_string(file.get(), "schema", "/");
+  if (schema != kSchema) rd.fail("/", "schema is '" + schema + "', expected '" + kSchema + "'");
+  const double version = rd.attr_double(file.get(), "version", "/");
+  if (version != kSchemaVersion)
+    rd.fail("/", "schema version " + std::to_string(version) + ", this reader knows version " +
+                     std::to_string(kSchemaVersion));
+  ReferenceSet set;
+  set.hand = rd.attr_string(file.get(), "hand", "/");
+  if (!options.expected_hand.empty() && set.hand != options.expected_hand)
+    rd.fail("/", "references are for hand '" + set.hand + "', the experiment uses '" + options.expected_hand + "'");
+  set.dof_names = rd.attr_strings(file.get(), "dof_names", "/");
+  const std::size_t dofs = set.dof_names.size();
+  if (options.limits && options.limits->lower.size() != dofs)
+    rd.fail("/", "dof_names has " + std::to_string(dofs) + " entries, the hand has " +
+                     std::to_string(options.limits->lower.size()) + " DoF");
+
+  if (H5Lexists(file.get(), "objects", H5P_DEFAULT) <= 0) rd.fail("/", "missing group 'objects'");
+  Handle objects(H5Gopen2(file.get(), "objects", H5P_DEFAULT), H5Gclose);
+  for (const std::string& id : rd.children(objects.get())) {
+    const std::string where = "object '" + id + "'";
+    Handle g(H5Gopen2(objects.get(), id.c_str(), H5P_DEFAULT), H5Gclose);
+    ObjectModel o;
+    o.id = id;
+    o.category = rd.attr_string(g.get(), "category", where);
+    o.density = rd.attr_double(g.get(), "density", where);
+    o.friction = rd.attr_double(g.get(), "friction", where);
+    if (!(o.density > 0)) rd.fail(where, "density must be positive");
+    hsize_t rows = 0;
+    const std::vector<double> parts = rd.dataset(g.get(), "parts", {11}, rows, where);
+    for (hsize_t i = 0; i < rows; ++i) {
+      const double* p = parts.data() + 11 * i;
+      ObjectPart part;
+      part.type = static_cast<int>(p[0]);
+      if (part.type < DT_GEOM_SPHERE || part.type > DT_GEOM_CYLINDER)
+        rd.fail(where, "parts row " + std::to_string(i) + ": unknown primitive type " + std::to_string(p[0]));
+      part.size = Eigen::Vector3d(p[1], p[2], p[3]);
+      part.pose.position = Eigen::Vector3d(p[4], p[5], p[6]);
+      part.pose.rotation = Eigen::Quaterniond(p[7], p[8], p[9], p[10]).normalized();
+      o.parts.push_back(part);
+    }
+    hsize_t nv = 0, nf = 0;
+    o.mesh_vertices = rd.dataset(g.get(), "mesh_vertices", {3}, nv, where, false);
+    const std::vector<double> faces = rd.dataset(g.get(), "mesh_faces", {3}, nf, where, !o.mesh_vertices.empty());
+    for (double f : faces) {
+      if (f < 0 || f >= static_cast<double>(nv)) rd.fail(where, "mesh_faces: index out of range");
+      o.mesh_faces.push_back(static_cast<int>(f));
+    }
+    if (o.parts.empty() && o.mesh_vertices.empty()) rd.fail(where, "has neither parts nor a mesh");
+    set.objects[id] = std::move(o);
+  }
+
+  if (H5Lexists(file.get(), "sequences", H5P_DEFAULT) <= 0) rd.fail("/", "missing group 'sequences'");
+  Handle sequences(H5Gopen2(file.get(), "sequences", H5P_DEFAULT), H5Gclose);
+  for (const std::string& name : rd.children(sequences.get())) {
+    const std::string where = "sequence '" + name + "'";
+    Handle g(H5Gopen2(sequences.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    Reference r;
+    r.name = name;
+    r.dofs = dofs;
+    r.object_id = rd.attr_string(g.get(), "object_id", where);
+    if (!set.objects.count(r.object_id)) rd.fail(where, "object_id '" + r.object_id + "' is not in /objects");
+    r.motion = rd.has_attr(g.get(), "motion") ? rd.attr_string(g.get(), "motion", where) : "";
+    r.split = rd.has_attr(g.get(), "split") ? rd.attr_string(g.get(), "split", where) : "all";
+    r.fps = rd.attr_double(g.get(), "fps", where);
+    if (std::abs(r.fps - options.fps) > 1e-9)
+      rd.fail(where, "fps is " + std::to_string(r.fps) + ", the experiment runs at " + std::to_string(options.fps) +
+                         " (resample the references)");
+    hsize_t T = 0, t2 = 0, t3 = 0, t4 = 0;
+    r.hand_qpos = rd.dataset(g.get(), "hand_qpos", {dofs}, T, where);
+    r.object_pos = rd.dataset(g.get(), "object_pos", {3}, t2, where);
+    r.object_quat = rd.dataset(g.get(), "object_quat", {4}, t3, where);
+    r.mano = rd.dataset(g.get(), "mano_keypoints", {21, 3}, t4, where, false);
+    if (T < 2) rd.fail(where, "needs at least 2 frames");
+    if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T))
+      rd.fail(where, "datasets disagree on the number of frames (hand_qpos has " + std::to_string(T) + ")");
+    for (hsize_t t = 0; t < T; ++t) {
+      double* q = r.object_quat.data() + 4 * t;
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      if (std::abs(norm - 1.0) > 1e-3)
+        rd.fail(where, "object_quat: frame " + std::to_string(t) + " is not a unit quaternion (norm " +
+                           std::to_string(norm) + ")");
+      for (int k = 0; k < 4; ++k) q[k] /= norm;
+    }
+    if (options.limits) {
+      // Policy: values outside the hand's limits are clamped, with one warning per sequence.
+      std::size_t clamped = 0;
+      std::string first;
+      for (hsize_t t = 0; t < T; ++t)
+        for (std::size_t d = 0; d < dofs; ++d) {
+          double& v = r.hand_qpos[t * dofs + d];
+          const double c = std::clamp(v, options.limits->lower[d], options.limits->upper[d]);
+          if (c != v && clamped++ == 0)
+            first = "frame " + std::to_string(t) + " " + set.dof_names[d] + " = " + std::to_string(v);
+          v = c;
+        }
+      if (clamped > 0)
+        log::write(log::Level::warning, "references",
+                   path + ": " + where + ": hand_qpos: clamped " + std::to_string(clamped) +
+                       " value(s) into the joint limits (first: " + first + ")");
+    }
+    set.sequences.push_back(std::move(r));
+  }
+  return set;
+}
+
+}  // namespace dt

@@ -1,0 +1,232 @@
+#include "core/tracking_env.hpp"
+
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include "core/error.hpp"
+#include "core/scene_builder.hpp"
+
+namespace dt {
+
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 6 * dofs + 13 * fingertips + 29; }
+
+struct TrackingEnv::Slot {
+  std::unique_ptr<World> world;
+  std::string object_id;
+  const Reference* reference = nullptr;
+  const double* baseline = nullptr;  // frames x dofs
+  std::size_t t = 0;
+  bool done = true;
+  std::vector<double> cum, target, previous_action, reset_qpos;
+  WorldState state{0, 0};
+  std::vector<Eigen::Vector3d> tips, previous_tips;
+  std::vector<Eigen::Quaterniond> tip_rotations, previous_tip_rotations;
+  Eigen::Vector3d palm = Eigen::Vector3d::Zero();
+  MetricsAccumulator metrics;
+  double episode_reward = 0;
+};
+
+namespace {
+
+std::vector<double> limits(const Scene& scene, bool upper) {
+  std::vector<double> out;
+  for (int b : scene.hand_dofs) {
+    const Joint& j = scene.bodies[static_cast<std::size_t>(b)].joint;
+    out.push_back(upper ? j.upper : j.lower);
+  }
+  return out;
+}
+
+Pose body_pose(const WorldState& s, int body) { return pose_from7(s.body_poses.data() + 7 * body); }
+
+}  // namespace
+
+TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& references)
+    : experiment_(experiment),
+      references_(references),
+      config_(experiment.config.env),
+      dofs_(experiment.scene.dof_count()),
+      obs_dim_(observation_size(dofs_, experiment.hand.fingertips.size())),
+      control_dt_(experiment.scene.timestep_s * experiment.scene.substeps),
+      substeps_(experiment.scene.substeps),
+      action_rule_(config_.action, control_dt_, limits(experiment.scene, false), limits(experiment.scene, true)) {
+  const Scene& scene = experiment.scene;
+  for (const LinkPoint& p : experiment.hand.fingertips) {
+    const LinkFrame& f = scene.link(p.link);
+    tips_.push_back({f.body, f.in_body * Pose{p.offset, Eigen::Quaterniond::Identity()}});
+  }
+  const LinkFrame& pf = scene.link(experiment.hand.palm_center.link);
+  palm_ = {pf.body, pf.in_body * Pose{experiment.hand.palm_center.offset, Eigen::Quaterniond::Identity()}};
+  slots_.resize(config_.worlds);
+  for (Slot& s : slots_) {
+    s.cum.assign(dofs_, 0.0);
+    s.target.assign(dofs_, 0.0);
+    s.previous_action.assign(dofs_, 0.0);
+    s.reset_qpos.assign(dofs_, 0.0);
+    s.state = WorldState(dofs_, scene.bodies.size());
+    s.tips.assign(tips_.size(), Eigen::Vector3d::Zero());
+    s.previous_tips = s.tips;
+    s.tip_rotations.assign(tips_.size(), Eigen::Quaterniond::Identity());
+    s.previous_tip_rotations = s.tip_rotations;
+  }
+  observations_.assign(slots_.size() * obs_dim_, 0.0);
+  rewards_.assign(slots_.size(), 0.0);
+  arena_ = std::make_unique<oneapi::tbb::task_arena>(static_cast<int>(std::max(1u, config_.threads)));
+}
+
+TrackingEnv::~TrackingEnv() = default;
+
+std::size_t TrackingEnv::worlds() const { return slots_.size(); }
+bool TrackingEnv::done(std::size_t world) const { return slots_[world].done; }
+bool TrackingEnv::active(std::size_t world) const { return slots_[world].reference != nullptr; }
+const Reference* TrackingEnv::reference(std::size_t world) const { return slots_[world].reference; }
+std::size_t TrackingEnv::frame(std::size_t world) const { return slots_[world].t; }
+double TrackingEnv::episode_reward(std::size_t world) const { return slots_[world].episode_reward; }
+const WorldState& TrackingEnv::state(std::size_t world) const { return slots_[world].state; }
+
+std::shared_ptr<PhysicsModel> TrackingEnv::model_for(const std::string& object_id) {
+  auto it = models_.find(object_id);
+  if (it != models_.end()) return it->second;
+  const ObjectModel& object = references_.object(object_id);
+  const Scene scene = build_scene(experiment_.hand, experiment_.config.scene, object, Pose{});
+  auto model = PhysicsModel::compile(experiment_.physics, scene);
+  models_[object_id] = model;
+  return model;
+}
+
+void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, const double* baseline) {
+  Slot& s = slots_.at(i);
+  if (ref.dofs != dofs_) throw Error("reference '" + ref.name + "' has " + std::to_string(ref.dofs) + " DoF, the hand " + std::to_string(dofs_));
+  if (frame + 1 >= ref.frames()) throw Error("reference '" + ref.name + "': cannot start at its last frame");
+  if (!s.world || s.object_id != ref.object_id) {
+    s.world.reset();
+    s.world = model_for(ref.object_id)->create_world();
+    s.object_id = ref.object_id;
+  }
+  s.reference = &ref;
+  s.baseline = baseline ? baseline : ref.hand_qpos.data();
+  s.t = frame;
+  s.done = false;
+  s.episode_reward = 0;
+  s.metrics = MetricsAccumulator{};
+  std::fill(s.cum.begin(), s.cum.end(), 0.0);
+  std::fill(s.previous_action.begin(), s.previous_action.end(), 0.0);
+  std::copy(ref.qpos(frame), ref.qpos(frame) + dofs_, s.reset_qpos.begin());
+  double object[7];
+  pose_to7(ref.object_pose(frame), object);
+  s.world->reset(s.reset_qpos, object);
+  s.world->read(s.state, false);
+  update_tips(s, true);
+  observe(s, observations_.data() + i * obs_dim_);
+  rewards_[i] = 0;
+}
+
+void TrackingEnv::update_tips(Slot& s, bool first) {
+  for (std::size_t k = 0; k < tips_.size(); ++k) {
+    s.previous_tips[k] = s.tips[k];
+    s.previous_tip_rotations[k] = s.tip_rotations[k];
+    const Pose p = body_pose(s.state, tips_[k].body) * tips_[k].in_body;
+    s.tips[k] = p.position;
+    s.tip_rotations[k] = p.rotation;
+    if (first) {
+      s.previous_tips[k] = s.tips[k];
+      s.previous_tip_rotations[k] = s.tip_rotations[k];
+    }
+  }
+  s.palm = (body_pose(s.state, palm_.body) * palm_.in_body).position;
+}
+
+void TrackingEnv::step(const double* actions) {
+  arena_->execute([&] {
+    oneapi::tbb::parallel_for(std::size_t{0}, slots_.size(), [&](std::size_t i) {
+      Slot& s = slots_[i];
+      if (s.done || s.reference == nullptr) {
+        rewards_[i] = 0;
+        return;
+      }
+      step_world(s, actions + i * dofs_);
+    });
+  });
+}
+
+void TrackingEnv::step_world(Slot& s, const double* action) {
+  const Reference& ref = *s.reference;
+  const std::size_t next = s.t + 1;
+  const double* baseline_next = s.baseline + next * dofs_;
+  action_rule_.apply(baseline_next, action, s.cum.data(), s.target.data());
+  std::copy(action, action + dofs_, s.previous_action.begin());
+  s.world->set_targets(s.target.data(), dofs_);
+  s.world->step(substeps_);
+  s.world->read(s.state, false);
+  update_tips(s, false);
+
+  const Pose object = pose_from7(s.state.object_pose);
+  const Pose object_ref = ref.object_pose(next);
+  RewardInput in{s.state.hand_qpos.data(), ref.qpos(next), dofs_, s.tips.data(), s.tips.size(), s.palm, object, object_ref};
+  const RewardTerms r = tracking_reward(config_.reward, in);
+  const double reward = r.total();
+  s.episode_reward += reward;
+  s.metrics.add(object, object_ref, s.state.hand_qpos.data(), ref.qpos(next), dofs_);
+  s.t = next;
+  s.done = s.t + 1 >= ref.frames() || (config_.early_termination && r.object_error >= config_.early_termination_distance);
+  const std::size_t i = static_cast<std::size_t>(&s - slots_.data());
+  observe(s, observations_.data() + i * obs_dim_);
+  rewards_[i] = reward;
+}
+
+void TrackingEnv::observe(Slot& s, double* o) const {
+  const Reference& ref = *s.reference;
+  const WorldState& st = s.state;
+  const std::size_t next = std::min(s.t + 1, ref.frames() - 1);
+  const double* ref_next = ref.qpos(next);
+  const double inv_dt = 1.0 / control_dt_;
+  auto put = [&](double v) { *o++ = v; };
+  auto put3 = [&](const Eigen::Vector3d& v) {
+    put(v.x());
+    put(v.y());
+    put(v.z());
+  };
+  auto put4 = [&](const Eigen::Quaterniond& q) {
+    put(q.w());
+    put(q.x());
+    put(q.y());
+    put(q.z());
+  };
+  for (std::size_t d = 0; d < dofs_; ++d) put(st.hand_qpos[d]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(0.2 * st.hand_qvel[d]);
+  for (std::size_t k = 0; k < s.tips.size(); ++k) {
+    put3(s.tips[k]);
+    put4(s.tip_rotations[k]);
+    put3((s.tips[k] - s.previous_tips[k]) * inv_dt);
+    put3(2.0 * inv_dt * (s.tip_rotations[k] * s.previous_tip_rotations[k].conjugate()).vec());
+  }
+  put3(s.palm);
+  for (int k = 3; k < 6; ++k) put(st.hand_qpos[static_cast<std::size_t>(k)]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(s.previous_action[d]);
+  const Pose object = pose_from7(st.object_pose);
+  put3(object.position);
+  put4(object.rotation);
+  put3(Eigen::Vector3d(st.object_velocity[0], st.object_velocity[1], st.object_velocity[2]));
+  put3(0.2 * Eigen::Vector3d(st.object_velocity[3], st.object_velocity[4], st.object_velocity[5]));
+  put3(ref.object_pose(next).position - object.position);
+  put3(Eigen::Vector3d(ref_next[0] - st.hand_qpos[0], ref_next[1] - st.hand_qpos[1], ref_next[2] - st.hand_qpos[2]));
+  put4(quat_from_wrist_euler(ref_next[3], ref_next[4], ref_next[5]) *
+       quat_from_wrist_euler(st.hand_qpos[3], st.hand_qpos[4], st.hand_qpos[5]).conjugate());
+  for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d] - st.hand_qpos[d]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(s.cum[d]);
+}
+
+SequenceMetrics TrackingEnv::metrics(std::size_t world) const {
+  const Slot& s = slots_.at(world);
+  SequenceMetrics m = s.metrics.finish(default_thresholds());
+  if (s.reference) {
+    m.name = s.reference->name;
+    m.split = s.reference->split;
+    m.object = s.reference->object_id;
+    m.motion = s.reference->motion;
+  }
+  return m;
+}
+
+}  // namespace dt

@@ -1,0 +1,102 @@
+// The batched tracking environment: B worlds, each tracking one reference, stepped in parallel
+// with oneTBB. Per control step and world: the cumulative residual action on the baseline
+// (residual_action.hpp), the physics substeps, the tracking reward (reward.hpp), the termination
+// rules, the metrics' frame errors (metrics.hpp) and the next observation. Nothing in step()
+// allocates.
+//
+// Observation of one world (D = hand DoF, F = fingertips; 213 values for Allegro, D = 22, F = 4),
+// in this order:
+//   hand qpos                        D
+//   0.2 * hand qvel                  D
+//   fingertip states                 13 F  (per tip: position 3, quaternion 4, linear velocity 3,
+//                                           angular velocity 3; velocities by finite differences)
+//   palm centre position             3
+//   palm Euler angles (the wrist's)  3
+//   previous action                  D
+//   object position                  3
+//   object quaternion                4
+//   object linear velocity           3
+//   0.2 * object angular velocity    3
+//   goal - object position           3     (reference object position at t+1)
+//   delta target wrist position      3     (reference wrist at t+1 - wrist)
+//   delta target wrist rotation      4     (quaternion q_ref * q^-1)
+//   delta qpos                       D     (reference qpos at t+1 - qpos)
+//   next reference qpos              D
+//   cumulative residual              D
+//   object feature                   0     (filled by the learning issue's object encoder)
+#pragma once
+
+#include <oneapi/tbb/task_arena.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/experiment.hpp"
+#include "core/metrics.hpp"
+#include "core/physics.hpp"
+#include "core/reference.hpp"
+#include "core/residual_action.hpp"
+#include "core/reward.hpp"
+
+
+namespace dt {
+
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips);
+
+class TrackingEnv {
+ public:
+  TrackingEnv(const Experiment& experiment, const ReferenceSet& references);
+  ~TrackingEnv();
+  TrackingEnv(const TrackingEnv&) = delete;
+  TrackingEnv& operator=(const TrackingEnv&) = delete;
+
+  std::size_t worlds() const;
+  std::size_t dofs() const { return dofs_; }
+  std::size_t observation_dim() const { return obs_dim_; }
+
+  // Puts world i at frame `frame` of `reference` with a zero residual. The baseline (frames x
+  // dofs) defaults to the reference's own hand trajectory. Allocates only when the world changes
+  // object (a new physics world of that object's model).
+  void reset(std::size_t world, const Reference& reference, std::size_t frame = 0, const double* baseline = nullptr);
+  // One control step of every world that is not done; actions: worlds x dofs in [-1, 1].
+  void step(const double* actions);
+
+  const double* observations() const { return observations_.data(); }
+  const double* rewards() const { return rewards_.data(); }
+  bool done(std::size_t world) const;
+  bool active(std::size_t world) const;
+  const Reference* reference(std::size_t world) const;
+  std::size_t frame(std::size_t world) const;
+  double episode_reward(std::size_t world) const;
+  SequenceMetrics metrics(std::size_t world) const;  // of the episode so far
+  const WorldState& state(std::size_t world) const;
+
+ private:
+  struct Slot;
+  void step_world(Slot& s, const double* action);
+  void observe(Slot& s, double* out) const;
+  void update_tips(Slot& s, bool first);
+  std::shared_ptr<PhysicsModel> model_for(const std::string& object_id);
+
+  const Experiment& experiment_;
+  const ReferenceSet& references_;
+  EnvConfig config_;
+  std::size_t dofs_, obs_dim_;
+  double control_dt_;
+  unsigned substeps_;
+  ResidualAction action_rule_;
+  struct LinkRef {
+    int body;
+    Pose in_body;
+  };
+  std::vector<LinkRef> tips_;
+  LinkRef palm_;
+  std::map<std::string, std::shared_ptr<PhysicsModel>> models_;
+  std::vector<Slot> slots_;
+  std::vector<double> observations_, rewards_;
+  std::unique_ptr<oneapi::tbb::task_arena> arena_;
+};
+
+}  // namespace dt
