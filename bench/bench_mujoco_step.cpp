@@ -1,4 +1,4 @@
-// Steps B worlds of the quickstart scene (Allegro + box, grasp-and-lift targets) two ways, in the
+// Steps B worlds of the grasp_lift scene (Allegro + box, grasp-and-lift targets) two ways, in the
 // same run: through dextrack's host adapter and the plugin's C ABI, and as a raw MuJoCo loop over
 // the very same compiled model (the plugin's exported MJCF) started from the very same state.
 // Prints physics steps/s for 1 and 2 threads and our/raw ratio.
@@ -52,7 +52,7 @@ void load_plugin_state(const mjModel* m, mjData* d, const std::vector<double>& s
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config_path = argc > 1 ? argv[1] : "configs/quickstart.yaml";
+  const std::string config_path = argc > 1 ? argv[1] : "configs/grasp_lift.yaml";
   const int worlds = argc > 2 ? std::stoi(argv[2]) : 8;
   const int trials = argc > 3 ? std::stoi(argv[3]) : 3;
 

@@ -80,18 +80,27 @@ void write_attr(hid_t loc, const char* name, const std::vector<std::string>& val
     throw Error(std::string("HDF5: cannot write attribute ") + name);
 }
 
+// No modification times in the file: the same references give a byte-identical file.
+Handle untimed(hid_t property_class) {
+  Handle p(H5Pcreate(property_class), H5Pclose);
+  H5Pset_obj_track_times(p.get(), false);
+  return p;
+}
+
 template <class T>
 void write_dataset(hid_t loc, const char* name, const std::vector<T>& data, const std::vector<hsize_t>& dims) {
   const hid_t file_type = std::is_same<T, double>::value ? H5T_IEEE_F64LE : H5T_STD_I32LE;
   const hid_t mem_type = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle set(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  Handle dcpl = untimed(H5P_DATASET_CREATE);
+  Handle set(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
   if (!set.ok() || H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     throw Error(std::string("HDF5: cannot write dataset ") + name);
 }
 
 Handle create_group(hid_t loc, const std::string& name) {
-  Handle g(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  Handle gcpl = untimed(H5P_GROUP_CREATE);
+  Handle g(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
   if (!g.ok()) throw Error("HDF5: cannot create group " + name);
   return g;
 }
@@ -238,6 +247,20 @@ std::vector<std::string> ReferenceSet::split_names() const {
 
 void write_references(const std::string& path, const ReferenceSet& set) {
   quiet_hdf5();
+  for (const Reference& r : set.sequences) {
+    const std::size_t T = r.frames();
+    auto check = [&](const char* field, std::size_t size, std::size_t width) {
+      if (size != T * width)
+        throw Error(path + ": sequence '" + r.name + "': " + field + " has " + std::to_string(size / width) +
+                    " frames, hand_qpos " + std::to_string(T));
+    };
+    if (r.dofs != set.dof_names.size() || r.hand_qpos.size() != T * r.dofs)
+      throw Error(path + ": sequence '" + r.name + "': hand_qpos does not match the " +
+                  std::to_string(set.dof_names.size()) + " DoF names");
+    check("object_pos", r.object_pos.size(), 3);
+    check("object_quat", r.object_quat.size(), 4);
+    if (!r.mano.empty()) check("mano_keypoints", r.mano.size(), 63);
+  }
   const std::filesystem::path target(path);
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
   const std::string temp = path + ".tmp." + std::to_string(::getpid());

@@ -57,4 +57,22 @@ grep -q "object height" run.log || fail "no summary: $(cat run.log)"
 [ -s runs/short/simulate.json ] || fail "no simulate.json"
 grep -q '"worlds": 2' runs/short/simulate.json || fail "simulate.json: $(cat runs/short/simulate.json)"
 [ -s runs/short/config.yaml ] || fail "no resolved config"
+# The quickstart's stages, on a tiny benchmark: generate, then eval with replay.
+cat > tiny.yaml <<YAML
+experiment: tiny
+references:
+  path: runs/tiny/refs.h5
+generate: {seed: 2, train: 0, s0: 2, s1: 1, s2: 1, s3: 1, instances_seen: 1, instances_novel: 1, frames_min: 90, frames_max: 100}
+env: {worlds: 4, threads: 2}
+YAML
+"$dextrack" generate tiny.yaml > gen.log 2>&1 || fail "generate: $(cat gen.log)"
+grep -q "wrote runs/tiny/refs.h5: 5 sequences" gen.log || fail "generate output: $(cat gen.log)"
+"$dextrack" eval tiny.yaml > eval.log 2>&1 || fail "eval: $(cat eval.log)"
+grep -Eq "^S0 +2 " eval.log || fail "eval table: $(cat eval.log)"
+[ -s runs/tiny/metrics.json ] && [ -s runs/tiny/metrics.txt ] || fail "eval wrote no metrics"
+printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\neval: {splits: [S9]}\n' > badsplit.yaml
+set +e
+msg=$("$dextrack" eval badsplit.yaml 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "no split 'S9'" || fail "unknown split: $msg"
 echo "cli: all checks passed"

@@ -16,7 +16,7 @@
 
 namespace {
 
-std::string quickstart() { return std::string(DEXTRACK_SOURCE_DIR) + "/configs/quickstart.yaml"; }
+std::string grasp_lift() { return std::string(DEXTRACK_SOURCE_DIR) + "/configs/grasp_lift.yaml"; }
 
 dt::Pose urdf_pose(const urdf::Pose& p) {
   double x, y, z, w;
@@ -51,7 +51,7 @@ std::map<std::string, dt::Pose> urdf_fk(const std::string& xml, const dt::HandDe
 
 TEST_CASE("Allegro fingertips in MuJoCo match forward kinematics of our URDF", "[allegro][mujoco]") {
   dt::test::WarningCounter warnings;
-  const dt::Experiment e = dt::prepare_experiment(dt::load_config(quickstart()), dt::test::host());
+  const dt::Experiment e = dt::prepare_experiment(dt::load_config(grasp_lift()), dt::test::host());
   auto model = dt::PhysicsModel::compile(e.physics, e.scene);
   auto world = model->create_world();
   dt::WorldState state(model->dof_count(), model->body_count());
@@ -84,7 +84,7 @@ TEST_CASE("Allegro fingertips in MuJoCo match forward kinematics of our URDF", "
 
 TEST_CASE("the Allegro hand closes around a box and lifts it", "[allegro][mujoco]") {
   dt::test::WarningCounter warnings;
-  dt::ExperimentConfig config = dt::load_config(quickstart());
+  dt::ExperimentConfig config = dt::load_config(grasp_lift());
   config.run_dir = (std::filesystem::temp_directory_path() / "dextrack_test_lift").string();
   const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
   const dt::SimulateSummary s = dt::run_simulate(e);

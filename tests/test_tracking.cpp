@@ -1,0 +1,342 @@
+// Metrics, reward, the residual action rule, the reference reader and the tracking environment,
+// on hand-computed cases.
+#include <dextrack/dt_scene.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "core/error.hpp"
+#include "core/evaluate.hpp"
+#include "core/metrics.hpp"
+#include "core/object_catalog.hpp"
+#include "core/reference.hpp"
+#include "core/reference_generator.hpp"
+#include "core/residual_action.hpp"
+#include "core/reward.hpp"
+#include "core/tracking_env.hpp"
+#include "test_support.hpp"
+
+using Catch::Contains;
+
+namespace {
+
+constexpr std::size_t kDofs = 22;
+
+std::string temp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
+
+dt::Experiment experiment(const std::string& extra = "") {
+  const dt::ExperimentConfig c = dt::parse_config(
+      "experiment: tracking_test\n"
+      "generate: {seed: 5, train: 3, s0: 2, s1: 2, s2: 2, s3: 2, instances_seen: 1, instances_novel: 1,"
+      " frames_min: 100, frames_max: 120}\n"
+      "env: {worlds: 4, threads: 2}\n" + extra,
+      temp("tracking_test.yaml"));
+  return dt::prepare_experiment(c, dt::test::host());
+}
+
+// One small benchmark, generated once for the whole test process.
+const dt::ReferenceSet& benchmark() {
+  static const dt::ReferenceSet set = dt::generate_benchmark(experiment());
+  return set;
+}
+
+dt::ReferenceSet tiny_set() {
+  dt::ReferenceSet set;
+  set.hand = "dextrack.hand.allegro";
+  for (std::size_t d = 0; d < kDofs; ++d) set.dof_names.push_back("j" + std::to_string(d));
+  dt::ObjectModel box;
+  box.id = "box_a";
+  box.category = "box";
+  dt::ObjectPart part;
+  part.type = DT_GEOM_BOX;
+  part.size = Eigen::Vector3d(0.03, 0.03, 0.03);
+  box.parts.push_back(part);
+  set.objects[box.id] = box;
+  dt::Reference r;
+  r.name = "seq";
+  r.object_id = "box_a";
+  r.split = "S0";
+  r.dofs = kDofs;
+  r.hand_qpos.assign(3 * kDofs, 0.1);
+  r.object_pos = {0, 0, 0.03, 0, 0, 0.04, 0, 0, 0.05};
+  r.object_quat = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  set.sequences.push_back(r);
+  return set;
+}
+
+dt::ReadOptions options() {
+  dt::ReadOptions o;
+  o.fps = 60.0;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("metrics: identical trajectories have zero error and succeed", "[metrics]") {
+  dt::MetricsAccumulator acc;
+  const dt::Pose p{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()))};
+  std::vector<double> q(kDofs, 0.3);
+  for (int t = 0; t < 10; ++t) acc.add(p, p, q.data(), q.data(), kDofs);
+  const dt::SequenceMetrics m = acc.finish(dt::default_thresholds());
+  CHECK(m.frames == 10);
+  CHECK(m.rotation_error == Approx(0.0).margin(1e-12));
+  CHECK(m.translation_error == 0.0);
+  CHECK(m.wrist_error == 0.0);
+  CHECK(m.finger_error == 0.0);
+  CHECK(m.success == std::vector<bool>{true, true});
+}
+
+TEST_CASE("metrics: a constant offset is that offset; a 30 degree rotation is 0.5236 rad", "[metrics]") {
+  dt::MetricsAccumulator acc;
+  const dt::Pose ref{Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()};
+  const dt::Pose moved{Eigen::Vector3d(0.03, 0.0, 0.04), Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitY()))};
+  std::vector<double> q(kDofs, 0.0), q_ref(kDofs, 0.0);
+  q[0] = 0.1;   // wrist 10 cm off
+  q[6] = 0.32;  // one of 16 finger joints off by 0.32 rad
+  for (int t = 0; t < 5; ++t) acc.add(moved, ref, q.data(), q_ref.data(), kDofs);
+  const dt::SequenceMetrics m = acc.finish(dt::default_thresholds());
+  CHECK(m.translation_error == Approx(0.05));
+  CHECK(m.rotation_error == Approx(0.5236).epsilon(1e-4));
+  CHECK(m.wrist_error == Approx(0.05));
+  CHECK(m.finger_error == Approx(0.02));
+  CHECK(m.success == std::vector<bool>{false, true});  // fails 20 degrees, passes 40 degrees
+}
+
+TEST_CASE("metrics: split summaries are medians and success rates", "[metrics]") {
+  std::vector<dt::SequenceMetrics> seqs(3);
+  const double t[] = {0.01, 0.05, 0.30};
+  for (int i = 0; i < 3; ++i) {
+    seqs[static_cast<std::size_t>(i)].split = "S1";
+    seqs[static_cast<std::size_t>(i)].translation_error = t[i];
+    seqs[static_cast<std::size_t>(i)].success = {i < 2, true};
+  }
+  const dt::SplitMetrics s = dt::summarise("S1", seqs);
+  CHECK(s.sequences == 3);
+  CHECK(s.translation_error == Approx(0.05));
+  CHECK(s.success_rate[0] == Approx(200.0 / 3));
+  CHECK(s.success_rate[1] == Approx(100.0));
+}
+
+TEST_CASE("reward: every term on a hand-computed state", "[reward]") {
+  const dt::RewardConfig c;
+  std::vector<double> q(kDofs, 0.0), q_ref(kDofs, 0.0);
+  q[0] = 0.1;   // wrist position error 0.1 (L1)
+  q[3] = 0.2;   // wrist rotation error 0.2
+  q[10] = 0.5;  // finger error 0.5
+  const Eigen::Vector3d tips[4] = {Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d(0, 0, 0.05),
+                                   Eigen::Vector3d(0.9, 0, 0)};  // the last one is capped at 0.6
+  dt::RewardInput in{q.data(), q_ref.data(), kDofs, tips, 4, Eigen::Vector3d(0, 0, 0.1),
+                     {Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()},
+                     {Eigen::Vector3d(0.03, 0, 0), Eigen::Quaterniond::Identity()}};
+  dt::RewardTerms r = dt::tracking_reward(c, in);
+  CHECK(r.hand == Approx(-0.5 * (0.6 * 0.1 + 0.1 * 0.2 + 0.1 * 0.5)));
+  CHECK(r.affinity == Approx(-0.3 * ((0.05 * 3 + 0.6) + 2 * 0.1)));
+  CHECK_FALSE(r.in_contact);  // finger distances sum to 0.75 > 0.48
+  CHECK(r.object == 0.0);
+  CHECK(r.bonus == 0.0);
+
+  const Eigen::Vector3d close[4] = {Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d(0, 0, 0.05),
+                                    Eigen::Vector3d(0, -0.05, 0)};
+  in.fingertips = close;
+  r = dt::tracking_reward(c, in);
+  CHECK(r.in_contact);
+  CHECK(r.object == Approx(-2.0 * 0.03));
+  CHECK(r.bonus == Approx(1.0 / (1.0 + 10 * 0.03)));
+  CHECK(r.total() == Approx(r.hand + r.affinity + r.object + r.rotation + r.bonus));
+
+  in.palm = Eigen::Vector3d(0, 0, 0.2);  // palm too far: finger distances are zeroed, no contact
+  r = dt::tracking_reward(c, in);
+  CHECK_FALSE(r.in_contact);
+  CHECK(r.affinity == Approx(-0.3 * 2 * 0.2));
+}
+
+TEST_CASE("residual action: accumulation, clamping and the baseline swap", "[action]") {
+  dt::ResidualActionConfig c;
+  const double dt_s = 1.0 / 60.0;
+  const dt::ResidualAction rule(c, dt_s, std::vector<double>(kDofs, -1.0), std::vector<double>(kDofs, 1.0));
+  std::vector<double> baseline(kDofs, 0.0), action(kDofs, 0.5), cum(kDofs, 0.0), target(kDofs, 0.0);
+  rule.apply(baseline.data(), action.data(), cum.data(), target.data());
+  rule.apply(baseline.data(), action.data(), cum.data(), target.data());
+  CHECK(cum[0] == Approx(2 * 0.5 * dt_s * 0.5));   // wrist translation: speed 0.5
+  CHECK(cum[10] == Approx(2 * 20 * dt_s * 0.5));   // finger: speed 20
+  CHECK(target[10] == Approx(cum[10]));
+  // Actions beyond [-1, 1] count as +-1.
+  std::vector<double> big(kDofs, 7.0), cum2(kDofs, 0.0);
+  rule.apply(baseline.data(), big.data(), cum2.data(), target.data());
+  CHECK(cum2[10] == Approx(20 * dt_s));
+  // A target past a limit is clamped and the residual does not wind up beyond it.
+  for (int k = 0; k < 20; ++k) rule.apply(baseline.data(), big.data(), cum2.data(), target.data());
+  CHECK(target[10] == 1.0);
+  CHECK(cum2[10] == Approx(1.0));
+  // The same residual on another baseline moves the targets with it.
+  std::vector<double> other(kDofs, 0.2), cum3 = cum, target3(kDofs);
+  std::vector<double> zero(kDofs, 0.0);
+  rule.apply(other.data(), zero.data(), cum3.data(), target3.data());
+  CHECK(target3[0] == Approx(0.2 + cum[0]));
+  // The expert action reproduces a demonstration's targets.
+  std::vector<double> want(kDofs, 0.1), expert(kDofs), cum4(kDofs, 0.02), out(kDofs);
+  rule.expert_action(baseline.data(), want.data(), cum4.data(), expert.data());
+  rule.apply(baseline.data(), expert.data(), cum4.data(), out.data());
+  CHECK(out[10] == Approx(0.1));  // a finger: its expert action lies inside [-1, 1]
+}
+
+TEST_CASE("references round-trip through HDF5, atomically", "[references]") {
+  const std::string path = temp("dextrack_refs_ok.h5");
+  dt::write_references(path, tiny_set());
+  const dt::ReferenceSet back = dt::read_references(path, options());
+  REQUIRE(back.sequences.size() == 1);
+  CHECK(back.sequences[0].frames() == 3);
+  CHECK(back.sequences[0].object_pos[5] == Approx(0.04));
+  CHECK(back.object("box_a").parts.size() == 1);
+  CHECK(back.dof_names.size() == kDofs);
+  for (const auto& f : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+    CHECK(f.path().filename().string().find("dextrack_refs_ok.h5.tmp") == std::string::npos);
+
+  // A write that fails half-way leaves the previous file intact and no temporary behind.
+  dt::ReferenceSet broken = tiny_set();
+  broken.sequences[0].name = "no/such/group";
+  CHECK_THROWS(dt::write_references(path, broken));
+  CHECK(dt::read_references(path, options()).sequences.size() == 1);
+}
+
+TEST_CASE("the reference reader refuses bad data, naming file, sequence and field", "[references]") {
+  const std::string path = temp("dextrack_refs_bad.h5");
+  auto refused = [&](dt::ReferenceSet set, const dt::ReadOptions& o = options()) {
+    dt::write_references(path, set);
+    try {
+      dt::read_references(path, o);
+    } catch (const dt::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  dt::ReferenceSet s = tiny_set();
+  s.sequences[0].object_pos[4] = std::nan("");
+  CHECK_THAT(refused(s), Contains(path) && Contains("sequence 'seq'") && Contains("object_pos") && Contains("not finite"));
+  s = tiny_set();
+  s.sequences[0].object_quat[4] = 2.0;
+  CHECK_THAT(refused(s), Contains("object_quat: frame 1 is not a unit quaternion"));
+  s = tiny_set();
+  s.sequences[0].fps = 30;
+  CHECK_THAT(refused(s), Contains("fps is 30") && Contains("runs at 60"));
+  s = tiny_set();
+  s.sequences[0].object_id = "ghost";
+  CHECK_THAT(refused(s), Contains("object_id 'ghost' is not in /objects"));
+  s = tiny_set();
+  s.sequences[0].object_pos.resize(6);  // 2 frames of positions for 3 of joints: not even written
+  CHECK_THROWS_WITH(dt::write_references(path, s), Contains("object_pos has 2 frames, hand_qpos 3"));
+  s = tiny_set();
+  dt::ReadOptions other = options();
+  other.expected_hand = "dextrack.hand.leap";
+  CHECK_THAT(refused(s, other), Contains("references are for hand 'dextrack.hand.allegro'"));
+  CHECK_THROWS_WITH(dt::read_references(temp("dextrack_no_such.h5"), options()), Contains("no such reference file"));
+  std::ofstream(temp("dextrack_not.h5")) << "not hdf5";
+  CHECK_THROWS_WITH(dt::read_references(temp("dextrack_not.h5"), options()), Contains("not an HDF5 file"));
+}
+
+TEST_CASE("joint values outside the hand's limits are clamped with a warning", "[references]") {
+  const std::string path = temp("dextrack_refs_clamp.h5");
+  dt::ReferenceSet s = tiny_set();
+  s.sequences[0].hand_qpos[kDofs + 7] = 5.0;
+  dt::write_references(path, s);
+  dt::JointLimits limits{std::vector<double>(kDofs, -1.0), std::vector<double>(kDofs, 1.0)};
+  dt::ReadOptions o = options();
+  o.limits = &limits;
+  dt::test::WarningCounter warnings;
+  const dt::ReferenceSet back = dt::read_references(path, o);
+  CHECK(back.sequences[0].hand_qpos[kDofs + 7] == 1.0);
+  CHECK(warnings.count() == 1);
+  CHECK_THAT(warnings.last(), Contains("frame 1 j7 = 5"));
+}
+
+TEST_CASE("synthesised grasps touch with at least two links and stay within the tolerance", "[generate]") {
+  const dt::Experiment e = experiment();
+  std::mt19937_64 rng(1);
+  const dt::ObjectModel box = dt::make_object("box", "b", 500, rng);
+  const dt::Pose rest{Eigen::Vector3d(0, 0, -box.bottom_z()), Eigen::Quaterniond::Identity()};
+  const dt::GraspResult g = dt::synthesise_grasp(e, box, rest);
+  REQUIRE(g.ok);
+  CHECK(g.touching_links >= 2);
+  CHECK(g.max_penetration <= e.config.generate.max_penetration);
+  CHECK(g.hand_qpos.size() == kDofs);
+}
+
+TEST_CASE("the same seed writes the identical file", "[generate]") {
+  const dt::Experiment e = experiment();
+  const std::string a = temp("dextrack_gen_a.h5"), b = temp("dextrack_gen_b.h5");
+  dt::write_references(a, benchmark());
+  dt::write_references(b, dt::generate_benchmark(e));
+  auto bytes = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  CHECK(bytes(a) == bytes(b));
+  CHECK(bytes(a).size() > 1000);
+}
+
+TEST_CASE("splits are disjoint the way TACO's generalisation levels are", "[generate]") {
+  const dt::ReferenceSet& set = benchmark();
+  auto objects = [&](const std::string& split) {
+    std::set<std::string> out;
+    for (const dt::Reference* r : set.split(split)) out.insert(r->object_id);
+    return out;
+  };
+  const std::set<std::string> seen_motions(dt::seen_motions().begin(), dt::seen_motions().end());
+  const std::set<std::string> seen_categories(dt::seen_categories().begin(), dt::seen_categories().end());
+  std::set<std::string> seen_objects = objects("train");
+  for (const auto& o : objects("S0")) seen_objects.insert(o);
+  for (const auto& o : objects("S2")) seen_objects.insert(o);
+  for (const char* split : {"train", "S0", "S1"})
+    for (const dt::Reference* r : set.split(split)) CHECK(seen_motions.count(r->motion) == 1);
+  for (const char* split : {"S2", "S3"})
+    for (const dt::Reference* r : set.split(split)) CHECK(seen_motions.count(r->motion) == 0);
+  for (const auto& o : objects("S1")) {
+    CHECK(seen_objects.count(o) == 0);                            // novel geometry ...
+    CHECK(seen_categories.count(set.object(o).category) == 1);    // ... of a seen category
+  }
+  for (const auto& o : objects("S3")) CHECK(seen_categories.count(set.object(o).category) == 0);
+  for (const dt::Reference& r : set.sequences) {
+    CHECK(r.frames() >= 100);
+    CHECK(r.frames() <= 120);
+  }
+}
+
+TEST_CASE("the environment: replay tracks a reference to its end with finite metrics", "[env]") {
+  const dt::Experiment e = experiment();
+  const dt::ReferenceSet& set = benchmark();
+  dt::TrackingEnv env(e, set);
+  CHECK(env.observation_dim() == 213);
+  const dt::Reference& ref = set.sequences.front();
+  env.reset(0, ref);
+  env.reset(1, ref, 40);  // any frame
+  CHECK(env.frame(1) == 40);
+  std::vector<double> actions(env.worlds() * env.dofs(), 0.0);
+  std::size_t steps = 0;
+  while (!env.done(0)) {
+    env.step(actions.data());
+    ++steps;
+    for (std::size_t k = 0; k < env.observation_dim(); ++k) REQUIRE(std::isfinite(env.observations()[k]));
+  }
+  CHECK(steps == ref.frames() - 1);
+  CHECK(env.done(1));
+  const dt::SequenceMetrics m = env.metrics(0);
+  CHECK(m.frames == ref.frames() - 1);
+  CHECK(std::isfinite(m.translation_error));
+  CHECK(m.wrist_error < 0.05);  // the stiff wrist PD follows the reference closely
+}
+
+TEST_CASE("eval with replay writes per-split metrics", "[env]") {
+  const dt::Experiment e = experiment();
+  const dt::ReferenceSet& set = benchmark();
+  std::vector<const dt::Reference*> seqs;
+  for (const dt::Reference& r : set.sequences) seqs.push_back(&r);
+  dt::ReplayController replay;
+  const dt::EvalResult result = dt::evaluate(e, set, seqs, replay);
+  CHECK(result.sequences.size() == set.sequences.size());
+  REQUIRE(!result.splits.empty());
+  CHECK(result.splits.back().split == "all");
+  CHECK_THAT(dt::metrics_json(result, e), Contains("\"T_err_cm\""));
+}
