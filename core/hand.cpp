@@ -63,6 +63,11 @@ HandDescription describe_hand(const std::shared_ptr<const Plugin>& plugin) {
   for (uint32_t i = 0; i < d.contact_exclude_count; ++i)
     h.contact_excludes.emplace_back(text(d.contact_excludes[2 * i], name, "contact_excludes"),
                                     text(d.contact_excludes[2 * i + 1], name, "contact_excludes"));
+  // Version 2 fields (ABI 1.1): zero when an older plugin did not fill them (read_struct).
+  h.palm_normal = Eigen::Vector3d(d.palm_normal[0], d.palm_normal[1], d.palm_normal[2]);
+  h.finger_axis = Eigen::Vector3d(d.finger_axis[0], d.finger_axis[1], d.finger_axis[2]);
+  for (uint32_t i = 0; i < d.motor_count && d.motor_ids != nullptr; ++i) h.motor_ids.push_back(d.motor_ids[i]);
+  h.motor_angle_offset_rad = d.motor_angle_offset_rad;
   return h;
 }
 

@@ -41,6 +41,10 @@ struct HandDescription {
   std::vector<LinkPoint> fingertips;
   std::vector<ManoPoint> mano;
   std::vector<std::pair<std::string, std::string>> contact_excludes;
+  Eigen::Vector3d palm_normal = Eigen::Vector3d::Zero();  // palm frame; zero if the plugin predates ABI 1.1
+  Eigen::Vector3d finger_axis = Eigen::Vector3d::Zero();
+  std::vector<int> motor_ids;  // real hardware, finger joints in DoF order; empty = none
+  double motor_angle_offset_rad = 0.0;
 
   std::size_t dof_count() const { return 6 + finger_joints.size(); }
 };

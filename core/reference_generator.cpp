@@ -18,10 +18,21 @@
 namespace dt {
 namespace {
 
-// Palm down (its normal, palm +x, along world -z), fingers along world +y; away from the wrist
-// Euler chain's gimbal lock (the middle angle is 0, not +-pi/2).
-const Eigen::Vector3d kGraspEuler(-M_PI / 2, 0.0, M_PI / 2);
 constexpr int kInstanceAttempts = 6;
+
+// The grasp's palm orientation: palm down (the hand's palm normal along world -z), fingers along
+// world +y. For both our hands that keeps the wrist Euler chain away from gimbal lock.
+Eigen::Quaterniond palm_down(const HandDescription& hand) {
+  const Eigen::Vector3d n = hand.palm_normal.normalized(), f = hand.finger_axis.normalized();
+  if (!(n.norm() > 0.5) || !(f.norm() > 0.5) || std::abs(n.dot(f)) > 1e-6)
+    throw InputError(hand.plugin_name + ": the hand gives no (or no orthogonal) palm_normal and finger_axis, "
+                     "which the grasp synthesis needs (hand ABI 1.1)");
+  Eigen::Matrix3d palm, world;
+  palm << n, f, n.cross(f);
+  const Eigen::Vector3d wn(0, 0, -1), wf(0, 1, 0);
+  world << wn, wf, wn.cross(wf);
+  return Eigen::Quaterniond(world * palm.transpose()).normalized();
+}
 
 double smooth(double s) {
   s = std::clamp(s, 0.0, 1.0);
@@ -191,19 +202,25 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
   result.why = "no attempt";
   // Attempts: how far behind the object the finger bases sit, how high the wrist is, how far the
   // fingers close.
+  // The palm's origin `back` behind the object along the fingers; the palm centre (on its inner
+  // face) `height` above the object's top, laterally over the object.
   const double backs[] = {0.07, 0.06, 0.08, 0.05};
-  const double heights[] = {0.04, 0.03, 0.02, 0.012};
+  const double heights[] = {0.029, 0.019, 0.009, 0.001};
   const double closures[] = {0.6, 0.5, 0.7, 0.8};
   double object_pose[7];
   pose_to7(pose, object_pose);
+  const Eigen::Quaterniond rotation = palm_down(e.hand);
+  const Eigen::Vector3d euler = wrist_euler_from_quat(rotation, Eigen::Vector3d::Zero());
+  const LinkFrame& palm_link = scene.link(e.hand.palm_center.link);
+  const Eigen::Vector3d centre = rotation * (palm_link.in_body * e.hand.palm_center.offset);
   for (double height : heights)
     for (double back : backs)
       for (double closure : closures) {
         std::vector<double> q(D), target(D);
-        q[0] = pose.position.x();
+        q[0] = pose.position.x() - centre.x();
         q[1] = pose.position.y() - back;
-        q[2] = top + height;
-        for (int k = 0; k < 3; ++k) q[3 + static_cast<std::size_t>(k)] = kGraspEuler[k];
+        q[2] = top + height - centre.z();
+        for (int k = 0; k < 3; ++k) q[3 + static_cast<std::size_t>(k)] = euler[k];
         for (std::size_t d = 6; d < D; ++d) q[d] = std::clamp(0.0, lower[d], upper[d]);
         world->reset(q, object_pose);
         target = q;

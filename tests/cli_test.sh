@@ -10,8 +10,8 @@ cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
-echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.0 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1\.0\.0 +1\.0" || fail "plugins lacks allegro: $out"
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.1 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.1" || fail "plugins lacks allegro: $out"
 
 valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
 echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"

@@ -1,5 +1,6 @@
 // The Allegro hand in MuJoCo, end to end: the engine's fingertips follow the URDF's forward
 // kinematics, and the hand closes around a box and lifts it under PD control.
+#include <dextrack/dt_scene.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <catch2/catch.hpp>
@@ -10,6 +11,7 @@
 #include "core/experiment.hpp"
 #include "core/kinematics.hpp"
 #include "core/physics.hpp"
+#include "core/reference_generator.hpp"
 #include "core/scene_builder.hpp"
 #include "core/simulate.hpp"
 #include "test_support.hpp"
@@ -49,37 +51,59 @@ std::map<std::string, dt::Pose> urdf_fk(const std::string& xml, const dt::HandDe
 
 }  // namespace
 
-TEST_CASE("Allegro fingertips in MuJoCo match forward kinematics of our URDF", "[allegro][mujoco]") {
-  dt::test::WarningCounter warnings;
-  const dt::Experiment e = dt::prepare_experiment(dt::load_config(grasp_lift()), dt::test::host());
-  auto model = dt::PhysicsModel::compile(e.physics, e.scene);
-  auto world = model->create_world();
-  dt::WorldState state(model->dof_count(), model->body_count());
-  std::vector<double> targets = e.scene.hand_initial_qpos;
-  for (int k = 1; k <= 60; ++k) {
-    // The wrist moves along a short arc while every finger closes towards 60 % of its range.
-    targets[0] = -0.07 + 0.001 * k;
-    targets[1] = 0.0005 * k;
-    targets[5] = 0.004 * k;
-    for (std::size_t d = 6; d < 22; ++d) {
-      const dt::Joint& j = e.scene.bodies[static_cast<std::size_t>(e.scene.hand_dofs[d])].joint;
-      targets[d] = j.lower + 0.6 * (j.upper - j.lower) * k / 60.0;
+TEST_CASE("fingertips in MuJoCo match forward kinematics of our URDF, for every hand", "[hands][mujoco]") {
+  for (const char* hand : {"dextrack.hand.allegro", "dextrack.hand.leap"}) {
+    INFO(hand);
+    dt::test::WarningCounter warnings;
+    dt::ExperimentConfig config = dt::load_config(grasp_lift());
+    config.plugins.hand = hand;
+    config.scene.hand.wrist = {-0.07, 0.0, 0.3, 0.3, 0.2, 0.1};
+    const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+    auto model = dt::PhysicsModel::compile(e.physics, e.scene);
+    auto world = model->create_world();
+    dt::WorldState state(model->dof_count(), model->body_count());
+    std::vector<double> targets = e.scene.hand_initial_qpos;
+    for (int k = 1; k <= 60; ++k) {
+      // The wrist moves along a short arc while every finger closes towards 60 % of its range.
+      targets[0] = -0.07 + 0.001 * k;
+      targets[1] = 0.0005 * k;
+      targets[5] = 0.1 + 0.004 * k;
+      for (std::size_t d = 6; d < 22; ++d) {
+        const dt::Joint& j = e.scene.bodies[static_cast<std::size_t>(e.scene.hand_dofs[d])].joint;
+        targets[d] = j.lower + 0.6 * (j.upper - j.lower) * k / 60.0;
+      }
+      world->set_targets(targets.data(), targets.size());
+      world->step(2);
+      if (k % 20 != 0) continue;
+      world->read(state);
+      const auto fk = urdf_fk(e.hand.urdf_xml, e.hand, state.hand_qpos);
+      const std::vector<dt::Pose> bodies = dt::poses_from_buffer(state.body_poses);
+      for (const dt::LinkPoint& tip : e.hand.fingertips) {
+        const Eigen::Vector3d engine = dt::link_point(e.scene, bodies, tip.link, tip.offset);
+        const Eigen::Vector3d expected = fk.at(tip.link) * tip.offset;
+        INFO(tip.name << " at step " << k);
+        CHECK((engine - expected).norm() < 1e-9);
+      }
+      CHECK(std::abs(state.hand_qpos[8] - e.scene.hand_initial_qpos[8]) > 0.1);  // the fingers really moved
     }
-    world->set_targets(targets.data(), targets.size());
-    world->step(2);
-    if (k % 20 != 0) continue;
-    world->read(state);
-    const auto fk = urdf_fk(e.hand.urdf_xml, e.hand, state.hand_qpos);
-    const std::vector<dt::Pose> bodies = dt::poses_from_buffer(state.body_poses);
-    for (const dt::LinkPoint& tip : e.hand.fingertips) {
-      const Eigen::Vector3d engine = dt::link_point(e.scene, bodies, tip.link, tip.offset);
-      const Eigen::Vector3d expected = fk.at(tip.link) * tip.offset;
-      INFO(tip.name << " at step " << k);
-      CHECK((engine - expected).norm() < 1e-9);
-    }
-    CHECK(state.hand_qpos[8] > 0.1);  // the fingers really moved
+    CHECK(warnings.count() == 0);
   }
-  CHECK(warnings.count() == 0);
+}
+
+TEST_CASE("every hand closes on a box and lifts it (grasp synthesis in MuJoCo)", "[hands][mujoco]") {
+  for (const char* hand : {"dextrack.hand.allegro", "dextrack.hand.leap"}) {
+    INFO(hand);
+    dt::ExperimentConfig config = dt::load_config(grasp_lift());
+    config.plugins.hand = hand;
+    const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+    dt::ObjectModel box;
+    box.id = "box";
+    box.parts.push_back({DT_GEOM_BOX, Eigen::Vector3d(0.03, 0.03, 0.03), dt::Pose{}});
+    const dt::GraspResult g = dt::synthesise_grasp(e, box, {Eigen::Vector3d(0, 0, 0.0301), Eigen::Quaterniond::Identity()});
+    INFO(g.why);
+    CHECK(g.ok);  // includes: the box rises at least 5 cm when the wrist rises 8 cm
+    CHECK(g.touching_links >= 2);
+  }
 }
 
 TEST_CASE("the Allegro hand closes around a box and lifts it", "[allegro][mujoco]") {

@@ -29,7 +29,7 @@ SIZE_PREFIXED(dt_hand_description);
 SIZE_PREFIXED(dt_hand_vtable);
 
 #if defined(__x86_64__) || defined(__aarch64__)
-/* LP64 layouts of ABI 1.0. */
+/* LP64 layouts of ABI 1.1. */
 _Static_assert(sizeof(dt_host_services) == 24, "dt_host_services layout");
 _Static_assert(sizeof(dt_plugin_descriptor) == 64, "dt_plugin_descriptor layout");
 _Static_assert(sizeof(dt_negotiate_request) == 24, "dt_negotiate_request layout");
@@ -43,7 +43,7 @@ _Static_assert(sizeof(dt_state_view) == 96, "dt_state_view layout");
 _Static_assert(sizeof(dt_physics_vtable) == 112, "dt_physics_vtable layout");
 _Static_assert(offsetof(dt_physics_vtable, export_native) == 104, "export_native is the last slot");
 _Static_assert(sizeof(dt_joint_gains) == 64, "dt_joint_gains layout");
-_Static_assert(sizeof(dt_hand_description) == 304, "dt_hand_description layout");
+_Static_assert(sizeof(dt_hand_description) == 376, "dt_hand_description layout");
 _Static_assert(sizeof(dt_hand_vtable) == 24, "dt_hand_vtable layout");
 #endif
 

@@ -106,6 +106,9 @@ struct AllegroDescription {
     d.mano = mano_points;
     d.contact_exclude_count = 5;
     d.contact_excludes = excludes;
+    // Palm frame: +x is the palmar side, the fingers point along +z.
+    d.palm_normal[0] = 1.0;
+    d.finger_axis[2] = 1.0;
   }
 };
 

@@ -47,7 +47,7 @@ typedef struct dt_mano_correspondence {
   double weight;
 } dt_mano_correspondence;
 
-#define DT_HAND_DESCRIPTION_VERSION 1u
+#define DT_HAND_DESCRIPTION_VERSION 2u
 typedef struct dt_hand_description {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -67,6 +67,12 @@ typedef struct dt_hand_description {
   const dt_mano_correspondence* mano;
   uint32_t contact_exclude_count;
   const char* const* contact_excludes; /* pairs of link names that never collide, 2 x count */
+  /* --- version 2 (ABI 1.1) --- */
+  double palm_normal[3];  /* palm frame: unit vector out of the palm's inner (palmar) face */
+  double finger_axis[3];  /* palm frame: unit vector along which the straight fingers point */
+  uint32_t motor_count;   /* the real hand's motors, one per finger joint in DoF order; 0 = none */
+  const int32_t* motor_ids;
+  double motor_angle_offset_rad; /* motor angle = simulated joint angle + this offset */
 } dt_hand_description;
 
 #define DT_HAND_VTABLE_VERSION 1u

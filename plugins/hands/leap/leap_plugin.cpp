@@ -1,0 +1,124 @@
+// The LEAP right hand: our URDF (embedded at build time) plus DoF order, DexTrack's LEAP gains,
+// fingertips, the palm point, the MANO correspondences and the hardware facts a real-robot plugin
+// needs (Dynamixel ids, the sim-to-motor angle offset).
+#include <dextrack/dt_hand.h>
+#include <dextrack/sdk.hpp>
+
+#include "leap_urdf.hpp"  // generated: kLeapUrdf
+
+namespace {
+
+dt_joint_gains gains(double kp, double kd, double effort, double velocity, double armature) {
+  dt_joint_gains g = dt::sdk::init_struct<dt_joint_gains>(DT_JOINT_GAINS_VERSION);
+  g.kp = kp;
+  g.kd = kd;
+  g.effort_limit = effort;
+  g.velocity_limit = velocity;
+  g.armature = armature;
+  return g;
+}
+
+dt_link_point point(const char* name, const char* link, double x, double y, double z) {
+  dt_link_point p = dt::sdk::init_struct<dt_link_point>(DT_LINK_POINT_VERSION);
+  p.name = name;
+  p.link = link;
+  p.offset[0] = x;
+  p.offset[1] = y;
+  p.offset[2] = z;
+  return p;
+}
+
+dt_mano_correspondence mano(int32_t keypoint, const char* link) {
+  dt_mano_correspondence c = dt::sdk::init_struct<dt_mano_correspondence>(DT_MANO_CORRESPONDENCE_VERSION);
+  c.mano_keypoint = keypoint;
+  c.link = link;
+  c.weight = 1.0;
+  return c;
+}
+
+// DoF order = the LEAP API / Dynamixel motor index: per finger 0 abduction, 1 MCP flexion, 2 PIP,
+// 3 DIP (index 0-3, middle 4-7, ring 8-11), thumb 12-15.
+const char* const kFingerJoints[16] = {"0", "1", "2", "3", "4", "5", "6", "7",
+                                       "8", "9", "10", "11", "12", "13", "14", "15"};
+const int32_t kMotorIds[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+// DexTrack's LEAP PD: kp 100, kd 4, 0.95 N m; 8.48 rad/s (dex-urdf). The armature stands for the
+// Dynamixels' geared rotors and keeps a stiffness of 100 stable on ~1e-5 kg m^2 links at 1/120 s.
+constexpr double kKp = 100.0, kKd = 4.0, kEffort = 0.95, kVelocity = 8.48, kArmature = 0.01;
+constexpr double kWristRotationArmature = 0.01;  // see the Allegro plugin: gimbal lock
+
+struct LeapDescription {
+  dt_joint_gains finger_gains[16];
+  dt_link_point fingertips[4];
+  dt_mano_correspondence mano_points[9];
+  const char* excludes[8] = {"palm_lower", "mcp_joint", "palm_lower", "mcp_joint_2",
+                             "palm_lower", "mcp_joint_3", "palm_lower", "thumb_temp_base"};
+  dt_hand_description d{};
+
+  LeapDescription() {
+    for (auto& g : finger_gains) g = gains(kKp, kKd, kEffort, kVelocity, kArmature);
+    // The tip-head frames at the end of each distal link (dex-urdf), thumb first.
+    fingertips[0] = point("thumb", "thumb_tip_head", 0, 0, 0);
+    fingertips[1] = point("index", "index_tip_head", 0, 0, 0);
+    fingertips[2] = point("middle", "middle_tip_head", 0, 0, 0);
+    fingertips[3] = point("ring", "ring_tip_head", 0, 0, 0);
+    // dex-retargeting's LEAP pairs (manopth/MediaPipe order) plus the wrist (dex-urdf's base).
+    mano_points[0] = mano(0, "palm_lower");
+    mano_points[0].offset[0] = -0.098;
+    mano_points[0].offset[1] = -0.038;
+    mano_points[1] = mano(2, "thumb_dip");
+    mano_points[2] = mano(4, "thumb_tip_head");
+    mano_points[3] = mano(6, "dip");
+    mano_points[4] = mano(8, "index_tip_head");
+    mano_points[5] = mano(10, "dip_2");
+    mano_points[6] = mano(12, "middle_tip_head");
+    mano_points[7] = mano(14, "dip_3");
+    mano_points[8] = mano(16, "ring_tip_head");
+
+    d.struct_size = sizeof(d);
+    d.struct_version = DT_HAND_DESCRIPTION_VERSION;
+    d.urdf_xml = kLeapUrdf;
+    d.palm_link = "palm_lower";
+    d.finger_dof_count = 16;
+    d.finger_joints = kFingerJoints;
+    d.finger_gains = finger_gains;
+    // Wrist: as for Allegro (DexTrack's effort limits and damping, our stiffnesses).
+    d.wrist_translation_gains = gains(2000.0, 10.0, 100.0, 7.0, 0.0);
+    d.wrist_rotation_gains = gains(100.0, 1.0, 1000.0, 7.0, kWristRotationArmature);
+    d.wrist_translation_range[0] = -1.0;
+    d.wrist_translation_range[1] = 1.0;
+    d.wrist_rotation_range[0] = -3.14;
+    d.wrist_rotation_range[1] = 3.14;
+    // The centre of the palm's inner face (mesh bounding box: x -0.1..0.003, y -0.099..0.026, z -0.035).
+    d.palm_center = point("palm", "palm_lower", -0.0485, -0.0365, -0.0347);
+    d.fingertip_count = 4;
+    d.fingertips = fingertips;
+    d.mano_count = 9;
+    d.mano = mano_points;
+    d.contact_exclude_count = 4;
+    d.contact_excludes = excludes;
+    // Palm frame: -z is the palmar side; the fingers point along +x.
+    d.palm_normal[2] = -1.0;
+    d.finger_axis[0] = 1.0;
+    d.motor_count = 16;
+    d.motor_ids = kMotorIds;
+    d.motor_angle_offset_rad = 3.14159;  // LEAP_Hand_API: motor = sim + pi (sim 0 = flat hand)
+  }
+};
+
+dt_status describe(const dt_hand_description** out) {
+  return dt::sdk::guard([&] {
+    static const LeapDescription description;
+    *dt::sdk::require_ptr(out, "out") = &description.d;
+  });
+}
+
+const dt_hand_vtable kVtable = {sizeof(dt_hand_vtable), DT_HAND_VTABLE_VERSION, dt::sdk::last_error, describe};
+
+const dt_plugin_descriptor kDescriptor =
+    dt::sdk::descriptor(DT_KIND_HAND, "dextrack.hand.leap", "1.0.0",
+                        "LEAP right hand (16 finger DoF + 6 wrist DoF), box collision, Dynamixel ids", 0, &kVtable);
+
+}  // namespace
+
+DT_DEFINE_PLUGIN(&kDescriptor)
