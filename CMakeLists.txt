@@ -17,7 +17,6 @@ option(DEXTRACK_BUILD_BENCH "Build the benchmarks" ON)
 # <prefix>/bin/dextrack and <prefix>/lib/dextrack/plugins/*.so.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(DEXTRACK_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/dextrack/plugins)
-set(DEXTRACK_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/dextrack/plugins)
 # The host looks in <exe>/../lib/dextrack/plugins; keep the install layout identical.
 set(CMAKE_INSTALL_LIBDIR lib)
 set(DEXTRACK_PLUGIN_INSTALL_DIR lib/dextrack/plugins)
@@ -37,6 +36,17 @@ function(dextrack_add_plugin target)
   target_link_options(${target} PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
   dextrack_warnings(${target})
   install(TARGETS ${target} LIBRARY DESTINATION ${DEXTRACK_PLUGIN_INSTALL_DIR})
+endfunction()
+
+# A hand plugin compiles its URDF into the library: the plugin file is the whole hand.
+# dextrack_embed_urdf(<target> <urdf file> <C++ symbol>) makes "<symbol>.hpp" includable.
+function(dextrack_embed_urdf target urdf symbol)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${urdf} DEXTRACK_URDF_TEXT)
+  set(DEXTRACK_URDF_SYMBOL ${symbol})
+  configure_file(${PROJECT_SOURCE_DIR}/plugins/hands/embedded_urdf.hpp.in
+    ${CMAKE_CURRENT_BINARY_DIR}/generated/${symbol}.hpp @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${urdf})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 endfunction()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

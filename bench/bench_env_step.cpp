@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "bench/mujoco_plugin_state.hpp"
 #include "core/config.hpp"
 #include "core/experiment.hpp"
 #include "core/physics.hpp"
@@ -23,22 +24,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The MuJoCo plugin's save_state layout (see bench_mujoco_step.cpp).
-void load_plugin_state(const mjModel* m, mjData* d, const std::vector<double>& s) {
-  const double* p = s.data();
-  auto take = [&](double* field, int n) {
-    std::memcpy(field, p, sizeof(double) * static_cast<std::size_t>(n));
-    p += n;
-  };
-  take(&d->time, 1);
-  take(d->qpos, m->nq);
-  take(d->qvel, m->nv);
-  take(d->qacc_warmstart, m->nv);
-  take(d->qfrc_applied, m->nv);
-  take(d->act, m->na);
-  take(d->ctrl, m->nu);
-  take(d->xfrc_applied, 6 * m->nbody);
-}
 
 }  // namespace
 
@@ -109,7 +94,6 @@ int main(int argc, char** argv) {
       for (mjData* d : raw) {
         mj_resetData(m, d);
         load_plugin_state(m, d, start);
-        mj_step1(m, d);
       }
       t0 = Clock::now();
       for (long k = 0; k < steps; ++k) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/mujoco_plugin_state.hpp"
 #include "core/config.hpp"
 #include "core/experiment.hpp"
 #include "core/physics.hpp"
@@ -31,23 +32,6 @@ struct Result {
   double object_z = 0;  // world 0 at the end, to check both paths simulated the same thing
 };
 
-// The MuJoCo plugin's save_state layout: time, qpos, qvel, qacc_warmstart, qfrc_applied, act,
-// ctrl, xfrc_applied.
-void load_plugin_state(const mjModel* m, mjData* d, const std::vector<double>& s) {
-  const double* p = s.data();
-  auto take = [&](double* field, int n) {
-    std::memcpy(field, p, sizeof(double) * static_cast<std::size_t>(n));
-    p += n;
-  };
-  take(&d->time, 1);
-  take(d->qpos, m->nq);
-  take(d->qvel, m->nv);
-  take(d->qacc_warmstart, m->nv);
-  take(d->qfrc_applied, m->nv);
-  take(d->act, m->na);
-  take(d->ctrl, m->nu);
-  take(d->xfrc_applied, 6 * m->nbody);
-}
 
 }  // namespace
 
@@ -118,7 +102,6 @@ int main(int argc, char** argv) {
     for (mjData* d : raw) {
       mj_resetData(m, d);
       load_plugin_state(m, d, start_state);
-      mj_step1(m, d);  // as the plugin's restore does; mj_forward would touch the warm start
     }
     const auto t0 = Clock::now();
     for (long k = 0; k < control_steps; ++k) {

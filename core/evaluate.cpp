@@ -17,11 +17,7 @@ void ReplayController::act(const double*, std::size_t worlds, std::size_t, doubl
 }
 
 ReferenceSet load_experiment_references(const Experiment& e) {
-  JointLimits limits;
-  for (int b : e.scene.hand_dofs) {
-    limits.lower.push_back(e.scene.bodies[static_cast<std::size_t>(b)].joint.lower);
-    limits.upper.push_back(e.scene.bodies[static_cast<std::size_t>(b)].joint.upper);
-  }
+  const JointLimits limits{e.scene.dof_lower(), e.scene.dof_upper()};
   ReadOptions options;
   options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
   options.limits = &limits;

@@ -41,15 +41,6 @@ double smooth(double s) {
 
 double uniform(std::mt19937_64& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 
-std::vector<double> joint_limits(const Scene& scene, bool upper) {
-  std::vector<double> out;
-  for (int b : scene.hand_dofs) {
-    const Joint& j = scene.bodies[static_cast<std::size_t>(b)].joint;
-    out.push_back(upper ? j.upper : j.lower);
-  }
-  return out;
-}
-
 struct Motion {
   std::string type;
   double height = 0.1;
@@ -120,7 +111,7 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
                          const Motion& motion, std::size_t frames, std::mt19937_64& rng) {
   const GenerateConfig& g = e.config.generate;
   const std::size_t D = e.scene.dof_count();
-  const std::vector<double> lower = joint_limits(e.scene, false), upper = joint_limits(e.scene, true);
+  const std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
   Reference r;
   r.name = name;
   r.object_id = inst.object.id;
@@ -194,7 +185,7 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
   auto model = PhysicsModel::compile(e.physics, scene);
   auto world = model->create_world();
   const std::size_t D = scene.dof_count();
-  const std::vector<double> lower = joint_limits(scene, false), upper = joint_limits(scene, true);
+  const std::vector<double> lower = scene.dof_lower(), upper = scene.dof_upper();
   const unsigned substeps = scene.substeps;
   const double top = pose.position.z() + object.top_z();
   WorldState state(D, scene.bodies.size());

@@ -30,6 +30,18 @@ const LinkFrame& Scene::link(const std::string& name) const {
   return it->second;
 }
 
+std::vector<double> Scene::dof_lower() const {
+  std::vector<double> out;
+  for (int b : hand_dofs) out.push_back(bodies[static_cast<std::size_t>(b)].joint.lower);
+  return out;
+}
+
+std::vector<double> Scene::dof_upper() const {
+  std::vector<double> out;
+  for (int b : hand_dofs) out.push_back(bodies[static_cast<std::size_t>(b)].joint.upper);
+  return out;
+}
+
 SceneView::SceneView(const Scene& s) {
   for (const Body& b : s.bodies) {
     dt_body c{};

@@ -66,6 +66,8 @@ struct Scene {
   int body_index(const std::string& name) const;  // -1 if absent
   const LinkFrame& link(const std::string& name) const;  // throws InputError if absent
   std::size_t dof_count() const { return hand_dofs.size(); }
+  std::vector<double> dof_lower() const;  // joint limits of the hand DoF, in DoF order
+  std::vector<double> dof_upper() const;
 };
 
 // Owns the C arrays a dt_scene points into. Keep it alive while a plugin reads the scene.

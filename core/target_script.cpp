@@ -15,11 +15,11 @@ double smooth(double t, double start, double duration) {
 }  // namespace
 
 TargetScript::TargetScript(const SimulateConfig& config, const Scene& scene)
-    : kind_(config.script), grasp_(config.grasp), initial_(scene.hand_initial_qpos) {
-  for (int b : scene.hand_dofs) {
-    lower_.push_back(scene.bodies[static_cast<std::size_t>(b)].joint.lower);
-    upper_.push_back(scene.bodies[static_cast<std::size_t>(b)].joint.upper);
-  }
+    : kind_(config.script),
+      grasp_(config.grasp),
+      initial_(scene.hand_initial_qpos),
+      lower_(scene.dof_lower()),
+      upper_(scene.dof_upper()) {
   closed_ = initial_;
   for (std::size_t d = 6; d < initial_.size(); ++d)
     closed_[d] = grasp_.closed_fingers.empty() ? lower_[d] + grasp_.close_fraction * (upper_[d] - lower_[d])

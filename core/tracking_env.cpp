@@ -28,15 +28,6 @@ struct TrackingEnv::Slot {
 
 namespace {
 
-std::vector<double> limits(const Scene& scene, bool upper) {
-  std::vector<double> out;
-  for (int b : scene.hand_dofs) {
-    const Joint& j = scene.bodies[static_cast<std::size_t>(b)].joint;
-    out.push_back(upper ? j.upper : j.lower);
-  }
-  return out;
-}
-
 Pose body_pose(const WorldState& s, int body) { return pose_from7(s.body_poses.data() + 7 * body); }
 
 }  // namespace
@@ -49,7 +40,7 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
       obs_dim_(observation_size(dofs_, experiment.hand.fingertips.size())),
       control_dt_(experiment.scene.timestep_s * experiment.scene.substeps),
       substeps_(experiment.scene.substeps),
-      action_rule_(config_.action, control_dt_, limits(experiment.scene, false), limits(experiment.scene, true)) {
+      action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()) {
   const Scene& scene = experiment.scene;
   for (const LinkPoint& p : experiment.hand.fingertips) {
     const LinkFrame& f = scene.link(p.link);

@@ -1,7 +1,6 @@
 // A complete hand plugin outside the dextrack tree: a two-finger gripper. Everything it needs
 // comes from the installed SDK: the C ABI headers and the C++ helper.
-#include <dextrack/dt_hand.h>
-#include <dextrack/sdk.hpp>
+#include <dextrack/hand_sdk.hpp>
 
 namespace {
 
@@ -24,28 +23,13 @@ const char* kUrdf = R"(<robot name="two_finger">
     <origin xyz="0.03 0 0.02"/><axis xyz="-1 0 0"/><limit lower="0" upper="0.025" effort="20" velocity="0.2"/></joint>
 </robot>)";
 
-dt_joint_gains gains(double kp, double kd, double effort) {
-  dt_joint_gains g = dt::sdk::init_struct<dt_joint_gains>(DT_JOINT_GAINS_VERSION);
-  g.kp = kp;
-  g.kd = kd;
-  g.effort_limit = effort;
-  g.armature = 0.01;
-  return g;
-}
-
-dt_link_point point(const char* name, const char* link, double z) {
-  dt_link_point p = dt::sdk::init_struct<dt_link_point>(DT_LINK_POINT_VERSION);
-  p.name = name;
-  p.link = link;
-  p.offset[2] = z;
-  return p;
-}
-
 dt_status describe(const dt_hand_description** out) {
   return dt::sdk::guard([&] {
     static const char* joints[] = {"left_slide", "right_slide"};
-    static const dt_joint_gains finger_gains[] = {gains(500, 20, 20), gains(500, 20, 20)};
-    static const dt_link_point tips[] = {point("left", "left", 0.05), point("right", "right", 0.05)};
+    static const dt_joint_gains finger_gains[] = {dt::sdk::joint_gains(500, 20, 20, 0.2, 0, 0.01),
+                                                  dt::sdk::joint_gains(500, 20, 20, 0.2, 0, 0.01)};
+    static const dt_link_point tips[] = {dt::sdk::link_point("left", "left", 0, 0, 0.05),
+                                         dt::sdk::link_point("right", "right", 0, 0, 0.05)};
     static const dt_hand_description d = [] {
       dt_hand_description h = dt::sdk::init_struct<dt_hand_description>(DT_HAND_DESCRIPTION_VERSION);
       h.urdf_xml = kUrdf;
@@ -53,13 +37,13 @@ dt_status describe(const dt_hand_description** out) {
       h.finger_dof_count = 2;
       h.finger_joints = joints;
       h.finger_gains = finger_gains;
-      h.wrist_translation_gains = gains(2000, 50, 100);
-      h.wrist_rotation_gains = gains(100, 2, 100);
+      h.wrist_translation_gains = dt::sdk::joint_gains(2000, 50, 100, 1);
+      h.wrist_rotation_gains = dt::sdk::joint_gains(100, 2, 100, 7, 0, 0.01);
       h.wrist_translation_range[0] = -1;
       h.wrist_translation_range[1] = 1;
       h.wrist_rotation_range[0] = -3.14;
       h.wrist_rotation_range[1] = 3.14;
-      h.palm_center = point("palm", "palm", 0.0);
+      h.palm_center = dt::sdk::link_point("palm", "palm");
       h.fingertip_count = 2;
       h.fingertips = tips;
       return h;

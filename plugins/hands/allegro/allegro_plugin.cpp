@@ -1,44 +1,10 @@
 // The Allegro right hand: our URDF (embedded at build time) plus what the URDF cannot say —
 // DoF order, DexTrack's PD gains, fingertips, the palm point and the MANO correspondences.
-#include <dextrack/dt_hand.h>
-#include <dextrack/sdk.hpp>
+#include <dextrack/hand_sdk.hpp>
 
-#include "allegro_urdf.hpp"  // generated: kAllegroUrdf
+#include "kAllegroUrdf.hpp"  // generated from allegro_right.urdf
 
 namespace {
-
-dt_joint_gains gains(double kp, double kd, double effort, double velocity, double damping,
-                     double armature) {
-  dt_joint_gains g = dt::sdk::init_struct<dt_joint_gains>(DT_JOINT_GAINS_VERSION);
-  g.kp = kp;
-  g.kd = kd;
-  g.effort_limit = effort;
-  g.velocity_limit = velocity;
-  g.damping = damping;
-  g.armature = armature;
-  return g;
-}
-
-dt_link_point point(const char* name, const char* link, double x, double y, double z) {
-  dt_link_point p = dt::sdk::init_struct<dt_link_point>(DT_LINK_POINT_VERSION);
-  p.name = name;
-  p.link = link;
-  p.offset[0] = x;
-  p.offset[1] = y;
-  p.offset[2] = z;
-  return p;
-}
-
-dt_mano_correspondence mano(int32_t keypoint, const char* link, double x, double y, double z) {
-  dt_mano_correspondence c = dt::sdk::init_struct<dt_mano_correspondence>(DT_MANO_CORRESPONDENCE_VERSION);
-  c.mano_keypoint = keypoint;
-  c.link = link;
-  c.offset[0] = x;
-  c.offset[1] = y;
-  c.offset[2] = z;
-  c.weight = 1.0;
-  return c;
-}
 
 const char* const kFingerJoints[16] = {"ffj0", "ffj1", "ffj2", "ffj3", "mfj0", "mfj1", "mfj2", "mfj3",
                                        "rfj0", "rfj1", "rfj2", "rfj3", "thj0", "thj1", "thj2", "thj3"};
@@ -67,21 +33,21 @@ struct AllegroDescription {
 
   AllegroDescription() {
     for (auto& g : finger_gains)
-      g = gains(kFingerKp, kFingerKd, kFingerEffort, kFingerVelocity, 0.0, kFingerArmature);
-    fingertips[0] = point("thumb", "th_tip", 0, 0, kThumbTipCentre);
-    fingertips[1] = point("index", "ff_tip", 0, 0, kTipCentre);
-    fingertips[2] = point("middle", "mf_tip", 0, 0, kTipCentre);
-    fingertips[3] = point("ring", "rf_tip", 0, 0, kTipCentre);
+      g = dt::sdk::joint_gains(kFingerKp, kFingerKd, kFingerEffort, kFingerVelocity, 0.0, kFingerArmature);
+    fingertips[0] = dt::sdk::link_point("thumb", "th_tip", 0, 0, kThumbTipCentre);
+    fingertips[1] = dt::sdk::link_point("index", "ff_tip", 0, 0, kTipCentre);
+    fingertips[2] = dt::sdk::link_point("middle", "mf_tip", 0, 0, kTipCentre);
+    fingertips[3] = dt::sdk::link_point("ring", "rf_tip", 0, 0, kTipCentre);
     // manopth/MediaPipe keypoint order; the pairs of dex-retargeting's Allegro config plus the wrist.
-    mano_points[0] = mano(0, "palm", 0, 0, -0.095);
-    mano_points[1] = mano(2, "th_medial", 0, 0, 0);
-    mano_points[2] = mano(4, "th_tip", 0, 0, kThumbTipEnd);
-    mano_points[3] = mano(6, "ff_medial", 0, 0, 0);
-    mano_points[4] = mano(8, "ff_tip", 0, 0, kTipEnd);
-    mano_points[5] = mano(10, "mf_medial", 0, 0, 0);
-    mano_points[6] = mano(12, "mf_tip", 0, 0, kTipEnd);
-    mano_points[7] = mano(14, "rf_medial", 0, 0, 0);
-    mano_points[8] = mano(16, "rf_tip", 0, 0, kTipEnd);
+    mano_points[0] = dt::sdk::mano_point(0, "palm", 0, 0, -0.095);
+    mano_points[1] = dt::sdk::mano_point(2, "th_medial", 0, 0, 0);
+    mano_points[2] = dt::sdk::mano_point(4, "th_tip", 0, 0, kThumbTipEnd);
+    mano_points[3] = dt::sdk::mano_point(6, "ff_medial", 0, 0, 0);
+    mano_points[4] = dt::sdk::mano_point(8, "ff_tip", 0, 0, kTipEnd);
+    mano_points[5] = dt::sdk::mano_point(10, "mf_medial", 0, 0, 0);
+    mano_points[6] = dt::sdk::mano_point(12, "mf_tip", 0, 0, kTipEnd);
+    mano_points[7] = dt::sdk::mano_point(14, "rf_medial", 0, 0, 0);
+    mano_points[8] = dt::sdk::mano_point(16, "rf_tip", 0, 0, kTipEnd);
 
     d.struct_size = sizeof(d);
     d.struct_version = DT_HAND_DESCRIPTION_VERSION;
@@ -92,14 +58,14 @@ struct AllegroDescription {
     d.finger_gains = finger_gains;
     // Wrist: DexTrack's effort limits (100 N, 1000 N m) and damping (10, 1); the stiffnesses are
     // ours (the paper does not give them): stiff enough to track 60 Hz references closely.
-    d.wrist_translation_gains = gains(2000.0, 10.0, 100.0, 7.0, 0.0, 0.0);
-    d.wrist_rotation_gains = gains(100.0, 1.0, 1000.0, 7.0, 0.0, kWristRotationArmature);
+    d.wrist_translation_gains = dt::sdk::joint_gains(2000.0, 10.0, 100.0, 7.0);
+    d.wrist_rotation_gains = dt::sdk::joint_gains(100.0, 1.0, 1000.0, 7.0, 0.0, kWristRotationArmature);
     d.wrist_translation_range[0] = -1.0;
     d.wrist_translation_range[1] = 1.0;
     d.wrist_rotation_range[0] = -3.14;
     d.wrist_rotation_range[1] = 3.14;
     // The centre of the palm's palmar face (palm box centre, +x surface).
-    d.palm_center = point("palm", "palm", 0.0113, 0.0, -0.04665);
+    d.palm_center = dt::sdk::link_point("palm", "palm", 0.0113, 0.0, -0.04665);
     d.fingertip_count = 4;
     d.fingertips = fingertips;
     d.mano_count = 9;

@@ -1,40 +1,11 @@
 // The LEAP right hand: our URDF (embedded at build time) plus DoF order, DexTrack's LEAP gains,
 // fingertips, the palm point, the MANO correspondences and the hardware facts a real-robot plugin
 // needs (Dynamixel ids, the sim-to-motor angle offset).
-#include <dextrack/dt_hand.h>
-#include <dextrack/sdk.hpp>
+#include <dextrack/hand_sdk.hpp>
 
-#include "leap_urdf.hpp"  // generated: kLeapUrdf
+#include "kLeapUrdf.hpp"  // generated from leap_right.urdf
 
 namespace {
-
-dt_joint_gains gains(double kp, double kd, double effort, double velocity, double armature) {
-  dt_joint_gains g = dt::sdk::init_struct<dt_joint_gains>(DT_JOINT_GAINS_VERSION);
-  g.kp = kp;
-  g.kd = kd;
-  g.effort_limit = effort;
-  g.velocity_limit = velocity;
-  g.armature = armature;
-  return g;
-}
-
-dt_link_point point(const char* name, const char* link, double x, double y, double z) {
-  dt_link_point p = dt::sdk::init_struct<dt_link_point>(DT_LINK_POINT_VERSION);
-  p.name = name;
-  p.link = link;
-  p.offset[0] = x;
-  p.offset[1] = y;
-  p.offset[2] = z;
-  return p;
-}
-
-dt_mano_correspondence mano(int32_t keypoint, const char* link) {
-  dt_mano_correspondence c = dt::sdk::init_struct<dt_mano_correspondence>(DT_MANO_CORRESPONDENCE_VERSION);
-  c.mano_keypoint = keypoint;
-  c.link = link;
-  c.weight = 1.0;
-  return c;
-}
 
 // DoF order = the LEAP API / Dynamixel motor index: per finger 0 abduction, 1 MCP flexion, 2 PIP,
 // 3 DIP (index 0-3, middle 4-7, ring 8-11), thumb 12-15.
@@ -56,24 +27,22 @@ struct LeapDescription {
   dt_hand_description d{};
 
   LeapDescription() {
-    for (auto& g : finger_gains) g = gains(kKp, kKd, kEffort, kVelocity, kArmature);
+    for (auto& g : finger_gains) g = dt::sdk::joint_gains(kKp, kKd, kEffort, kVelocity, 0.0, kArmature);
     // The tip-head frames at the end of each distal link (dex-urdf), thumb first.
-    fingertips[0] = point("thumb", "thumb_tip_head", 0, 0, 0);
-    fingertips[1] = point("index", "index_tip_head", 0, 0, 0);
-    fingertips[2] = point("middle", "middle_tip_head", 0, 0, 0);
-    fingertips[3] = point("ring", "ring_tip_head", 0, 0, 0);
+    fingertips[0] = dt::sdk::link_point("thumb", "thumb_tip_head", 0, 0, 0);
+    fingertips[1] = dt::sdk::link_point("index", "index_tip_head", 0, 0, 0);
+    fingertips[2] = dt::sdk::link_point("middle", "middle_tip_head", 0, 0, 0);
+    fingertips[3] = dt::sdk::link_point("ring", "ring_tip_head", 0, 0, 0);
     // dex-retargeting's LEAP pairs (manopth/MediaPipe order) plus the wrist (dex-urdf's base).
-    mano_points[0] = mano(0, "palm_lower");
-    mano_points[0].offset[0] = -0.098;
-    mano_points[0].offset[1] = -0.038;
-    mano_points[1] = mano(2, "thumb_dip");
-    mano_points[2] = mano(4, "thumb_tip_head");
-    mano_points[3] = mano(6, "dip");
-    mano_points[4] = mano(8, "index_tip_head");
-    mano_points[5] = mano(10, "dip_2");
-    mano_points[6] = mano(12, "middle_tip_head");
-    mano_points[7] = mano(14, "dip_3");
-    mano_points[8] = mano(16, "ring_tip_head");
+    mano_points[0] = dt::sdk::mano_point(0, "palm_lower", -0.098, -0.038, 0.0);
+    mano_points[1] = dt::sdk::mano_point(2, "thumb_dip");
+    mano_points[2] = dt::sdk::mano_point(4, "thumb_tip_head");
+    mano_points[3] = dt::sdk::mano_point(6, "dip");
+    mano_points[4] = dt::sdk::mano_point(8, "index_tip_head");
+    mano_points[5] = dt::sdk::mano_point(10, "dip_2");
+    mano_points[6] = dt::sdk::mano_point(12, "middle_tip_head");
+    mano_points[7] = dt::sdk::mano_point(14, "dip_3");
+    mano_points[8] = dt::sdk::mano_point(16, "ring_tip_head");
 
     d.struct_size = sizeof(d);
     d.struct_version = DT_HAND_DESCRIPTION_VERSION;
@@ -83,14 +52,14 @@ struct LeapDescription {
     d.finger_joints = kFingerJoints;
     d.finger_gains = finger_gains;
     // Wrist: as for Allegro (DexTrack's effort limits and damping, our stiffnesses).
-    d.wrist_translation_gains = gains(2000.0, 10.0, 100.0, 7.0, 0.0);
-    d.wrist_rotation_gains = gains(100.0, 1.0, 1000.0, 7.0, kWristRotationArmature);
+    d.wrist_translation_gains = dt::sdk::joint_gains(2000.0, 10.0, 100.0, 7.0);
+    d.wrist_rotation_gains = dt::sdk::joint_gains(100.0, 1.0, 1000.0, 7.0, 0.0, kWristRotationArmature);
     d.wrist_translation_range[0] = -1.0;
     d.wrist_translation_range[1] = 1.0;
     d.wrist_rotation_range[0] = -3.14;
     d.wrist_rotation_range[1] = 3.14;
     // The centre of the palm's inner face (mesh bounding box: x -0.1..0.003, y -0.099..0.026, z -0.035).
-    d.palm_center = point("palm", "palm_lower", -0.0485, -0.0365, -0.0347);
+    d.palm_center = dt::sdk::link_point("palm", "palm_lower", -0.0485, -0.0365, -0.0347);
     d.fingertip_count = 4;
     d.fingertips = fingertips;
     d.mano_count = 9;
