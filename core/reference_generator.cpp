@@ -271,12 +271,14 @@ ReferenceSet generate_benchmark(const Experiment& e, GenerateReport* report) {
   // Object instances: seen and novel instances of the seen categories, novel-category instances.
   std::map<std::string, std::vector<Instance>> pools;  // "seen", "novel_geometry", "novel_category"
   std::vector<std::pair<std::string, std::string>> wanted;  // (pool, category)
+  // Only the pools some split draws from.
+  const bool seen = g.train + g.s0 + g.s2 > 0, novel_geometry = g.s1 > 0, novel_category = g.s3 > 0;
   for (const std::string& c : seen_categories()) {
-    for (unsigned i = 0; i < g.instances_seen; ++i) wanted.emplace_back("seen", c);
-    for (unsigned i = 0; i < g.instances_novel; ++i) wanted.emplace_back("novel_geometry", c);
+    for (unsigned i = 0; seen && i < g.instances_seen; ++i) wanted.emplace_back("seen", c);
+    for (unsigned i = 0; novel_geometry && i < g.instances_novel; ++i) wanted.emplace_back("novel_geometry", c);
   }
   for (const std::string& c : novel_categories())
-    for (unsigned i = 0; i < g.instances_novel; ++i) wanted.emplace_back("novel_category", c);
+    for (unsigned i = 0; novel_category && i < g.instances_novel; ++i) wanted.emplace_back("novel_category", c);
   GenerateReport rep;
   Progress progress("grasps", static_cast<long>(wanted.size()), "objects");
   std::map<std::string, int> counters;

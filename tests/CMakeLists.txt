@@ -47,3 +47,12 @@ add_test(NAME cli/commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh 
   ${PROJECT_SOURCE_DIR})
 add_test(NAME sdk/out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.sh
   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+# The allocation check replaces operator new, so it gets an executable of its own.
+add_executable(alloc_tests test_main.cpp test_no_allocation.cpp)
+target_link_libraries(alloc_tests PRIVATE dextrack_core Catch2::Catch2)
+dextrack_warnings(alloc_tests)
+# Replacing new/delete with malloc/free is the point here; GCC cannot see that they pair up.
+set_source_files_properties(test_no_allocation.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+add_dependencies(alloc_tests dextrack_physics_mujoco dextrack_hand_allegro)
+catch_discover_tests(alloc_tests)
