@@ -20,7 +20,6 @@ simulate:
   duration_s: 3.0
   worlds: 1
   threads: 1
-  export_native: scene.xml
   grasp:
     approach_offset: [0.0, 0.0, -0.06]
     approach_s: 0.6

@@ -20,14 +20,14 @@ endforeach()
 file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not a shared library\n")
 
 add_executable(unit_tests
-  test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_allegro_mujoco.cpp
+  test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
   test_sdk_helper.cpp test_tracking.cpp)
 target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
   DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dextrack_warnings(unit_tests)
-add_dependencies(unit_tests dextrack_physics_mujoco dextrack_hand_allegro dextrack_hand_leap
+add_dependencies(unit_tests dextrack_physics_mujoco dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
   fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
   fixture_good_hand fixture_bad_name)
 catch_discover_tests(unit_tests)
@@ -36,10 +36,12 @@ catch_discover_tests(unit_tests)
 add_executable(physics_conformance test_main.cpp physics_conformance.cpp)
 target_link_libraries(physics_conformance PRIVATE dextrack_core Catch2::Catch2)
 dextrack_warnings(physics_conformance)
-add_dependencies(physics_conformance dextrack_physics_mujoco)
-foreach(engine mujoco)
-  catch_discover_tests(physics_conformance TEST_PREFIX "${engine}/"
-    PROPERTIES ENVIRONMENT "DEXTRACK_TEST_PHYSICS=dextrack.physics.${engine}")
+add_dependencies(physics_conformance dextrack_physics_mujoco dextrack_physics_ode)
+# One CTest entry per engine (catch_discover_tests cannot register one binary twice); the output
+# lists every check, and a capability the engine lacks shows as a warning with the skipped check.
+foreach(engine mujoco ode)
+  add_test(NAME conformance/${engine} COMMAND physics_conformance --success --reporter compact)
+  set_tests_properties(conformance/${engine} PROPERTIES ENVIRONMENT "DEXTRACK_TEST_PHYSICS=dextrack.physics.${engine}")
 endforeach()
 
 # --- the command line and the installed SDK, end to end -----------------------------------------

@@ -1,4 +1,4 @@
-// The Allegro hand in MuJoCo, end to end: the engine's fingertips follow the URDF's forward
+// Every hand in every engine, end to end: the engine's fingertips follow the URDF's forward
 // kinematics, and the hand closes around a box and lifts it under PD control.
 #include <dextrack/dt_scene.h>
 #include <urdf_parser/urdf_parser.h>
@@ -17,6 +17,14 @@
 #include "test_support.hpp"
 
 namespace {
+
+// Every physics plugin with every hand plugin: swapping either is one config line.
+std::vector<std::pair<std::string, std::string>> engine_hand_pairs() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS))
+    for (const std::string& hand : dt::test::host().names_of_kind(DT_KIND_HAND)) out.emplace_back(engine, hand);
+  return out;
+}
 
 std::string grasp_lift() { return std::string(DEXTRACK_SOURCE_DIR) + "/configs/grasp_lift.yaml"; }
 
@@ -51,14 +59,18 @@ std::map<std::string, dt::Pose> urdf_fk(const std::string& xml, const dt::HandDe
 
 }  // namespace
 
-TEST_CASE("fingertips in MuJoCo match forward kinematics of our URDF, for every hand", "[hands][mujoco]") {
-  for (const char* hand : {"dextrack.hand.allegro", "dextrack.hand.leap"}) {
-    INFO(hand);
+TEST_CASE("fingertips match forward kinematics of our URDF, for every engine and hand", "[hands][engines]") {
+  for (const auto& [engine, hand] : engine_hand_pairs()) {
+    INFO(engine << " + " << hand);
     dt::test::WarningCounter warnings;
     dt::ExperimentConfig config = dt::load_config(grasp_lift());
+    config.plugins.physics = engine;
     config.plugins.hand = hand;
     config.scene.hand.wrist = {-0.07, 0.0, 0.3, 0.3, 0.2, 0.1};
     const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+    // Reduced coordinates (MuJoCo) are exact; maximal coordinates (ODE) let joints drift within
+    // their error correction (ERP 0.2): a fraction of a millimetre.
+    const double tolerance = engine == "dextrack.physics.mujoco" ? 1e-9 : 5e-4;
     auto model = dt::PhysicsModel::compile(e.physics, e.scene);
     auto world = model->create_world();
     dt::WorldState state(model->dof_count(), model->body_count());
@@ -79,10 +91,10 @@ TEST_CASE("fingertips in MuJoCo match forward kinematics of our URDF, for every 
       const auto fk = urdf_fk(e.hand.urdf_xml, e.hand, state.hand_qpos);
       const std::vector<dt::Pose> bodies = dt::poses_from_buffer(state.body_poses);
       for (const dt::LinkPoint& tip : e.hand.fingertips) {
-        const Eigen::Vector3d engine = dt::link_point(e.scene, bodies, tip.link, tip.offset);
+        const Eigen::Vector3d engine_tip = dt::link_point(e.scene, bodies, tip.link, tip.offset);
         const Eigen::Vector3d expected = fk.at(tip.link) * tip.offset;
         INFO(tip.name << " at step " << k);
-        CHECK((engine - expected).norm() < 1e-9);
+        CHECK((engine_tip - expected).norm() < tolerance);
       }
       CHECK(std::abs(state.hand_qpos[8] - e.scene.hand_initial_qpos[8]) > 0.1);  // the fingers really moved
     }
@@ -90,10 +102,11 @@ TEST_CASE("fingertips in MuJoCo match forward kinematics of our URDF, for every 
   }
 }
 
-TEST_CASE("every hand closes on a box and lifts it (grasp synthesis in MuJoCo)", "[hands][mujoco]") {
-  for (const char* hand : {"dextrack.hand.allegro", "dextrack.hand.leap"}) {
-    INFO(hand);
+TEST_CASE("every hand closes on a box and lifts it, in every engine (grasp synthesis)", "[hands][engines]") {
+  for (const auto& [engine, hand] : engine_hand_pairs()) {
+    INFO(engine << " + " << hand);
     dt::ExperimentConfig config = dt::load_config(grasp_lift());
+    config.plugins.physics = engine;
     config.plugins.hand = hand;
     const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
     dt::ObjectModel box;
@@ -106,9 +119,13 @@ TEST_CASE("every hand closes on a box and lifts it (grasp synthesis in MuJoCo)",
   }
 }
 
-TEST_CASE("the Allegro hand closes around a box and lifts it", "[allegro][mujoco]") {
+TEST_CASE("the scripted grasp_lift lifts the box in every engine", "[allegro][engines]") {
+  for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS)) {
+  INFO(engine);
   dt::test::WarningCounter warnings;
   dt::ExperimentConfig config = dt::load_config(grasp_lift());
+  config.plugins.physics = engine;
+  config.simulate.export_native.clear();
   config.run_dir = (std::filesystem::temp_directory_path() / "dextrack_test_lift").string();
   const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
   const dt::SimulateSummary s = dt::run_simulate(e);
@@ -116,4 +133,5 @@ TEST_CASE("the Allegro hand closes around a box and lifts it", "[allegro][mujoco
   CHECK(s.object_end_z - s.object_start_z > 0.10);  // the wrist rises 15 cm; the box goes with it
   CHECK(s.final_contacts >= 2);
   CHECK(warnings.count() == 0);
+  }
 }
