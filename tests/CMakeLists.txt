@@ -27,7 +27,7 @@ target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
   DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dextrack_warnings(unit_tests)
-add_dependencies(unit_tests dextrack_physics_mujoco dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
+add_dependencies(unit_tests dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
   fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
   fixture_good_hand fixture_bad_name)
 catch_discover_tests(unit_tests)
@@ -36,10 +36,10 @@ catch_discover_tests(unit_tests)
 add_executable(physics_conformance test_main.cpp physics_conformance.cpp)
 target_link_libraries(physics_conformance PRIVATE dextrack_core Catch2::Catch2)
 dextrack_warnings(physics_conformance)
-add_dependencies(physics_conformance dextrack_physics_mujoco dextrack_physics_ode)
+add_dependencies(physics_conformance dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode)
 # One CTest entry per engine (catch_discover_tests cannot register one binary twice); the output
 # lists every check, and a capability the engine lacks shows as a warning with the skipped check.
-foreach(engine mujoco ode)
+foreach(engine mujoco bullet ode)
   add_test(NAME conformance/${engine} COMMAND physics_conformance --success --reporter compact)
   set_tests_properties(conformance/${engine} PROPERTIES ENVIRONMENT "DEXTRACK_TEST_PHYSICS=dextrack.physics.${engine}")
 endforeach()

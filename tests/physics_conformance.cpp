@@ -236,6 +236,10 @@ TEST_CASE("save, step, restore, step reproduces the state", "[conformance]") {
   wiggle(*world, 30, 60, 0.02);
   const std::vector<double> second = full_state(*world, *model);
   if (engine()->has(DT_PHYSICS_CAP_BITWISE_RESTORE)) {
+    std::size_t differ = 0;
+    while (differ < first.size() && first[differ] == second[differ]) ++differ;
+    INFO("first difference at state element " << differ << " of " << first.size() << ": "
+                                                 << (differ < first.size() ? first[differ] - second[differ] : 0.0));
     CHECK(bitwise_equal(first, second));
   } else {
     WARN("bitwise_restore not declared: comparing within 1e-9");
