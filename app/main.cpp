@@ -13,6 +13,7 @@
 #include "core/plugin_host.hpp"
 #include "core/evaluate.hpp"
 #include "core/reference_generator.hpp"
+#include "core/sim2sim.hpp"
 #include "core/simulate.hpp"
 
 namespace {
@@ -75,6 +76,9 @@ int main(int argc, char** argv) {
   auto* eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
   eval->add_option("config", config_path, "experiment YAML")->required();
 
+  auto* sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
+  sim2sim->add_option("config", config_path, "experiment YAML")->required();
+
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -135,6 +139,21 @@ int main(int argc, char** argv) {
       dt::print_metrics_table(result, table);
       dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
       std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, metrics.json, metrics.txt)\n";
+      return 0;
+    }
+    if (sim2sim->parsed()) {
+      const dt::ExperimentConfig config = dt::load_config(config_path);
+      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
+      for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
+      host.load_from(path);
+      const dt::Sim2SimResult result = dt::run_sim2sim(config, host);
+      std::ostringstream table;
+      dt::print_sim2sim(result, table);
+      const fs::path run_dir(config.run_dir);
+      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(config));
+      dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
+      dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
+      std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
       return 0;
     }
   } catch (const dt::Error& e) {

@@ -193,6 +193,11 @@ void visit(V& v, EvalConfig& c) {
 }
 
 template <class V>
+void visit(V& v, Sim2SimConfig& c) {
+  v.key("engines", c.engines, "physics plugins that replay the same references (the first is the baseline)");
+}
+
+template <class V>
 void visit(V& v, ExperimentConfig& c) {
   v.key("experiment", c.experiment, "the experiment's name");
   v.key("run_dir", c.run_dir, "where results go; '' = runs/<experiment>");
@@ -203,6 +208,7 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("generate", c.generate, "the `generate` stage: a synthetic benchmark");
   v.section("env", c.env, "the batched tracking environment");
   v.section("eval", c.eval, "the `eval` stage");
+  v.section("sim2sim", c.sim2sim, "the `sim2sim` stage: one controller, several engines");
 }
 
 // ============================================================================================

@@ -114,6 +114,10 @@ struct EvalConfig {
   std::vector<std::string> splits;  // [] = every split in the file
 };
 
+struct Sim2SimConfig {
+  std::vector<std::string> engines{"dextrack.physics.mujoco", "dextrack.physics.bullet", "dextrack.physics.ode"};
+};
+
 struct ExperimentConfig {
   std::string experiment = "experiment";
   std::string run_dir;  // default runs/<experiment>
@@ -124,6 +128,7 @@ struct ExperimentConfig {
   GenerateConfig generate;
   EnvConfig env;
   EvalConfig eval;
+  Sim2SimConfig sim2sim;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

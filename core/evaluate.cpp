@@ -45,8 +45,9 @@ std::vector<const Reference*> select_splits(const ReferenceSet& refs, const Expe
 }
 
 EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& sequences,
-                    Controller& controller) {
+                    Controller& controller, bool record) {
   TrackingEnv env(e, refs);
+  env.set_recording(record);
   const std::size_t B = env.worlds(), D = env.dofs();
   std::vector<double> actions(B * D, 0.0);
   EvalResult result;
@@ -64,6 +65,7 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
     for (std::size_t w = 0; w < B; ++w) {
       if (!busy[w] || !env.done(w)) continue;
       result.sequences.push_back(env.metrics(w));
+      if (record) result.trajectories[env.reference(w)->name] = {env.recorded_object(w), env.recorded_qpos(w)};
       ++finished;
       progress.update(static_cast<long>(finished));
       busy[w] = next < sequences.size();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,15 +30,22 @@ class ReplayController : public Controller {
   void act(const double*, std::size_t worlds, std::size_t, double* actions, std::size_t dofs) override;
 };
 
+// What the controller made of one sequence, frame by frame (frames 1 .. T-1).
+struct Trajectory {
+  std::vector<double> object;  // frames x 7: position, quaternion w, x, y, z
+  std::vector<double> qpos;    // frames x dofs
+};
+
 struct EvalResult {
   std::string controller;
   std::vector<SequenceMetrics> sequences;
   std::vector<SplitMetrics> splits;
+  std::map<std::string, Trajectory> trajectories;  // by sequence name, when recorded
 };
 
 ReferenceSet load_experiment_references(const Experiment& experiment);
 EvalResult evaluate(const Experiment& experiment, const ReferenceSet& references,
-                    const std::vector<const Reference*>& sequences, Controller& controller);
+                    const std::vector<const Reference*>& sequences, Controller& controller, bool record = false);
 
 // The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
 std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);

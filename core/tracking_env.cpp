@@ -24,6 +24,7 @@ struct TrackingEnv::Slot {
   Eigen::Vector3d palm = Eigen::Vector3d::Zero();
   MetricsAccumulator metrics;
   double episode_reward = 0;
+  std::vector<double> recorded_object, recorded_qpos;
 };
 
 namespace {
@@ -74,6 +75,8 @@ const Reference* TrackingEnv::reference(std::size_t world) const { return slots_
 std::size_t TrackingEnv::frame(std::size_t world) const { return slots_[world].t; }
 double TrackingEnv::episode_reward(std::size_t world) const { return slots_[world].episode_reward; }
 const WorldState& TrackingEnv::state(std::size_t world) const { return slots_[world].state; }
+const std::vector<double>& TrackingEnv::recorded_object(std::size_t world) const { return slots_[world].recorded_object; }
+const std::vector<double>& TrackingEnv::recorded_qpos(std::size_t world) const { return slots_[world].recorded_qpos; }
 
 std::shared_ptr<PhysicsModel> TrackingEnv::model_for(const std::string& object_id) {
   auto it = models_.find(object_id);
@@ -106,6 +109,12 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   double object[7];
   pose_to7(ref.object_pose(frame), object);
   s.world->reset(s.reset_qpos, object);
+  s.recorded_object.clear();
+  s.recorded_qpos.clear();
+  if (recording_) {
+    s.recorded_object.reserve(7 * ref.frames());
+    s.recorded_qpos.reserve(dofs_ * ref.frames());
+  }
   s.world->read(s.state, false);
   update_tips(s, true);
   observe(s, observations_.data() + i * obs_dim_);
@@ -158,6 +167,10 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
   const double reward = r.total();
   s.episode_reward += reward;
   s.metrics.add(object, object_ref, s.state.hand_qpos.data(), ref.qpos(next), dofs_);
+  if (recording_) {
+    s.recorded_object.insert(s.recorded_object.end(), s.state.object_pose, s.state.object_pose + 7);
+    s.recorded_qpos.insert(s.recorded_qpos.end(), s.state.hand_qpos.begin(), s.state.hand_qpos.end());
+  }
   s.t = next;
   s.done = s.t + 1 >= ref.frames() || (config_.early_termination && r.object_error >= config_.early_termination_distance);
   const std::size_t i = static_cast<std::size_t>(&s - slots_.data());

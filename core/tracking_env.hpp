@@ -73,6 +73,12 @@ class TrackingEnv {
   SequenceMetrics metrics(std::size_t world) const;  // of the episode so far
   const WorldState& state(std::size_t world) const;
 
+  // Keep every frame's object pose (7) and hand qpos (dofs) of each episode, for sim-to-sim
+  // comparisons. Buffers are reserved at reset, so recording does not allocate in step().
+  void set_recording(bool on) { recording_ = on; }
+  const std::vector<double>& recorded_object(std::size_t world) const;
+  const std::vector<double>& recorded_qpos(std::size_t world) const;
+
  private:
   struct Slot;
   void step_world(Slot& s, const double* action);
@@ -97,6 +103,7 @@ class TrackingEnv {
   std::vector<Slot> slots_;
   std::vector<double> observations_, rewards_;
   std::unique_ptr<oneapi::tbb::task_arena> arena_;
+  bool recording_ = false;
 };
 
 }  // namespace dt

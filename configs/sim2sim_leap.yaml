@@ -1,0 +1,25 @@
+# Sim-to-sim with the leap hand: generate a small benchmark (grasps found in MuJoCo), then
+# replay it in MuJoCo, Bullet and ODE and compare what each engine made of it.
+#   dextrack generate configs/sim2sim_leap.yaml && dextrack sim2sim configs/sim2sim_leap.yaml
+experiment: sim2sim_leap
+plugins:
+  physics: dextrack.physics.mujoco   # the engine that generates the grasps
+  hand: dextrack.hand.leap
+references:
+  path: runs/sim2sim_leap/benchmark.h5
+generate:
+  seed: 11
+  train: 0
+  s0: 6
+  s1: 6
+  s2: 6
+  s3: 6
+  instances_seen: 1
+  instances_novel: 1
+env:
+  worlds: 24
+  threads: 2
+eval:
+  splits: [S0, S1, S2, S3]
+sim2sim:
+  engines: [dextrack.physics.mujoco, dextrack.physics.bullet, dextrack.physics.ode]
