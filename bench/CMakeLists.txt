@@ -7,3 +7,14 @@ add_executable(bench_env_step bench_env_step.cpp)
 target_link_libraries(bench_env_step PRIVATE dextrack_core mujoco::mujoco TBB::tbb)
 dextrack_warnings(bench_env_step)
 add_dependencies(bench_env_step dextrack_physics_mujoco dextrack_hand_allegro)
+
+# Bullet and ODE: the plugin's own source is compiled in for the raw engine loop.
+add_executable(bench_ode_step bench_ode_step.cpp)
+target_link_libraries(bench_ode_step PRIVATE dextrack_core PkgConfig::ODE TBB::tbb)
+add_dependencies(bench_ode_step dextrack_physics_ode dextrack_hand_allegro)
+add_executable(bench_bullet_step bench_bullet_step.cpp)
+target_link_libraries(bench_bullet_step PRIVATE dextrack_core PkgConfig::BULLET TBB::tbb)
+add_dependencies(bench_bullet_step dextrack_physics_bullet dextrack_hand_allegro)
+# The plugin sources are included, not headers: their internal types trip this warning only there.
+target_compile_options(bench_ode_step PRIVATE -Wno-subobject-linkage)
+target_compile_options(bench_bullet_step PRIVATE -Wno-subobject-linkage)

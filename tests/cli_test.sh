@@ -75,4 +75,9 @@ set +e
 msg=$("$dextrack" eval badsplit.yaml 2>&1); status=$?
 set -e
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "no split 'S9'" || fail "unknown split: $msg"
+# sim2sim over the tiny benchmark in two engines.
+printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\nenv: {worlds: 4, threads: 2}\nsim2sim: {engines: [dextrack.physics.mujoco, dextrack.physics.ode]}\n' > s2s.yaml
+"$dextrack" sim2sim s2s.yaml > s2s.log 2>&1 || fail "sim2sim: $(cat s2s.log)"
+grep -q "dextrack.physics.mujoco vs dextrack.physics.ode" s2s.log || fail "sim2sim table: $(cat s2s.log)"
+grep -q '"divergence"' runs/tiny/sim2sim.json || fail "sim2sim.json"
 echo "cli: all checks passed"
