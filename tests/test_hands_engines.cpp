@@ -10,6 +10,7 @@
 #include "core/config.hpp"
 #include "core/experiment.hpp"
 #include "core/kinematics.hpp"
+#include "core/evaluate.hpp"
 #include "core/physics.hpp"
 #include "core/reference_generator.hpp"
 #include "core/scene_builder.hpp"
@@ -133,5 +134,30 @@ TEST_CASE("the scripted grasp_lift lifts the box in every engine", "[allegro][en
   CHECK(s.object_end_z - s.object_start_z > 0.10);  // the wrist rises 15 cm; the box goes with it
   CHECK(s.final_contacts >= 2);
   CHECK(warnings.count() == 0);
+  }
+}
+
+TEST_CASE("a short experiment runs on every engine with every hand, by changing one config line", "[hands][engines]") {
+  for (const std::string& hand : dt::test::host().names_of_kind(DT_KIND_HAND)) {
+    dt::ExperimentConfig config = dt::parse_config(
+        "experiment: short\n"
+        "plugins: {hand: " + hand + "}\n"
+        "generate: {seed: 8, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
+        " frames_min: 80, frames_max: 80}\n"
+        "env: {worlds: 1, threads: 1}\n",
+        "short.yaml");
+    const dt::ReferenceSet refs = dt::generate_benchmark(dt::prepare_experiment(config, dt::test::host()));
+    REQUIRE(refs.sequences.size() == 1);
+    for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS)) {
+      INFO(engine << " + " << hand);
+      config.plugins.physics = engine;  // the one line
+      const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+      dt::ReplayController replay;
+      const dt::EvalResult r = dt::evaluate(e, refs, {&refs.sequences[0]}, replay);
+      REQUIRE(r.sequences.size() == 1);
+      CHECK(r.sequences[0].frames == 79);
+      CHECK(std::isfinite(r.sequences[0].translation_error));
+      CHECK(r.sequences[0].wrist_error < 0.05);  // every engine's wrist PD follows the reference
+    }
   }
 }
