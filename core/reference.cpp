@@ -11,99 +11,16 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/hdf5_writer.hpp"
 #include "core/log.hpp"
 
 namespace dt {
 namespace {
 
+using namespace hdf5;
+
 constexpr const char* kSchema = "dextrack.references";
 constexpr int kSchemaVersion = 1;
-
-// --- a thin RAII layer over the HDF5 C API -----------------------------------------------------
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle(Handle&& other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void quiet_hdf5() {
-  static const bool done = [] {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become our exceptions, not stderr spam
-    return true;
-  }();
-  (void)done;
-}
-
-Handle string_type(std::size_t length) {
-  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), std::max<std::size_t>(1, length));
-  H5Tset_strpad(t.get(), H5T_STR_NULLTERM);
-  return t;
-}
-
-void write_attr(hid_t loc, const char* name, const std::string& value) {
-  Handle type = string_type(value.size() + 1);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.ok() || H5Awrite(attr.get(), type.get(), value.c_str()) < 0)
-    throw Error(std::string("HDF5: cannot write attribute ") + name);
-}
-
-void write_attr(hid_t loc, const char* name, double value) {
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(loc, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.ok() || H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value) < 0)
-    throw Error(std::string("HDF5: cannot write attribute ") + name);
-}
-
-void write_attr(hid_t loc, const char* name, const std::vector<std::string>& values) {
-  std::size_t width = 1;
-  for (const auto& v : values) width = std::max(width, v.size() + 1);
-  std::vector<char> buffer(width * values.size(), '\0');
-  for (std::size_t i = 0; i < values.size(); ++i) std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<long>(i * width));
-  Handle type = string_type(width);
-  const hsize_t n = values.size();
-  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle attr(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.ok() || H5Awrite(attr.get(), type.get(), buffer.data()) < 0)
-    throw Error(std::string("HDF5: cannot write attribute ") + name);
-}
-
-// No modification times in the file: the same references give a byte-identical file.
-Handle untimed(hid_t property_class) {
-  Handle p(H5Pcreate(property_class), H5Pclose);
-  H5Pset_obj_track_times(p.get(), false);
-  return p;
-}
-
-template <class T>
-void write_dataset(hid_t loc, const char* name, const std::vector<T>& data, const std::vector<hsize_t>& dims) {
-  const hid_t file_type = std::is_same<T, double>::value ? H5T_IEEE_F64LE : H5T_STD_I32LE;
-  const hid_t mem_type = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
-  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle dcpl = untimed(H5P_DATASET_CREATE);
-  Handle set(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
-  if (!set.ok() || H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
-    throw Error(std::string("HDF5: cannot write dataset ") + name);
-}
-
-Handle create_group(hid_t loc, const std::string& name) {
-  Handle gcpl = untimed(H5P_GROUP_CREATE);
-  Handle g(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
-  if (!g.ok()) throw Error("HDF5: cannot create group " + name);
-  return g;
-}
 
 // --- reading, with every failure naming where it happened ---------------------------------------
 class Reader {
@@ -246,7 +163,7 @@ std::vector<std::string> ReferenceSet::split_names() const {
 }
 
 void write_references(const std::string& path, const ReferenceSet& set) {
-  quiet_hdf5();
+  quiet();
   for (const Reference& r : set.sequences) {
     const std::size_t T = r.frames();
     auto check = [&](const char* field, std::size_t size, std::size_t width) {
@@ -261,17 +178,12 @@ void write_references(const std::string& path, const ReferenceSet& set) {
     check("object_quat", r.object_quat.size(), 4);
     if (!r.mano.empty()) check("mano_keypoints", r.mano.size(), 63);
   }
-  const std::filesystem::path target(path);
-  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  try {
-    Handle file(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file.ok()) throw Error(path + ": cannot create the file");
-    write_attr(file.get(), "schema", std::string(kSchema));
-    write_attr(file.get(), "version", static_cast<double>(kSchemaVersion));
-    write_attr(file.get(), "hand", set.hand);
-    write_attr(file.get(), "dof_names", set.dof_names);
-    Handle objects = create_group(file.get(), "objects");
+  write_atomically(path, [&](hid_t file) {
+    write_attr(file, "schema", std::string(kSchema));
+    write_attr(file, "version", static_cast<double>(kSchemaVersion));
+    write_attr(file, "hand", set.hand);
+    write_attr(file, "dof_names", set.dof_names);
+    Handle objects = create_group(file, "objects");
     for (const auto& [id, o] : set.objects) {
       Handle g = create_group(objects.get(), id);
       write_attr(g.get(), "category", o.category);
@@ -289,7 +201,7 @@ void write_references(const std::string& path, const ReferenceSet& set) {
         write_dataset(g.get(), "mesh_faces", o.mesh_faces, {o.mesh_faces.size() / 3, 3});
       }
     }
-    Handle sequences = create_group(file.get(), "sequences");
+    Handle sequences = create_group(file, "sequences");
     for (const Reference& r : set.sequences) {
       Handle g = create_group(sequences.get(), r.name);
       write_attr(g.get(), "object_id", r.object_id);
@@ -302,20 +214,11 @@ void write_references(const std::string& path, const ReferenceSet& set) {
       write_dataset(g.get(), "object_quat", r.object_quat, {T, 4});
       if (!r.mano.empty()) write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3});
     }
-  } catch (...) {
-    std::remove(temp.c_str());
-    throw;
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::remove(temp.c_str());
-    throw Error(path + ": cannot rename the temporary file into place: " + ec.message());
-  }
+  });
 }
 
 ReferenceSet read_references(const std::string& path, const ReadOptions& options) {
-  quiet_hdf5();
+  quiet();
   const Reader rd(path);
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such reference file");
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
