@@ -27,12 +27,6 @@ struct TrackingEnv::Slot {
   std::vector<double> recorded_object, recorded_qpos;
 };
 
-namespace {
-
-Pose body_pose(const WorldState& s, int body) { return pose_from7(s.body_poses.data() + 7 * body); }
-
-}  // namespace
-
 TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& references)
     : experiment_(experiment),
       references_(references),
@@ -41,14 +35,9 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
       obs_dim_(observation_size(dofs_, experiment.hand.fingertips.size())),
       control_dt_(experiment.scene.timestep_s * experiment.scene.substeps),
       substeps_(experiment.scene.substeps),
-      action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()) {
+      action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()),
+      points_(experiment.scene, experiment.hand) {
   const Scene& scene = experiment.scene;
-  for (const LinkPoint& p : experiment.hand.fingertips) {
-    const LinkFrame& f = scene.link(p.link);
-    tips_.push_back({f.body, f.in_body * Pose{p.offset, Eigen::Quaterniond::Identity()}});
-  }
-  const LinkFrame& pf = scene.link(experiment.hand.palm_center.link);
-  palm_ = {pf.body, pf.in_body * Pose{experiment.hand.palm_center.offset, Eigen::Quaterniond::Identity()}};
   slots_.resize(config_.worlds);
   for (Slot& s : slots_) {
     s.cum.assign(dofs_, 0.0);
@@ -56,9 +45,9 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
     s.previous_action.assign(dofs_, 0.0);
     s.reset_qpos.assign(dofs_, 0.0);
     s.state = WorldState(dofs_, scene.bodies.size());
-    s.tips.assign(tips_.size(), Eigen::Vector3d::Zero());
+    s.tips.assign(points_.fingertips(), Eigen::Vector3d::Zero());
     s.previous_tips = s.tips;
-    s.tip_rotations.assign(tips_.size(), Eigen::Quaterniond::Identity());
+    s.tip_rotations.assign(points_.fingertips(), Eigen::Quaterniond::Identity());
     s.previous_tip_rotations = s.tip_rotations;
   }
   observations_.assign(slots_.size() * obs_dim_, 0.0);
@@ -122,18 +111,13 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
 }
 
 void TrackingEnv::update_tips(Slot& s, bool first) {
-  for (std::size_t k = 0; k < tips_.size(); ++k) {
-    s.previous_tips[k] = s.tips[k];
-    s.previous_tip_rotations[k] = s.tip_rotations[k];
-    const Pose p = body_pose(s.state, tips_[k].body) * tips_[k].in_body;
-    s.tips[k] = p.position;
-    s.tip_rotations[k] = p.rotation;
-    if (first) {
-      s.previous_tips[k] = s.tips[k];
-      s.previous_tip_rotations[k] = s.tip_rotations[k];
-    }
+  std::swap(s.previous_tips, s.tips);
+  std::swap(s.previous_tip_rotations, s.tip_rotations);
+  points_.compute(s.state, s.tips.data(), s.tip_rotations.data(), s.palm);
+  if (first) {
+    s.previous_tips = s.tips;
+    s.previous_tip_rotations = s.tip_rotations;
   }
-  s.palm = (body_pose(s.state, palm_.body) * palm_.in_body).position;
 }
 
 void TrackingEnv::step(const double* actions) {

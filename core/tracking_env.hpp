@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "core/experiment.hpp"
+#include "core/hand_points.hpp"
 #include "core/metrics.hpp"
 #include "core/physics.hpp"
 #include "core/reference.hpp"
@@ -93,12 +94,7 @@ class TrackingEnv {
   double control_dt_;
   unsigned substeps_;
   ResidualAction action_rule_;
-  struct LinkRef {
-    int body;
-    Pose in_body;
-  };
-  std::vector<LinkRef> tips_;
-  LinkRef palm_;
+  HandPoints points_;
   std::map<std::string, std::shared_ptr<PhysicsModel>> models_;
   std::vector<Slot> slots_;
   std::vector<double> observations_, rewards_;
