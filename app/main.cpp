@@ -1,6 +1,7 @@
 // dextrack: the command line. Parses arguments, loads the config and the plugins, runs a stage.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -13,6 +14,8 @@
 #include "core/plugin_host.hpp"
 #include "core/evaluate.hpp"
 #include "core/reference_generator.hpp"
+#include "core/sampling_tracker.hpp"
+#include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
 #include "core/simulate.hpp"
 
@@ -78,6 +81,9 @@ int main(int argc, char** argv) {
 
   auto* sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
   sim2sim->add_option("config", config_path, "experiment YAML")->required();
+
+  auto* track = app.add_subcommand("track", "track references one by one (sampling tracker); write demonstrations");
+  track->add_option("config", config_path, "experiment YAML")->required();
 
   CLI11_PARSE(app, argc, argv);
 
@@ -154,6 +160,54 @@ int main(int argc, char** argv) {
       dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
       dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
       std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
+      return 0;
+    }
+    if (track->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::ReferenceSet refs = dt::load_experiment_references(e);
+      std::vector<const dt::Reference*> chosen;
+      const dt::TrackConfig& tc = e.config.track;
+      for (const std::string& name : tc.sequences) {
+        const auto it = std::find_if(refs.sequences.begin(), refs.sequences.end(),
+                                     [&](const dt::Reference& r) { return r.name == name; });
+        if (it == refs.sequences.end())
+          throw dt::ConfigError(e.config.where("track.sequences") + ": no sequence '" + name + "' in " +
+                                e.config.references.path);
+        chosen.push_back(&*it);
+      }
+      if (chosen.empty())
+        for (const dt::Reference* r : refs.split(tc.split))
+          if (chosen.size() < tc.count) chosen.push_back(r);
+      if (chosen.empty())
+        throw dt::ConfigError(e.config.where("track.split") + ": no sequence in split '" + tc.split + "'");
+      dt::ReplayController replay;
+      const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
+      std::vector<dt::Demonstration> demos;
+      std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(22) << "replay T_err/R_err"
+                << std::setw(6) << "succ" << std::setw(22) << "tracked T_err/R_err" << std::setw(6) << "succ"
+                << std::setw(10) << "wall s" << "\n" << std::fixed;
+      for (std::size_t i = 0; i < chosen.size(); ++i) {
+        const dt::TrackResult r = dt::track_sampling(e, refs, *chosen[i]);
+        const dt::SequenceMetrics& b = before.sequences[i];
+        const dt::SequenceMetrics& a = r.demonstration.metrics;
+        std::ostringstream rb, ra;
+        rb << std::fixed << std::setprecision(1) << 100 * b.translation_error << " cm/" << std::setprecision(3) << b.rotation_error;
+        ra << std::fixed << std::setprecision(1) << 100 * a.translation_error << " cm/" << std::setprecision(3) << a.rotation_error;
+        std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(22) << rb.str() << std::setw(6)
+                  << (b.success[0] ? "yes" : "no") << std::setw(22) << ra.str() << std::setw(6)
+                  << (a.success[0] ? "yes" : "no") << std::setw(10) << std::setprecision(1) << r.wall_s << "\n";
+        demos.push_back(r.demonstration);
+      }
+      const fs::path run_dir(e.config.run_dir);
+      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+      const std::string demo_path = (run_dir / tc.demonstrations).string();
+      dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos);
+      std::size_t kept = 0;
+      for (const auto& d : demos) kept += d.success ? 1 : 0;
+      std::cout << "replay succeeded on " << std::count_if(before.sequences.begin(), before.sequences.end(),
+                                                           [](const dt::SequenceMetrics& m) { return m.success[0]; })
+                << " of " << chosen.size() << ", the sampling tracker on " << kept << "; demonstrations in "
+                << demo_path << "\n";
       return 0;
     }
   } catch (const dt::Error& e) {

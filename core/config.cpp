@@ -193,6 +193,21 @@ void visit(V& v, EvalConfig& c) {
 }
 
 template <class V>
+void visit(V& v, TrackConfig& c) {
+  v.key("tracker", c.tracker, "sampling: receding-horizon MPPI over the residual actions", Choices{{"sampling"}});
+  v.key("sequences", c.sequences, "references to track, by name; [] = the first `count` of `split`");
+  v.key("split", c.split, "where to take them from when `sequences` is empty");
+  v.key("count", c.count, "how many", Range{1, 100000});
+  v.key("samples", c.samples, "candidate futures per control step (candidate 0 is the plan)", Range{1, 4096});
+  v.key("horizon", c.horizon, "control steps each candidate looks ahead", Range{1, 1000});
+  v.key("noise", c.noise, "std of the Gaussian perturbation of the actions", Range{0, 10});
+  v.key("temperature", c.temperature, "softmax temperature relative to the reward spread", Range{1e-6, 100});
+  v.key("seed", c.seed, "the same seed gives the same demonstrations", Range{0, 4e9});
+  v.key("threads", c.threads, "threads rolling out candidates", Range{1, 256});
+  v.key("demonstrations", c.demonstrations, "demonstration file, inside run_dir");
+}
+
+template <class V>
 void visit(V& v, Sim2SimConfig& c) {
   v.key("engines", c.engines, "physics plugins that replay the same references (the first is the baseline)");
 }
@@ -209,6 +224,7 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("env", c.env, "the batched tracking environment");
   v.section("eval", c.eval, "the `eval` stage");
   v.section("sim2sim", c.sim2sim, "the `sim2sim` stage: one controller, several engines");
+  v.section("track", c.track, "the `track` stage: per-trajectory tracking into demonstrations");
 }
 
 // ============================================================================================

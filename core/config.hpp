@@ -114,6 +114,21 @@ struct EvalConfig {
   std::vector<std::string> splits;  // [] = every split in the file
 };
 
+// Per-trajectory tracking (`dextrack track`): which references, and the sampling tracker's knobs.
+struct TrackConfig {
+  std::string tracker = "sampling";
+  std::vector<std::string> sequences;  // by name; [] = the first `count` of `split`
+  std::string split = "train";
+  unsigned count = 4;
+  unsigned samples = 16;       // candidate futures per control step (candidate 0 = the plan)
+  unsigned horizon = 8;        // control steps each candidate looks ahead
+  double noise = 0.3;          // std of the Gaussian perturbation of the actions
+  double temperature = 0.1;    // softmax temperature, relative to the candidates' reward spread
+  unsigned seed = 1;
+  unsigned threads = 2;
+  std::string demonstrations = "demonstrations.h5";  // inside run_dir
+};
+
 struct Sim2SimConfig {
   std::vector<std::string> engines{"dextrack.physics.mujoco", "dextrack.physics.bullet", "dextrack.physics.ode"};
 };
@@ -129,6 +144,7 @@ struct ExperimentConfig {
   EnvConfig env;
   EvalConfig eval;
   Sim2SimConfig sim2sim;
+  TrackConfig track;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

@@ -80,4 +80,9 @@ printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\nenv: {worlds: 4
 "$dextrack" sim2sim s2s.yaml > s2s.log 2>&1 || fail "sim2sim: $(cat s2s.log)"
 grep -q "dextrack.physics.mujoco vs dextrack.physics.ode" s2s.log || fail "sim2sim table: $(cat s2s.log)"
 grep -q '"divergence"' runs/tiny/sim2sim.json || fail "sim2sim.json"
+# track: the sampling tracker on one reference, into a demonstration file.
+printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\ntrack: {split: S0, count: 1, samples: 4, horizon: 3}\n' > track.yaml
+"$dextrack" track track.yaml > track.log 2>&1 || fail "track: $(cat track.log)"
+grep -q "demonstrations in runs/tiny/demonstrations.h5" track.log || fail "track output: $(cat track.log)"
+[ -s runs/tiny/demonstrations.h5 ] || fail "no demonstration file"
 echo "cli: all checks passed"

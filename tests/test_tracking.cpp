@@ -15,6 +15,7 @@
 #include "core/reference.hpp"
 #include "core/reference_generator.hpp"
 #include "core/residual_action.hpp"
+#include "core/sampling_tracker.hpp"
 #include "core/reward.hpp"
 #include "core/tracking_env.hpp"
 #include "test_support.hpp"
@@ -339,4 +340,28 @@ TEST_CASE("eval with replay writes per-split metrics", "[env]") {
   REQUIRE(!result.splits.empty());
   CHECK(result.splits.back().split == "all");
   CHECK_THAT(dt::metrics_json(result, e), Contains("\"T_err_cm\""));
+}
+
+TEST_CASE("the sampling tracker improves on its baseline and writes a demonstration", "[track]") {
+  dt::Experiment e = experiment("env: {reward: {object_rotation_weight: 1.0}}\n"
+                                "track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("S0").front();
+  dt::Experiment baseline = e;
+  baseline.config.track.samples = 1;  // only candidate 0, the unperturbed plan: replay
+  const dt::TrackResult replayed = dt::track_sampling(baseline, set, ref);
+  const dt::TrackResult tracked = dt::track_sampling(e, set, ref);
+  INFO("episode reward: replay " << replayed.demonstration.episode_reward << ", tracked "
+                                 << tracked.demonstration.episode_reward);
+  CHECK(tracked.demonstration.episode_reward > replayed.demonstration.episode_reward);
+  for (double a : replayed.demonstration.actions) REQUIRE(a == 0.0);
+  const dt::Demonstration& d = tracked.demonstration;
+  CHECK(d.rewards.size() == ref.frames() - 1);
+  CHECK(d.actions.size() == d.rewards.size() * ref.dofs);
+  for (double a : d.actions) REQUIRE(std::abs(a) <= 1.0);
+  const std::string path = temp("dextrack_demos.h5");
+  dt::write_demonstrations(path, set.hand, set.dof_names, {d});
+  CHECK(std::filesystem::file_size(path) > 1000);
+  // Deterministic for a seed.
+  CHECK(dt::track_sampling(e, set, ref).demonstration.actions == d.actions);
 }

@@ -1,0 +1,166 @@
+#include "core/sampling_tracker.hpp"
+
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+#include "core/hand_points.hpp"
+#include "core/hdf5_writer.hpp"
+#include "core/physics.hpp"
+#include "core/residual_action.hpp"
+#include "core/reward.hpp"
+#include "core/scene_builder.hpp"
+
+namespace dt {
+namespace {
+
+// One world with what a rollout needs next to it: its residual, state buffers and hand points.
+struct Rollout {
+  std::unique_ptr<World> world;
+  WorldState state;
+  std::vector<double> cum, target, action;
+  std::vector<Eigen::Vector3d> tips;
+  Eigen::Vector3d palm = Eigen::Vector3d::Zero();
+
+  Rollout(std::unique_ptr<World> w, std::size_t dofs, std::size_t bodies, std::size_t fingertips)
+      : world(std::move(w)), state(dofs, bodies), cum(dofs, 0.0), target(dofs), action(dofs), tips(fingertips) {}
+
+  // One control step from reference frame t to t + 1; returns the reward.
+  RewardTerms advance(const Reference& ref, std::size_t t, const ResidualAction& rule, const HandPoints& points,
+                      const RewardConfig& reward, unsigned substeps) {
+    rule.apply(ref.qpos(t + 1), action.data(), cum.data(), target.data());
+    world->set_targets(target.data(), target.size());
+    world->step(substeps);
+    world->read(state, false);
+    points.compute(state, tips.data(), nullptr, palm);
+    const RewardInput in{state.hand_qpos.data(), ref.qpos(t + 1), ref.dofs, tips.data(), tips.size(), palm,
+                         pose_from7(state.object_pose), ref.object_pose(t + 1)};
+    return tracking_reward(reward, in);
+  }
+};
+
+}  // namespace
+
+TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const Reference& ref) {
+  const auto start = std::chrono::steady_clock::now();
+  const TrackConfig& c = e.config.track;
+  const std::size_t D = ref.dofs, T = ref.frames();
+  if (D != e.scene.dof_count()) throw Error("reference '" + ref.name + "' does not fit the hand's DoF");
+  const Scene scene = build_scene(e.hand, e.config.scene, refs.object(ref.object_id), Pose{});
+  auto model = PhysicsModel::compile(e.physics, scene);
+  if (!model->has(DT_PHYSICS_CAP_SAVE_RESTORE))
+    throw ConfigError(e.config.where("plugins.physics") + ": the sampling tracker needs the capability save_restore");
+  const unsigned substeps = scene.substeps;
+  const ResidualAction rule(e.config.env.action, scene.timestep_s * substeps, scene.dof_lower(), scene.dof_upper());
+  const HandPoints points(scene, e.hand);
+  const RewardConfig& reward = e.config.env.reward;
+  const std::size_t N = c.samples, H = c.horizon;
+
+  Rollout main(model->create_world(), D, scene.bodies.size(), points.fingertips());
+  std::vector<Rollout> candidates;
+  for (std::size_t k = 0; k < N; ++k) candidates.emplace_back(model->create_world(), D, scene.bodies.size(), points.fingertips());
+  std::vector<double> q0(ref.qpos(0), ref.qpos(0) + D), object0(7);
+  pose_to7(ref.object_pose(0), object0.data());
+  main.world->reset(q0, object0.data());
+
+  std::mt19937_64 rng(c.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<double> plan(H * D, 0.0), noise(N * H * D, 0.0), returns(N, 0.0), weights(N, 0.0), saved;
+  oneapi::tbb::task_arena arena(static_cast<int>(std::max(1u, c.threads)));
+
+  TrackResult result;
+  Demonstration& demo = result.demonstration;
+  demo.reference = ref.name;
+  demo.dofs = D;
+  MetricsAccumulator metrics;
+  for (std::size_t t = 0; t + 1 < T; ++t) {
+    // Candidate futures from the current state.
+    main.world->save(saved);
+    for (std::size_t i = D * H; i < noise.size(); ++i) noise[i] = c.noise * gauss(rng);  // candidate 0: no noise
+    const std::size_t steps = std::min(H, T - 1 - t);
+    arena.execute([&] {
+      oneapi::tbb::parallel_for(std::size_t{0}, N, [&](std::size_t k) {
+        Rollout& r = candidates[k];
+        r.world->restore(saved);
+        r.cum = main.cum;
+        double total = 0;
+        for (std::size_t h = 0; h < steps; ++h) {
+          for (std::size_t d = 0; d < D; ++d)
+            r.action[d] = std::clamp(plan[h * D + d] + noise[(k * H + h) * D + d], -1.0, 1.0);
+          total += r.advance(ref, t + h, rule, points, reward, substeps).total();
+        }
+        returns[k] = total;
+      });
+    });
+    result.physics_steps += static_cast<long>(N * steps * substeps);
+    // Softmax over the returns, relative to their spread.
+    const double best = *std::max_element(returns.begin(), returns.end());
+    const double worst = *std::min_element(returns.begin(), returns.end());
+    const double scale = c.temperature * std::max(best - worst, 1e-9);
+    double sum = 0;
+    for (std::size_t k = 0; k < N; ++k) sum += weights[k] = std::exp((returns[k] - best) / scale);
+    for (std::size_t i = 0; i < H * D; ++i) {
+      double v = 0;
+      for (std::size_t k = 0; k < N; ++k) v += weights[k] * std::clamp(plan[i] + noise[k * H * D + i], -1.0, 1.0);
+      plan[i] = v / sum;
+    }
+    // Apply the plan's first action; shift the plan.
+    std::copy(plan.begin(), plan.begin() + static_cast<long>(D), main.action.begin());
+    const RewardTerms r = main.advance(ref, t, rule, points, reward, substeps);
+    result.physics_steps += substeps;
+    std::rotate(plan.begin(), plan.begin() + static_cast<long>(D), plan.end());
+    std::fill(plan.end() - static_cast<long>(D), plan.end(), 0.0);
+
+    const Pose object = pose_from7(main.state.object_pose);
+    metrics.add(object, ref.object_pose(t + 1), main.state.hand_qpos.data(), ref.qpos(t + 1), D);
+    demo.qpos.insert(demo.qpos.end(), main.state.hand_qpos.begin(), main.state.hand_qpos.end());
+    demo.object.insert(demo.object.end(), main.state.object_pose, main.state.object_pose + 7);
+    demo.targets.insert(demo.targets.end(), main.target.begin(), main.target.end());
+    demo.actions.insert(demo.actions.end(), main.action.begin(), main.action.end());
+    demo.rewards.push_back(r.total());
+    demo.episode_reward += r.total();
+  }
+  demo.metrics = metrics.finish(default_thresholds());
+  demo.metrics.name = ref.name;
+  demo.metrics.split = ref.split;
+  demo.metrics.object = ref.object_id;
+  demo.metrics.motion = ref.motion;
+  demo.success = !demo.metrics.success.empty() && demo.metrics.success[0];
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+void write_demonstrations(const std::string& path, const std::string& hand, const std::vector<std::string>& dof_names,
+                          const std::vector<Demonstration>& demos) {
+  using namespace hdf5;
+  write_atomically(path, [&](hid_t file) {
+    write_attr(file, "schema", std::string("dextrack.demonstrations"));
+    write_attr(file, "version", 1.0);
+    write_attr(file, "hand", hand);
+    write_attr(file, "dof_names", dof_names);
+    Handle all = create_group(file, "demonstrations");
+    for (const Demonstration& d : demos) {
+      Handle g = create_group(all.get(), d.reference);
+      const hsize_t frames = d.rewards.size();
+      write_attr(g.get(), "reference", d.reference);
+      write_attr(g.get(), "episode_reward", d.episode_reward);
+      write_attr(g.get(), "success", d.success ? 1.0 : 0.0);
+      write_attr(g.get(), "T_err_m", d.metrics.translation_error);
+      write_attr(g.get(), "R_err_rad", d.metrics.rotation_error);
+      write_attr(g.get(), "E_wrist", d.metrics.wrist_error);
+      write_attr(g.get(), "E_finger", d.metrics.finger_error);
+      write_dataset(g.get(), "hand_qpos", d.qpos, {frames, d.dofs});
+      write_dataset(g.get(), "object_pose", d.object, {frames, 7});
+      write_dataset(g.get(), "targets", d.targets, {frames, d.dofs});
+      write_dataset(g.get(), "actions", d.actions, {frames, d.dofs});
+      write_dataset(g.get(), "rewards", d.rewards, {frames});
+    }
+  });
+}
+
+}  // namespace dt
