@@ -57,6 +57,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Ceres REQUIRED)
 
 add_subdirectory(sdk)
 add_subdirectory(core)

@@ -13,6 +13,7 @@ PACKAGES=(
   libtbb-dev                              # parallel worlds
   libcli11-dev nlohmann-json3-dev         # CLI, JSON outputs
   libhdf5-dev                             # reference datasets
+  libceres-dev                            # retargeting (nonlinear least squares)
   libbullet-dev libode-dev                # Bullet and ODE physics plugins
   catch2                                  # tests
 )

@@ -15,6 +15,7 @@
 #include "core/reference.hpp"
 #include "core/reference_generator.hpp"
 #include "core/residual_action.hpp"
+#include "core/retarget.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/reward.hpp"
 #include "core/tracking_env.hpp"
@@ -364,4 +365,35 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
   CHECK(std::filesystem::file_size(path) > 1000);
   // Deterministic for a seed.
   CHECK(dt::track_sampling(e, set, ref).demonstration.actions == d.actions);
+}
+
+TEST_CASE("retargeting round trip: robot keypoints back to joints, for every hand", "[retarget]") {
+  for (const std::string& hand : dt::test::host().names_of_kind(DT_KIND_HAND)) {
+    INFO(hand);
+    const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n");
+    const dt::ReferenceSet set = dt::generate_benchmark(e);
+    const dt::Reference& ref = set.sequences.front();
+    dt::Retargeter retargeter(e.scene, e.hand, {1e-4, 1.0, 100});
+    std::vector<double> keypoints(ref.frames() * 63, 0.0);
+    for (std::size_t t = 0; t < ref.frames(); ++t) {
+      const std::vector<double> p = retargeter.robot_keypoints(ref.qpos(t));
+      for (std::size_t j = 0; j < retargeter.correspondences(); ++j)
+        for (int c = 0; c < 3; ++c)
+          keypoints[63 * t + 3 * static_cast<std::size_t>(retargeter.keypoint_indices()[j]) + static_cast<std::size_t>(c)] =
+              p[3 * j + static_cast<std::size_t>(c)];
+    }
+    const std::vector<double> start(ref.qpos(0), ref.qpos(0) + ref.dofs);
+    const dt::RetargetResult r = retargeter.solve(keypoints, start);
+    std::vector<double> residuals = r.residuals;
+    std::sort(residuals.begin(), residuals.end());
+    const double median = residuals[residuals.size() / 2], worst = residuals.back();
+    double wrist = 0;
+    for (std::size_t t = 0; t < ref.frames(); ++t)
+      for (int d = 0; d < 3; ++d) wrist = std::max(wrist, std::abs(r.qpos[t * 22 + static_cast<std::size_t>(d)] - ref.qpos(t)[d]));
+    INFO("keypoint residual median " << 1000 * median << " mm, worst " << 1000 * worst << " mm, wrist " << 1000 * wrist
+                                     << " mm, " << ref.frames() / r.seconds << " frames/s");
+    CHECK(median < 1e-3);
+    CHECK(worst < 5e-3);
+    CHECK(wrist < 5e-3);
+  }
 }
