@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <iostream>
 #include <sstream>
 
@@ -14,6 +15,7 @@
 #include "core/plugin_host.hpp"
 #include "core/evaluate.hpp"
 #include "core/reference_generator.hpp"
+#include "core/perturbation.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
@@ -137,8 +139,34 @@ int main(int argc, char** argv) {
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       const auto sequences = dt::select_splits(refs, e.config);
       dt::ReplayController replay;
-      const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay);
       const fs::path run_dir(e.config.run_dir);
+      if (!e.config.eval.perturbation.empty()) {
+        // Robustness: the same evaluation at every noise level of one perturbation.
+        std::ostringstream table;
+        nlohmann::json json;
+        table << "controller: " << replay.name() << ", perturbation: " << e.config.eval.perturbation << "\n"
+              << std::setw(10) << "level" << std::setw(8) << "seqs" << std::setw(11) << "T_err(cm)" << std::setw(9)
+              << "R_err" << std::setw(12) << "succ 20deg" << std::setw(12) << "succ 40deg\n" << std::fixed;
+        for (double level : e.config.eval.levels) {
+          const dt::ReferenceSet noisy = dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
+                                                     e.scene, e.hand.palm_normal);
+          const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config), replay);
+          const dt::SplitMetrics s = dt::summarise("all", r.sequences);
+          table << std::setprecision(4) << std::setw(10) << level << std::setw(8) << s.sequences << std::setprecision(2)
+                << std::setw(11) << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.rotation_error
+                << std::setprecision(2) << std::setw(12) << s.success_rate[0] << std::setw(11) << s.success_rate[1] << "\n";
+          json["levels"].push_back({{"level", level}, {"T_err_cm", 100 * s.translation_error},
+                                    {"R_err_rad", s.rotation_error}, {"success_percent", s.success_rate}});
+        }
+        json["perturbation"] = e.config.eval.perturbation;
+        json["controller"] = replay.name();
+        dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+        dt::write_file_atomic((run_dir / "robustness.json").string(), json.dump(2) + "\n");
+        dt::write_file_atomic((run_dir / "robustness.txt").string(), table.str());
+        std::cout << table.str() << "results in " << run_dir.string() << "/ (robustness.json, robustness.txt)\n";
+        return 0;
+      }
+      const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay);
       dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
       dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
       std::ostringstream table;

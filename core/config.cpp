@@ -190,6 +190,10 @@ void visit(V& v, EvalConfig& c) {
   v.key("controller", c.controller, "replay: the reference itself as PD targets (zero residual)",
         Choices{{"replay"}});
   v.key("splits", c.splits, "splits to evaluate; [] = all in the file");
+  v.key("perturbation", c.perturbation, "perturb the references: '' | jitter | offset | penetration | outliers",
+        Choices{{"", "jitter", "offset", "penetration", "outliers"}});
+  v.key("levels", c.levels, "noise levels for the perturbation (rad/m std, m, m, or outlier probability)");
+  v.key("seed", c.seed, "seed of the perturbation noise", Range{0, 4e9});
 }
 
 template <class V>

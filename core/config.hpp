@@ -112,6 +112,9 @@ struct EnvConfig {
 struct EvalConfig {
   std::string controller = "replay";
   std::vector<std::string> splits;  // [] = every split in the file
+  std::string perturbation;         // "" | jitter | offset | penetration | outliers
+  std::vector<double> levels;       // noise levels to evaluate (with a perturbation)
+  unsigned seed = 1;
 };
 
 // Per-trajectory tracking (`dextrack track`): which references, and the sampling tracker's knobs.

@@ -12,6 +12,7 @@
 #include "core/evaluate.hpp"
 #include "core/metrics.hpp"
 #include "core/object_catalog.hpp"
+#include "core/perturbation.hpp"
 #include "core/reference.hpp"
 #include "core/reference_generator.hpp"
 #include "core/residual_action.hpp"
@@ -396,4 +397,31 @@ TEST_CASE("retargeting round trip: robot keypoints back to joints, for every han
     CHECK(worst < 5e-3);
     CHECK(wrist < 5e-3);
   }
+}
+
+TEST_CASE("reference perturbations do what they say and stay within the limits", "[robustness]") {
+  const dt::Experiment e = experiment();
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = set.sequences.front();
+  const std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
+  const dt::ReferenceSet offset = dt::perturb(set, "offset", 0.03, 1, e.scene, e.hand.palm_normal);
+  CHECK(offset.sequences.front().qpos(5)[0] == Approx(ref.qpos(5)[0] + 0.03));
+  CHECK(offset.sequences.front().qpos(5)[7] == ref.qpos(5)[7]);
+  const dt::ReferenceSet jitter = dt::perturb(set, "jitter", 0.01, 1, e.scene, e.hand.palm_normal);
+  CHECK(jitter.sequences.front().hand_qpos != ref.hand_qpos);
+  CHECK(dt::perturb(set, "jitter", 0.01, 1, e.scene, e.hand.palm_normal).sequences.front().hand_qpos ==
+        jitter.sequences.front().hand_qpos);  // deterministic
+  const dt::ReferenceSet outliers = dt::perturb(set, "outliers", 1.0, 1, e.scene, e.hand.palm_normal);
+  for (std::size_t t = 0; t < ref.frames(); ++t)
+    for (std::size_t d = 0; d < ref.dofs; ++d) {
+      const double v = outliers.sequences.front().qpos(t)[d];
+      REQUIRE(v >= lower[d]);
+      REQUIRE(v <= upper[d]);
+    }
+  const dt::ReferenceSet pushed = dt::perturb(set, "penetration", 0.01, 1, e.scene, e.hand.palm_normal);
+  const double* a = pushed.sequences.front().qpos(60);
+  const double* b = ref.qpos(60);
+  CHECK(std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2)) == Approx(0.01));
+  CHECK(a[2] < b[2]);  // palm down: pushed towards the table
+  CHECK(dt::perturb(set, "jitter", 0.0, 1, e.scene, e.hand.palm_normal).sequences.front().hand_qpos == ref.hand_qpos);
 }
