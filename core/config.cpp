@@ -265,8 +265,11 @@ class Reader {
   }
 
   void finish() const {
+    std::vector<std::string> seen;
     for (const auto& kv : node_) {
       const std::string k = kv.first.Scalar();
+      if (std::find(seen.begin(), seen.end(), k) != seen.end()) fail(kv.first, full(k), "duplicate key");
+      seen.push_back(k);
       if (std::find(known_.begin(), known_.end(), k) == known_.end())
         fail(kv.first, full(k), "unknown key (known here: " + join(known_) + ")");
     }

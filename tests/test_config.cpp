@@ -41,6 +41,10 @@ TEST_CASE("an unknown key is an error that lists the known ones", "[config]") {
   CHECK_THROWS_WITH(parse("experimnt: a\n"), Contains("test.yaml:1:1: experimnt: unknown key"));
 }
 
+TEST_CASE("a duplicate key is an error", "[config]") {
+  CHECK_THROWS_WITH(parse("experiment: a\nexperiment: b\n"), Contains("test.yaml:2:1: experiment: duplicate key"));
+}
+
 TEST_CASE("a wrong type names the key and what was expected", "[config]") {
   CHECK_THROWS_WITH(parse("scene:\n  substeps: many\n"),
                     Contains("test.yaml:2:13: scene.substeps: expected a number, got 'many'"));

@@ -30,11 +30,14 @@ constexpr std::size_t kDofs = 22;
 
 std::string temp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
-dt::Experiment experiment(const std::string& extra = "") {
+constexpr const char* kSmallBenchmark =
+    "{seed: 5, train: 3, s0: 2, s1: 2, s2: 2, s3: 2, instances_seen: 1, instances_novel: 1, frames_min: 100,"
+    " frames_max: 120}";
+
+dt::Experiment experiment(const std::string& extra = "", const std::string& generate = kSmallBenchmark) {
   const dt::ExperimentConfig c = dt::parse_config(
       "experiment: tracking_test\n"
-      "generate: {seed: 5, train: 3, s0: 2, s1: 2, s2: 2, s3: 2, instances_seen: 1, instances_novel: 1,"
-      " frames_min: 100, frames_max: 120}\n"
+      "generate: " + generate + "\n"
       "env: {worlds: 4, threads: 2}\n" + extra,
       temp("tracking_test.yaml"));
   return dt::prepare_experiment(c, dt::test::host());
@@ -345,8 +348,8 @@ TEST_CASE("eval with replay writes per-split metrics", "[env]") {
 }
 
 TEST_CASE("the sampling tracker improves on its baseline and writes a demonstration", "[track]") {
-  dt::Experiment e = experiment("env: {reward: {object_rotation_weight: 1.0}}\n"
-                                "track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
+  dt::Experiment e = experiment("track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
+  e.config.env.reward.object_rotation_weight = 1.0;
   const dt::ReferenceSet& set = benchmark();
   const dt::Reference& ref = *set.split("S0").front();
   dt::Experiment baseline = e;
@@ -371,7 +374,9 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
 TEST_CASE("retargeting round trip: robot keypoints back to joints, for every hand", "[retarget]") {
   for (const std::string& hand : dt::test::host().names_of_kind(DT_KIND_HAND)) {
     INFO(hand);
-    const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n");
+    const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n",
+                                        "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
+                                        " instances_novel: 1, frames_min: 100, frames_max: 100}");
     const dt::ReferenceSet set = dt::generate_benchmark(e);
     const dt::Reference& ref = set.sequences.front();
     dt::Retargeter retargeter(e.scene, e.hand, {1e-4, 1.0, 100});
