@@ -16,6 +16,7 @@
 #include "core/evaluate.hpp"
 #include "core/reference_generator.hpp"
 #include "core/perturbation.hpp"
+#include "core/retarget.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
@@ -86,6 +87,9 @@ int main(int argc, char** argv) {
 
   auto* track = app.add_subcommand("track", "track references one by one (sampling tracker); write demonstrations");
   track->add_option("config", config_path, "experiment YAML")->required();
+
+  auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
+  retarget->add_option("config", config_path, "experiment YAML")->required();
 
   CLI11_PARSE(app, argc, argv);
 
@@ -188,6 +192,35 @@ int main(int argc, char** argv) {
       dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
       dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
       std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
+      return 0;
+    }
+    if (retarget->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      if (e.config.retarget.input.empty())
+        throw dt::ConfigError(e.config.where("retarget.input") + ": name the human reference file to retarget");
+      dt::ReadOptions options;
+      options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
+      options.expected_hand = dt::kHumanHand;
+      const dt::ReferenceSet human = dt::read_references(e.config.retarget.input, options);
+      std::vector<dt::RetargetReport> reports;
+      const dt::ReferenceSet robot =
+          dt::retarget_references(e, human, {e.config.retarget.smoothness, e.config.retarget.scale, 50}, &reports);
+      dt::write_references(e.config.references.path, robot);
+      static const char* const names[21] = {"wrist", "thumb1", "thumb2", "thumb3", "thumb_tip", "index1", "index2",
+                                            "index3", "index_tip", "middle1", "middle2", "middle3", "middle_tip",
+                                            "ring1", "ring2", "ring3", "ring_tip", "pinky1", "pinky2", "pinky3",
+                                            "pinky_tip"};
+      std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "\n" << std::left
+                << std::setw(34) << "sequence" << std::right << std::setw(8) << "frames" << std::setw(10) << "frames/s";
+      for (const auto& [k, v] : reports.front().median_residual) std::cout << std::setw(12) << names[k];
+      std::cout << "\n" << std::fixed;
+      for (const dt::RetargetReport& r : reports) {
+        std::cout << std::left << std::setw(34) << r.sequence << std::right << std::setw(8) << r.frames
+                  << std::setprecision(0) << std::setw(10) << r.frames / r.seconds << std::setprecision(2);
+        for (const auto& [k, v] : r.median_residual) std::cout << std::setw(12) << 1000 * v;
+        std::cout << "\n";
+      }
+      std::cout << "wrote " << e.config.references.path << ": " << robot.sequences.size() << " robot references\n";
       return 0;
     }
     if (track->parsed()) {

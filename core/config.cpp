@@ -212,6 +212,13 @@ void visit(V& v, TrackConfig& c) {
 }
 
 template <class V>
+void visit(V& v, RetargetConfig& c) {
+  v.key("input", c.input, "human references (HDF5, hand 'mano', docs/reference-format.md)");
+  v.key("scale", c.scale, "human keypoints scaled about the wrist (robot hands are larger)", Range{0.1, 10});
+  v.key("smoothness", c.smoothness, "weight of the frame-to-frame smoothness term", Range{0, 1e3});
+}
+
+template <class V>
 void visit(V& v, Sim2SimConfig& c) {
   v.key("engines", c.engines, "physics plugins that replay the same references (the first is the baseline)");
 }
@@ -229,6 +236,7 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("eval", c.eval, "the `eval` stage");
   v.section("sim2sim", c.sim2sim, "the `sim2sim` stage: one controller, several engines");
   v.section("track", c.track, "the `track` stage: per-trajectory tracking into demonstrations");
+  v.section("retarget", c.retarget, "the `retarget` stage: human keypoints to robot references");
 }
 
 // ============================================================================================

@@ -132,6 +132,13 @@ struct TrackConfig {
   std::string demonstrations = "demonstrations.h5";  // inside run_dir
 };
 
+// Retargeting human references (`dextrack retarget`) into references.path.
+struct RetargetConfig {
+  std::string input;         // human references (hand "mano"), relative to the working directory
+  double scale = 1.0;        // human keypoints scaled about the wrist keypoint
+  double smoothness = 1e-3;  // weight of |q - q_previous|^2
+};
+
 struct Sim2SimConfig {
   std::vector<std::string> engines{"dextrack.physics.mujoco", "dextrack.physics.bullet", "dextrack.physics.ode"};
 };
@@ -148,6 +155,7 @@ struct ExperimentConfig {
   EvalConfig eval;
   Sim2SimConfig sim2sim;
   TrackConfig track;
+  RetargetConfig retarget;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

@@ -171,6 +171,8 @@ void write_references(const std::string& path, const ReferenceSet& set) {
         throw Error(path + ": sequence '" + r.name + "': " + field + " has " + std::to_string(size / width) +
                     " frames, hand_qpos " + std::to_string(T));
     };
+    if (set.hand == kHumanHand && r.mano.size() != T * 63)
+      throw Error(path + ": sequence '" + r.name + "': human references need mano_keypoints (T x 21 x 3)");
     if (r.dofs != set.dof_names.size() || r.hand_qpos.size() != T * r.dofs)
       throw Error(path + ": sequence '" + r.name + "': hand_qpos does not match the " +
                   std::to_string(set.dof_names.size()) + " DoF names");
@@ -209,7 +211,7 @@ void write_references(const std::string& path, const ReferenceSet& set) {
       write_attr(g.get(), "split", r.split);
       write_attr(g.get(), "fps", r.fps);
       const hsize_t T = r.frames();
-      write_dataset(g.get(), "hand_qpos", r.hand_qpos, {T, r.dofs});
+      if (r.dofs > 0) write_dataset(g.get(), "hand_qpos", r.hand_qpos, {T, r.dofs});
       write_dataset(g.get(), "object_pos", r.object_pos, {T, 3});
       write_dataset(g.get(), "object_quat", r.object_quat, {T, 4});
       if (!r.mano.empty()) write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3});
@@ -233,7 +235,8 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
   set.hand = rd.attr_string(file.get(), "hand", "/");
   if (!options.expected_hand.empty() && set.hand != options.expected_hand)
     rd.fail("/", "references are for hand '" + set.hand + "', the experiment uses '" + options.expected_hand + "'");
-  set.dof_names = rd.attr_strings(file.get(), "dof_names", "/");
+  const bool human = set.hand == kHumanHand;  // human references: keypoints instead of joints
+  if (!human || rd.has_attr(file.get(), "dof_names")) set.dof_names = rd.attr_strings(file.get(), "dof_names", "/");
   const std::size_t dofs = set.dof_names.size();
   if (options.limits && options.limits->lower.size() != dofs)
     rd.fail("/", "dof_names has " + std::to_string(dofs) + " entries, the hand has " +
@@ -291,10 +294,11 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
       rd.fail(where, "fps is " + std::to_string(r.fps) + ", the experiment runs at " + std::to_string(options.fps) +
                          " (resample the references)");
     hsize_t T = 0, t2 = 0, t3 = 0, t4 = 0;
-    r.hand_qpos = rd.dataset(g.get(), "hand_qpos", {dofs}, T, where);
+    if (!human) r.hand_qpos = rd.dataset(g.get(), "hand_qpos", {dofs}, T, where);
     r.object_pos = rd.dataset(g.get(), "object_pos", {3}, t2, where);
     r.object_quat = rd.dataset(g.get(), "object_quat", {4}, t3, where);
-    r.mano = rd.dataset(g.get(), "mano_keypoints", {21, 3}, t4, where, false);
+    r.mano = rd.dataset(g.get(), "mano_keypoints", {21, 3}, t4, where, human);
+    if (human) T = t4;
     if (T < 2) rd.fail(where, "needs at least 2 frames");
     if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T))
       rd.fail(where, "datasets disagree on the number of frames (hand_qpos has " + std::to_string(T) + ")");

@@ -23,13 +23,16 @@ struct Reference {
   std::vector<double> object_quat;  // frames x 4 (w, x, y, z)
   std::vector<double> mano;         // frames x 21 x 3, or empty
 
-  std::size_t frames() const { return dofs ? hand_qpos.size() / dofs : 0; }
+  std::size_t frames() const { return dofs ? hand_qpos.size() / dofs : mano.size() / 63; }
   const double* qpos(std::size_t t) const { return hand_qpos.data() + t * dofs; }
   Pose object_pose(std::size_t t) const;
 };
 
+// The hand name of human references: MANO keypoints, no robot joints.
+inline constexpr const char* kHumanHand = "mano";
+
 struct ReferenceSet {
-  std::string hand;                    // the hand plugin the joints belong to
+  std::string hand;                    // the hand plugin the joints belong to, or kHumanHand
   std::vector<std::string> dof_names;  // the hand's DoF order
   std::map<std::string, ObjectModel> objects;
   std::vector<Reference> sequences;

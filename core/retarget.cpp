@@ -6,6 +6,9 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/scene_builder.hpp"
+
+#include <algorithm>
 
 namespace dt {
 namespace {
@@ -186,6 +189,42 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human, const RetargetOptions& options,
+                                 std::vector<RetargetReport>* reports) {
+  if (human.hand != kHumanHand)
+    throw InputError("retarget: the input holds references for '" + human.hand + "', not human (" + kHumanHand + ") ones");
+  const Retargeter retargeter(e.scene, e.hand, options);
+  ReferenceSet out;
+  out.hand = e.hand.plugin_name;
+  out.dof_names = dof_names(e.hand);
+  out.objects = human.objects;
+  for (const Reference& h : human.sequences) {
+    // The first frame starts from the experiment's initial hand, moved onto the wrist keypoint.
+    std::vector<double> start = e.scene.hand_initial_qpos;
+    for (int k = 0; k < 3; ++k) start[static_cast<std::size_t>(k)] = h.mano[static_cast<std::size_t>(k)];
+    const RetargetResult r = retargeter.solve(h.mano, start);
+    Reference robot = h;
+    robot.dofs = e.scene.dof_count();
+    robot.hand_qpos = r.qpos;
+    out.sequences.push_back(std::move(robot));
+    if (reports) {
+      RetargetReport rep;
+      rep.sequence = h.name;
+      rep.frames = h.frames();
+      rep.seconds = r.seconds;
+      const std::size_t M = retargeter.correspondences();
+      for (std::size_t j = 0; j < M; ++j) {
+        std::vector<double> v;
+        for (std::size_t t = 0; t < rep.frames; ++t) v.push_back(r.residuals[t * M + j]);
+        std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+        rep.median_residual.emplace_back(retargeter.keypoint_indices()[j], v[v.size() / 2]);
+      }
+      reports->push_back(std::move(rep));
+    }
+  }
+  return out;
 }
 
 }  // namespace dt

@@ -8,7 +8,9 @@
 
 #include <vector>
 
+#include "core/experiment.hpp"
 #include "core/hand.hpp"
+#include "core/reference.hpp"
 #include "core/scene.hpp"
 
 namespace dt {
@@ -46,5 +48,17 @@ class Retargeter {
   std::unique_ptr<Chain> chain_;
   RetargetOptions options_;
 };
+
+struct RetargetReport {
+  std::string sequence;
+  std::size_t frames = 0;
+  double seconds = 0;
+  std::vector<std::pair<int, double>> median_residual;  // (MANO keypoint, median distance m)
+};
+
+// Human references (hand kHumanHand) to robot references for the experiment's hand: the objects
+// and their trajectories are kept, the hand DoF come from retargeting the keypoints.
+ReferenceSet retarget_references(const Experiment& experiment, const ReferenceSet& human, const RetargetOptions& options,
+                                 std::vector<RetargetReport>* reports = nullptr);
 
 }  // namespace dt

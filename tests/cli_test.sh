@@ -85,4 +85,23 @@ printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\ntrack: {split: 
 "$dextrack" track track.yaml > track.log 2>&1 || fail "track: $(cat track.log)"
 grep -q "demonstrations in runs/tiny/demonstrations.h5" track.log || fail "track output: $(cat track.log)"
 [ -s runs/tiny/demonstrations.h5 ] || fail "no demonstration file"
+# Human keypoints -> import -> retarget -> robot references -> eval (Debian's python3: numpy, h5py).
+py=/usr/bin/python3
+$py "$src/tests/make_hand_keypoints.py" hand.npy
+$py "$src/tools/import_keypoints.py" hand.npy human.h5 --object box:0.03,0.03,0.03 --split S0 > imp.log 2>&1 || fail "import: $(cat imp.log)"
+set +e
+msg=$($py "$src/tools/import_keypoints.py" hand.npy bad.h5 --object cone:1 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected one of sphere, box, capsule, cylinder, got 'cone'" || fail "bad object: $msg"
+$py -c "import numpy as np; np.savez('k.npz', other=np.zeros((4, 21, 3)))"
+msg=$($py "$src/tools/import_keypoints.py" k.npz bad.h5 --object box:0.03,0.03,0.03 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "no array 'keypoints' (it has: other)" || fail "missing key: $msg"
+$py -c "import numpy as np; np.save('w.npy', np.zeros((4, 20, 3)))"
+msg=$($py "$src/tools/import_keypoints.py" w.npy bad.h5 --object box:0.03,0.03,0.03 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected shape (T, 21, 3), got (4, 20, 3)" || fail "wrong shape: $msg"
+set -e
+[ ! -e bad.h5 ] || fail "a refused import wrote a file"
+printf 'experiment: human\nreferences: {path: runs/human/robot.h5}\nretarget: {input: human.h5}\nenv: {worlds: 2}\n' > human.yaml
+"$dextrack" retarget human.yaml > rt.log 2>&1 || fail "retarget: $(cat rt.log)"
+grep -q "wrote runs/human/robot.h5: 1 robot references" rt.log || fail "retarget output: $(cat rt.log)"
+"$dextrack" eval human.yaml > he.log 2>&1 || fail "eval of retargeted: $(cat he.log)"
 echo "cli: all checks passed"
