@@ -20,7 +20,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <dextrack/dt_physics.h>
-#include <dextrack/sdk.hpp>
+#include <dextrack/physics_sdk.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -505,9 +505,7 @@ dt_status read_state(dt_physics_world* w, dt_state_view* view) {
           }
           out.distance = pt.getDistance();
           out.normal_force = pt.getAppliedImpulse() / h;
-          const uint32_t size = std::min<uint32_t>(v.contact_stride, sizeof(out));
-          out.struct_size = size;
-          std::memcpy(reinterpret_cast<char*>(v.contacts) + static_cast<std::size_t>(count) * v.contact_stride, &out, size);
+          dt::sdk::write_contact(v, count, out);
         }
         ++count;
       }

@@ -2,7 +2,7 @@
 #include <mujoco/mujoco.h>
 
 #include <dextrack/dt_physics.h>
-#include <dextrack/sdk.hpp>
+#include <dextrack/physics_sdk.hpp>
 
 #include <csetjmp>
 #include <cstdio>
@@ -294,9 +294,7 @@ void read_contacts(const dt_physics_world& w, dt_state_view& v) {
       mjtNum force[6];
       mj_contactForce(m, d, c, force);
       out.normal_force = force[0];
-      const uint32_t n = v.contact_stride < sizeof(out) ? v.contact_stride : static_cast<uint32_t>(sizeof(out));
-      out.struct_size = n;
-      std::memcpy(reinterpret_cast<char*>(v.contacts) + static_cast<size_t>(count) * v.contact_stride, &out, n);
+      dt::sdk::write_contact(v, count, out);
     }
     ++count;
   }

@@ -10,7 +10,7 @@
 #include <ode/ode.h>
 
 #include <dextrack/dt_physics.h>
-#include <dextrack/sdk.hpp>
+#include <dextrack/physics_sdk.hpp>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -508,9 +508,7 @@ dt_status read_state(dt_physics_world* w, dt_state_view* view) {
           out.normal[k] = in.normal[k];
         }
         out.distance = -in.depth;
-        const uint32_t size = std::min<uint32_t>(v.contact_stride, sizeof(out));
-        out.struct_size = size;
-        std::memcpy(reinterpret_cast<char*>(v.contacts) + static_cast<std::size_t>(count) * v.contact_stride, &out, size);
+        dt::sdk::write_contact(v, count, out);
       }
       ++count;
     }
