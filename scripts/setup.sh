@@ -16,7 +16,7 @@ PACKAGES=(
   libceres-dev                            # retargeting (nonlinear least squares)
   libbullet-dev libode-dev                # Bullet and ODE physics plugins
   catch2                                  # tests
-  python3-numpy python3-h5py              # tools/ importers and their tests
+  python3 python3-numpy python3-h5py      # tools/ importers and their tests
 )
 
 missing=()
