@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config        # toolchain
   libmujoco-dev libqhull-dev              # MuJoCo 2.2 physics plugin
+  libgl-dev libopengl-dev                 # MuJoCo's CMake package asks for OpenGL
   liburdfdom-dev                          # URDF parsing (scene model)
   libboost-dev                            # Boost.DLL (plugin host)
   libyaml-cpp-dev                         # configs
