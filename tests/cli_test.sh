@@ -104,4 +104,21 @@ printf 'experiment: human\nreferences: {path: runs/human/robot.h5}\nretarget: {i
 "$dextrack" retarget human.yaml > rt.log 2>&1 || fail "retarget: $(cat rt.log)"
 grep -q "wrote runs/human/robot.h5: 1 robot references" rt.log || fail "retarget output: $(cat rt.log)"
 "$dextrack" eval human.yaml > he.log 2>&1 || fail "eval of retargeted: $(cat he.log)"
+# GRAB layout: a random MANO-layout model and a GRAB-layout sequence, written by the test itself.
+mkdir grab
+$py "$src/tests/make_grab_fixture.py" grab
+$py "$src/tools/import_grab.py" grab/cube_lift_1.npz grab.h5 --mano grab/MANO_RIGHT.pkl --object box:0.03,0.03,0.03 \
+  --split S0 > grab.log 2>&1 || fail "import_grab: $(cat grab.log)"
+grep -q "sequence 'cube_lift_1' (10 frames" grab.log || fail "import_grab output: $(cat grab.log)"
+set +e
+msg=$($py "$src/tools/import_grab.py" grab/bad_shape.npz g2.h5 --mano grab/MANO_RIGHT.pkl --object box:0.03,0.03,0.03 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "params.hand_pose: expected shape (20, 24), got (20, 10)" || fail "grab shape: $msg"
+msg=$($py "$src/tools/import_grab.py" grab/no_object.npz g2.h5 --mano grab/MANO_RIGHT.pkl --object box:0.03,0.03,0.03 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "missing key 'object'" || fail "grab key: $msg"
+msg=$($py "$src/tools/import_grab.py" grab/cube_lift_1.npz g2.h5 --mano grab/not_mano.pkl --object box:0.03,0.03,0.03 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "not a MANO model: missing key(s) shapedirs" || fail "grab mano: $msg"
+set -e
+[ ! -e g2.h5 ] || fail "a refused GRAB import wrote a file"
+printf 'experiment: grab\nreferences: {path: runs/grab/robot.h5}\nretarget: {input: grab.h5}\n' > grab.yaml
+"$dextrack" retarget grab.yaml > grt.log 2>&1 || fail "retarget grab: $(cat grt.log)"
 echo "cli: all checks passed"

@@ -15,15 +15,15 @@ import argparse
 import os
 import sys
 
-import h5py
 import numpy as np
 
-PRIMITIVES = {"sphere": (1, 1), "box": (2, 3), "capsule": (3, 2), "cylinder": (4, 2)}
+import human_refs
+
+TOOL = "import_keypoints"
 
 
 def fail(message):
-    print(f"import_keypoints: {message}", file=sys.stderr)
-    sys.exit(2)
+    human_refs.fail(TOOL, message)
 
 
 def load_keypoints(path, key, units):
@@ -54,21 +54,6 @@ def load_keypoints(path, key, units):
     return k * (0.001 if units == "mm" else 1.0)
 
 
-def parse_object(spec):
-    name, _, sizes = spec.partition(":")
-    if name not in PRIMITIVES:
-        fail(f"--object: expected one of {', '.join(PRIMITIVES)}, got '{name}'")
-    values = [float(v) for v in sizes.split(",") if v]
-    code, count = PRIMITIVES[name]
-    if len(values) != count:
-        fail(f"--object {name}: expected {count} size value(s), got {len(values)}")
-    return name, np.array([[code, *(values + [0.0] * (3 - count)), 0, 0, 0, 1, 0, 0, 0]], dtype=np.float64)
-
-
-def string(value):
-    return np.bytes_(value.encode())
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("keypoints")
@@ -86,53 +71,16 @@ def main():
 
     k = load_keypoints(args.keypoints, args.key, args.units)
     T = k.shape[0]
-    category, parts = parse_object(args.object)
+    category, parts, half_height = human_refs.parse_object(TOOL, args.object)
     if args.object_pose:
         poses = np.asarray(np.load(args.object_pose), dtype=np.float64)
         if poses.shape != (T, 7):
             fail(f"{args.object_pose}: expected shape ({T}, 7), got {poses.shape}")
     else:
-        bottom = parts[0, 3] if category == "box" else parts[0, 1]
-        poses = np.tile([0, 0, bottom, 1, 0, 0, 0], (T, 1)).astype(np.float64)
-    quat = poses[:, 3:]
-    norms = np.linalg.norm(quat, axis=1)
-    if np.any(np.abs(norms - 1) > 1e-3):
-        fail(f"object pose frame {int(np.argmax(np.abs(norms - 1) > 1e-3))}: not a unit quaternion")
+        poses = np.tile([0, 0, half_height, 1, 0, 0, 0], (T, 1)).astype(np.float64)
     name = args.name or os.path.splitext(os.path.basename(args.keypoints))[0]
-    object_id = f"{name}_object"
-
-    temp = f"{args.output}.tmp.{os.getpid()}"
-    try:
-        if args.append and os.path.exists(args.output):
-            with open(args.output, "rb") as src, open(temp, "wb") as dst:
-                dst.write(src.read())
-        with h5py.File(temp, "a" if args.append else "w", track_order=False) as f:
-            if "schema" not in f.attrs:
-                f.attrs["schema"] = string("dextrack.references")
-                f.attrs["version"] = 1.0
-                f.attrs["hand"] = string("mano")
-            elif f.attrs["hand"].decode() != "mano":
-                fail(f"{args.output}: holds robot references, not human ones")
-            objects = f.require_group("objects")
-            o = objects.create_group(object_id)
-            o.attrs["category"] = string(category)
-            o.attrs["density"] = float(args.density)
-            o.attrs["friction"] = 1.0
-            o.create_dataset("parts", data=parts)
-            s = f.require_group("sequences").create_group(name)
-            s.attrs["object_id"] = string(object_id)
-            s.attrs["motion"] = string("")
-            s.attrs["split"] = string(args.split)
-            s.attrs["fps"] = float(args.fps)
-            s.create_dataset("mano_keypoints", data=k)
-            s.create_dataset("object_pos", data=poses[:, :3])
-            s.create_dataset("object_quat", data=quat / norms[:, None])
-        os.replace(temp, args.output)
-    except BaseException:
-        if os.path.exists(temp):
-            os.remove(temp)
-        raise
-    print(f"wrote {args.output}: sequence '{name}' ({T} frames, object {category})")
+    human_refs.write(TOOL, args.output, name, k, poses[:, :3], poses[:, 3:], category, parts, args.fps, args.split,
+                     args.density, args.append)
 
 
 if __name__ == "__main__":
