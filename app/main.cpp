@@ -16,7 +16,6 @@
 #include "core/evaluate.hpp"
 #include "core/reference_generator.hpp"
 #include "core/perturbation.hpp"
-#include "core/progress.hpp"
 #include "core/retarget.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
@@ -248,10 +247,8 @@ int main(int argc, char** argv) {
       std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(22) << "replay T_err/R_err"
                 << std::setw(6) << "succ" << std::setw(22) << "tracked T_err/R_err" << std::setw(6) << "succ"
                 << std::setw(10) << "wall s" << "\n" << std::fixed;
-      dt::Progress progress("track", static_cast<long>(chosen.size()), "references");
       for (std::size_t i = 0; i < chosen.size(); ++i) {
         const dt::TrackResult r = dt::track_sampling(e, refs, *chosen[i]);
-        progress.update(static_cast<long>(i + 1));
         const dt::SequenceMetrics& b = before.sequences[i];
         const dt::SequenceMetrics& a = r.demonstration.metrics;
         std::ostringstream rb, ra;
@@ -262,7 +259,6 @@ int main(int argc, char** argv) {
                   << (a.success[0] ? "yes" : "no") << std::setw(10) << std::setprecision(1) << r.wall_s << "\n";
         demos.push_back(r.demonstration);
       }
-      progress.finish();
       const fs::path run_dir(e.config.run_dir);
       dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
       const std::string demo_path = (run_dir / tc.demonstrations).string();
