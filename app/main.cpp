@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <iostream>
+#include <map>
+#include <random>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
@@ -21,6 +23,8 @@
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
 #include "core/simulate.hpp"
+#include "core/tracking_env.hpp"
+#include "core/train.hpp"
 
 namespace {
 
@@ -54,6 +58,58 @@ dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& h
   return dt::prepare_experiment(config, host);
 }
 
+// The eval stage's controller: replay, or a trained policy from its checkpoint.
+struct ControllerChoice {
+  std::unique_ptr<dt::Learner> learner;
+  std::unique_ptr<dt::Controller> controller;
+};
+
+ControllerChoice make_controller(const dt::Experiment& e, const dt::ReferenceSet& refs) {
+  ControllerChoice c;
+  if (e.config.eval.controller == "replay") {
+    c.controller = std::make_unique<dt::ReplayController>();
+    return c;
+  }
+  const std::string path =
+      e.config.eval.checkpoint.empty() ? (fs::path(e.config.run_dir) / "best.ckpt").string() : e.config.eval.checkpoint;
+  const dt::TrackingEnv probe(e, refs, 1);
+  c.learner = dt::load_policy(e, path, probe.observation_dim(), probe.dofs());
+  c.controller = std::make_unique<dt::PolicyController>(*c.learner, "policy " + fs::path(path).filename().string());
+  return c;
+}
+
+std::string errors_text(const dt::SequenceMetrics& m) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1) << 100 * m.translation_error << " cm/" << std::setprecision(3) << m.rotation_error;
+  return s.str();
+}
+
+// Per-trajectory tracking of each chosen reference with one tracker; one demonstration each.
+std::vector<dt::Demonstration> mine(const dt::Experiment& e, const dt::ReferenceSet& refs,
+                                    const std::vector<const dt::Reference*>& chosen, const std::string& tracker,
+                                    const fs::path& run_dir) {
+  std::vector<dt::Demonstration> demos;
+  for (const dt::Reference* r : chosen) {
+    if (tracker == "rl") {
+      demos.push_back(dt::track_rl(e, refs, *r, (run_dir / "rl").string()));
+    } else {
+      demos.push_back(dt::track_sampling(e, refs, *r).demonstration);
+    }
+  }
+  return demos;
+}
+
+void print_training(const dt::TrainResult& r, std::ostream& out) {
+  const double env_share = r.env_s / r.wall_s, learner_share = r.learner_s / r.wall_s;
+  const double physics_share = r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0;
+  out << std::fixed << std::setprecision(1) << "trained " << r.iterations << " iterations, " << r.transitions
+      << " transitions in " << r.wall_s << " s (" << std::setprecision(0) << r.transitions / r.wall_s
+      << " transitions/s): environment " << 100 * env_share << "% (of it physics " << 100 * physics_share
+      << "%), learner " << 100 * learner_share << "%\n"
+      << "best validation success " << std::setprecision(1) << r.best_success << "% (median T_err "
+      << 100 * r.best_translation_error << " cm); " << r.supervised_references << " references supervised\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,9 +141,16 @@ int main(int argc, char** argv) {
   auto* sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
   sim2sim->add_option("config", config_path, "experiment YAML")->required();
 
-  auto* track = app.add_subcommand("track", "track references one by one (sampling tracker); write demonstrations");
+  auto* track = app.add_subcommand("track", "track references one by one (track.tracker); write demonstrations");
   track->add_option("config", config_path, "experiment YAML")->required();
 
+  auto* train = app.add_subcommand("train", "train a policy with the learner (PPO + imitation); train.csv, checkpoints");
+  train->add_option("config", config_path, "experiment YAML")->required();
+  bool resume = false;
+  train->add_flag("--resume", resume, "continue from <run_dir>/last.ckpt");
+  auto* flywheel = app.add_subcommand("flywheel", "stage 1: sample training references, mine demonstrations, train, evaluate");
+  flywheel->add_option("config", config_path, "experiment YAML")->required();
+  flywheel->add_flag("--resume", resume, "reuse mined demonstrations and continue the training");
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
@@ -142,7 +205,8 @@ int main(int argc, char** argv) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       const auto sequences = dt::select_splits(refs, e.config);
-      dt::ReplayController replay;
+      ControllerChoice choice = make_controller(e, refs);
+      dt::Controller& replay = *choice.controller;
       const fs::path run_dir(e.config.run_dir);
       if (!e.config.eval.perturbation.empty()) {
         // Robustness: the same evaluation at every noise level of one perturbation.
@@ -194,6 +258,74 @@ int main(int argc, char** argv) {
       std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
       return 0;
     }
+    if (train->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::ReferenceSet refs = dt::load_experiment_references(e);
+      dt::TrainRun run;
+      run.references = dt::training_references(e, refs);
+      run.validation = dt::validation_references(e, refs);
+      run.run_dir = e.config.run_dir;
+      run.resume = resume;
+      dt::DemonstrationSet demos;
+      if (!e.config.train.demonstrations.empty()) {
+        demos = dt::read_demonstrations(e.config.train.demonstrations);
+        run.demonstrations = &demos;
+      }
+      dt::write_file_atomic((fs::path(run.run_dir) / "config.yaml").string(), dt::to_yaml(e.config));
+      const dt::TrainResult r = dt::train_policy(e, refs, run);
+      print_training(r, std::cout);
+      std::cout << "results in " << run.run_dir << "/ (config.yaml, train.csv, last.ckpt, best.ckpt)\n";
+      return 0;
+    }
+    if (flywheel->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::ReferenceSet refs = dt::load_experiment_references(e);
+      const fs::path run_dir(e.config.run_dir);
+      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+      if (e.config.track.tracker == "both")
+        throw dt::ConfigError(e.config.where("track.tracker") + ": the flywheel mines with one tracker: sampling or rl");
+      // 1. Sample training references uniformly (seeded) and mine a demonstration for each.
+      std::vector<const dt::Reference*> pool = dt::training_references(e, refs);
+      std::mt19937_64 rng(e.config.flywheel.seed);
+      std::shuffle(pool.begin(), pool.end(), rng);
+      std::vector<const dt::Reference*> sampled(pool.begin(), pool.begin() + std::min<long>(static_cast<long>(pool.size()), e.config.flywheel.samples));
+      const std::string demo_path = (run_dir / "demonstrations.h5").string();
+      if (!(resume && fs::exists(demo_path))) {
+        const auto demos = mine(e, refs, sampled, e.config.track.tracker, run_dir);
+        dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos);
+      }
+      const dt::DemonstrationSet demos = dt::read_demonstrations(demo_path);
+      std::size_t kept = 0, passing = 0;
+      double wall = 0;
+      for (const auto& [name, d] : demos.by_reference) {
+        kept += d.success;
+        passing += d.episode_reward >= e.config.train.demonstration_threshold;
+        wall += d.wall_s;
+      }
+      std::cout << std::fixed << std::setprecision(1) << "mined " << demos.by_reference.size() << " demonstrations with the "
+                << e.config.track.tracker << " tracker in " << wall << " s: " << kept << " successful, " << passing
+                << " pass the reward threshold " << e.config.train.demonstration_threshold << " (" << demo_path << ")\n";
+      // 2. Train the generalist on the whole training split, supervised where a demonstration passes.
+      dt::TrainRun run;
+      run.references = dt::training_references(e, refs);
+      run.validation = dt::validation_references(e, refs);
+      run.demonstrations = &demos;
+      run.run_dir = run_dir.string();
+      run.resume = resume;
+      const dt::TrainResult r = dt::train_policy(e, refs, run);
+      print_training(r, std::cout);
+      // 3. Evaluate the best checkpoint on eval.splits.
+      auto learner = dt::load_policy(e, r.best_checkpoint, dt::observation_size(e.scene.dof_count(), e.hand.fingertips.size()), e.scene.dof_count());
+      dt::PolicyController controller(*learner, "flywheel stage 1 (best.ckpt)");
+      const dt::EvalResult result = dt::evaluate(e, refs, dt::select_splits(refs, e.config), controller);
+      dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
+      std::ostringstream table;
+      dt::print_metrics_table(result, table);
+      dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
+      std::cout << table.str() << "results in " << run_dir.string()
+                << "/ (demonstrations.h5, train.csv, best.ckpt, metrics.json, metrics.txt)\n";
+      return 0;
+    }
     if (retarget->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
       if (e.config.retarget.input.empty())
@@ -243,32 +375,48 @@ int main(int argc, char** argv) {
         throw dt::ConfigError(e.config.where("track.split") + ": no sequence in split '" + tc.split + "'");
       dt::ReplayController replay;
       const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
-      std::vector<dt::Demonstration> demos;
-      std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(22) << "replay T_err/R_err"
-                << std::setw(6) << "succ" << std::setw(22) << "tracked T_err/R_err" << std::setw(6) << "succ"
-                << std::setw(10) << "wall s" << "\n" << std::fixed;
-      for (std::size_t i = 0; i < chosen.size(); ++i) {
-        const dt::TrackResult r = dt::track_sampling(e, refs, *chosen[i]);
-        const dt::SequenceMetrics& b = before.sequences[i];
-        const dt::SequenceMetrics& a = r.demonstration.metrics;
-        std::ostringstream rb, ra;
-        rb << std::fixed << std::setprecision(1) << 100 * b.translation_error << " cm/" << std::setprecision(3) << b.rotation_error;
-        ra << std::fixed << std::setprecision(1) << 100 * a.translation_error << " cm/" << std::setprecision(3) << a.rotation_error;
-        std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(22) << rb.str() << std::setw(6)
-                  << (b.success[0] ? "yes" : "no") << std::setw(22) << ra.str() << std::setw(6)
-                  << (a.success[0] ? "yes" : "no") << std::setw(10) << std::setprecision(1) << r.wall_s << "\n";
-        demos.push_back(r.demonstration);
-      }
       const fs::path run_dir(e.config.run_dir);
+      const std::vector<std::string> trackers =
+          tc.tracker == "both" ? std::vector<std::string>{"sampling", "rl"} : std::vector<std::string>{tc.tracker};
+      std::map<std::string, std::vector<dt::Demonstration>> demos;
+      for (const std::string& t : trackers) demos[t] = mine(e, refs, chosen, t, run_dir);
+      std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "replay T/R err"
+                << std::setw(5) << "ok";
+      for (const std::string& t : trackers)
+        std::cout << std::setw(18) << (t + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
+      std::cout << "\n" << std::fixed;
+      for (std::size_t i = 0; i < chosen.size(); ++i) {
+        const dt::SequenceMetrics& b = before.sequences[i];
+        std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(b)
+                  << std::setw(5) << (b.success[0] ? "yes" : "no");
+        for (const std::string& t : trackers) {
+          const dt::Demonstration& d = demos[t][i];
+          std::cout << std::setw(18) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
+                    << std::setw(9) << std::setprecision(1) << d.wall_s;
+        }
+        std::cout << "\n";
+      }
       dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
-      const std::string demo_path = (run_dir / tc.demonstrations).string();
-      dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos);
-      std::size_t kept = 0;
-      for (const auto& d : demos) kept += d.success ? 1 : 0;
-      std::cout << "replay succeeded on " << std::count_if(before.sequences.begin(), before.sequences.end(),
-                                                           [](const dt::SequenceMetrics& m) { return m.success[0]; })
-                << " of " << chosen.size() << ", the sampling tracker on " << kept << "; demonstrations in "
-                << demo_path << "\n";
+      std::cout << "replay succeeded on "
+                << std::count_if(before.sequences.begin(), before.sequences.end(),
+                                 [](const dt::SequenceMetrics& m) { return m.success[0]; })
+                << " of " << chosen.size() << "\n";
+      for (const std::string& t : trackers) {
+        const fs::path file(tc.demonstrations);
+        const std::string name =
+            trackers.size() == 1 ? file.string() : (file.stem().string() + "_" + t + file.extension().string());
+        const std::string demo_path = (run_dir / name).string();
+        dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[t]);
+        double wall = 0;
+        std::size_t kept = 0;
+        for (const auto& d : demos[t]) {
+          kept += d.success ? 1 : 0;
+          wall += d.wall_s;
+        }
+        std::cout << std::setprecision(1) << t << " tracker: succeeded on " << kept << " of " << chosen.size() << ", "
+                  << wall / static_cast<double>(chosen.size()) << " s per reference; demonstrations in " << demo_path
+                  << "\n";
+      }
       return 0;
     }
   } catch (const dt::Error& e) {

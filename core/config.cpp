@@ -187,8 +187,10 @@ void visit(V& v, EnvConfig& c) {
 
 template <class V>
 void visit(V& v, EvalConfig& c) {
-  v.key("controller", c.controller, "replay: the reference itself as PD targets (zero residual)",
-        Choices{{"replay"}});
+  v.key("controller", c.controller,
+        "replay: the reference itself as PD targets (zero residual) | policy: a trained checkpoint",
+        Choices{{"replay", "policy"}});
+  v.key("checkpoint", c.checkpoint, "policy: the checkpoint file; '' = <run_dir>/best.ckpt");
   v.key("splits", c.splits, "splits to evaluate; [] = all in the file");
   v.key("perturbation", c.perturbation, "perturb the references: '' | jitter | offset | penetration | outliers",
         Choices{{"", "jitter", "offset", "penetration", "outliers"}});
@@ -198,7 +200,11 @@ void visit(V& v, EvalConfig& c) {
 
 template <class V>
 void visit(V& v, TrackConfig& c) {
-  v.key("tracker", c.tracker, "sampling: receding-horizon MPPI over the residual actions", Choices{{"sampling"}});
+  v.key("tracker", c.tracker,
+        "sampling: receding-horizon MPPI over the residual actions | rl: PPO on the one reference | both",
+        Choices{{"sampling", "rl", "both"}});
+  v.key("rl_iterations", c.rl_iterations, "rl: PPO iterations per reference (learner.*, train.horizon)",
+        Range{1, 1e6});
   v.key("sequences", c.sequences, "references to track, by name; [] = the first `count` of `split`");
   v.key("split", c.split, "where to take them from when `sequences` is empty");
   v.key("count", c.count, "how many", Range{1, 100000});
@@ -216,6 +222,39 @@ void visit(V& v, RetargetConfig& c) {
   v.key("input", c.input, "human references (HDF5, hand 'mano', docs/reference-format.md)");
   v.key("scale", c.scale, "human keypoints scaled about the wrist (robot hands are larger)", Range{0.1, 10});
   v.key("smoothness", c.smoothness, "weight of the frame-to-frame smoothness term", Range{0, 1e3});
+}
+
+template <class V>
+void visit(V& v, LearnerConfig& c) {
+  v.key("plugin", c.plugin, "the learner plugin");
+  v.key("options", c.options, "options passed to the plugin as text, e.g. {hidden: '256,128', c_sup: 0.0005}");
+  v.key("seed", c.seed, "seeds the networks and the sampling", Range{0, 4e9});
+}
+
+template <class V>
+void visit(V& v, TrainConfig& c) {
+  v.key("mode", c.mode, "generalist: every world samples a reference | tracker: one reference",
+        Choices{{"generalist", "tracker"}});
+  v.key("split", c.split, "the references to train on");
+  v.key("sequences", c.sequences, "by name; [] = the whole split (tracker: its first)");
+  v.key("iterations", c.iterations, "PPO iterations (rollout + update)", Range{1, 1e9});
+  v.key("horizon", c.horizon, "control steps per world per iteration", Range{1, 100000});
+  v.key("random_start", c.random_start, "episodes start at a random frame of their reference");
+  v.key("demonstrations", c.demonstrations, "demonstrations (HDF5) that supervise the policy; '' = none");
+  v.key("demonstration_threshold", c.demonstration_threshold,
+        "the episode reward a demonstration needs to supervise (DexTrack: 50)", Range{-1e12, 1e12});
+  v.key("validation_split", c.validation_split, "split the periodic validation uses");
+  v.key("validation_count", c.validation_count, "how many of its references (the first n)", Range{1, 1e6});
+  v.key("eval_every", c.eval_every, "iterations between validations; the best checkpoint is kept",
+        Range{1, 1e9});
+  v.key("checkpoint_every", c.checkpoint_every, "iterations between checkpoints (last.ckpt)", Range{1, 1e9});
+}
+
+template <class V>
+void visit(V& v, FlywheelConfig& c) {
+  v.key("samples", c.samples, "training references drawn uniformly, then tracked (track.tracker)",
+        Range{1, 1e6});
+  v.key("seed", c.seed, "seed of the draw", Range{0, 4e9});
 }
 
 template <class V>
@@ -237,6 +276,9 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("sim2sim", c.sim2sim, "the `sim2sim` stage: one controller, several engines");
   v.section("track", c.track, "the `track` stage: per-trajectory tracking into demonstrations");
   v.section("retarget", c.retarget, "the `retarget` stage: human keypoints to robot references");
+  v.section("learner", c.learner, "the learner plugin (PPO + imitation)");
+  v.section("train", c.train, "the `train` stage: PPO (+ imitation) in the batched environment");
+  v.section("flywheel", c.flywheel, "the `flywheel` stage 1: sample, mine demonstrations, train");
 }
 
 // ============================================================================================
@@ -357,6 +399,20 @@ class Reader {
       out.push_back(v);
     }
   }
+  void decode(const YAML::Node& n, std::map<std::string, std::string>& out, const std::string& path) const {
+    if (n.IsNull()) {
+      out.clear();
+      return;
+    }
+    if (!n.IsMap()) fail(n, path, "expected a mapping of option: value, got " + shown(n));
+    out.clear();
+    for (const auto& kv : n) {
+      const std::string k = kv.first.Scalar();
+      if (out.count(k)) fail(kv.first, path + "." + k, "duplicate key");
+      if (!kv.second.IsScalar()) fail(kv.second, path + "." + k, "expected a scalar value, got " + shown(kv.second));
+      out[k] = kv.second.Scalar();
+    }
+  }
   template <std::size_t N>
   void decode(const YAML::Node& n, std::array<double, N>& out, const std::string& path) const {
     if (!n.IsSequence() || n.size() != N)
@@ -433,6 +489,11 @@ class Printer {
   static std::string text(unsigned v) { return std::to_string(v); }
   static std::string text(bool v) { return v ? "true" : "false"; }
   static std::string text(const std::optional<double>& v) { return v ? number_text(*v) : "null"; }
+  static std::string text(const std::map<std::string, std::string>& m) {
+    std::string out = "{";
+    for (const auto& [k, v] : m) out += (out.size() > 1 ? ", " : "") + k + ": '" + v + "'";  // quoted: a flow map splits at commas
+    return out + "}";
+  }
   template <class Seq>
   static std::string text(const Seq& v) {
     std::string out = "[";

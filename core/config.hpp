@@ -110,7 +110,8 @@ struct EnvConfig {
 };
 
 struct EvalConfig {
-  std::string controller = "replay";
+  std::string controller = "replay";  // replay | policy
+  std::string checkpoint;             // policy: checkpoint file; '' = <run_dir>/best.ckpt
   std::vector<std::string> splits;  // [] = every split in the file
   std::string perturbation;         // "" | jitter | offset | penetration | outliers
   std::vector<double> levels;       // noise levels to evaluate (with a perturbation)
@@ -119,7 +120,8 @@ struct EvalConfig {
 
 // Per-trajectory tracking (`dextrack track`): which references, and the sampling tracker's knobs.
 struct TrackConfig {
-  std::string tracker = "sampling";
+  std::string tracker = "sampling";  // sampling | rl | both (side by side)
+  unsigned rl_iterations = 60;       // PPO iterations of the RL tracker per reference
   std::vector<std::string> sequences;  // by name; [] = the first `count` of `split`
   std::string split = "train";
   unsigned count = 4;
@@ -139,6 +141,35 @@ struct RetargetConfig {
   double smoothness = 1e-3;  // weight of |q - q_previous|^2
 };
 
+// The learner plugin and its options (text, checked by the plugin: `dextrack schema` lists ours).
+struct LearnerConfig {
+  std::string plugin = "dextrack.learner.ppo_il";
+  std::map<std::string, std::string> options;
+  unsigned seed = 1;
+};
+
+// `dextrack train`: PPO (+ imitation) in the batched environment.
+struct TrainConfig {
+  std::string mode = "generalist";     // generalist: many references | tracker: one reference
+  std::string split = "train";         // the references to train on
+  std::vector<std::string> sequences;  // by name; [] = the whole split (tracker: its first)
+  unsigned iterations = 100;
+  unsigned horizon = 32;               // control steps per world per iteration
+  bool random_start = true;            // episodes start at a random frame of their reference
+  std::string demonstrations;          // HDF5 demonstrations that supervise; '' = none
+  double demonstration_threshold = 50; // episode reward a demonstration needs to supervise
+  std::string validation_split = "train";
+  unsigned validation_count = 8;       // references of validation_split evaluated (the first n)
+  unsigned eval_every = 10;            // iterations between validations (and at the end)
+  unsigned checkpoint_every = 5;
+};
+
+// `dextrack flywheel`, stage 1: sample training references, mine demonstrations, train.
+struct FlywheelConfig {
+  unsigned samples = 20;  // training references drawn uniformly
+  unsigned seed = 1;
+};
+
 struct Sim2SimConfig {
   std::vector<std::string> engines{"dextrack.physics.mujoco", "dextrack.physics.bullet", "dextrack.physics.ode"};
 };
@@ -156,6 +187,9 @@ struct ExperimentConfig {
   Sim2SimConfig sim2sim;
   TrackConfig track;
   RetargetConfig retarget;
+  LearnerConfig learner;
+  TrainConfig train;
+  FlywheelConfig flywheel;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

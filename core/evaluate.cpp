@@ -45,7 +45,7 @@ std::vector<const Reference*> select_splits(const ReferenceSet& refs, const Expe
 }
 
 EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& sequences,
-                    Controller& controller, bool record) {
+                    Controller& controller, bool record, bool show_progress) {
   TrackingEnv env(e, refs);
   env.set_recording(record);
   const std::size_t B = env.worlds(), D = env.dofs();
@@ -59,6 +59,9 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
     busy[w] = true;
   }
   Progress progress("eval " + controller.name(), static_cast<long>(sequences.size()), "sequences");
+  const auto report = [&](long n) {
+    if (show_progress) progress.update(n);
+  };
   while (finished < sequences.size()) {
     controller.act(env.observations(), B, env.observation_dim(), actions.data(), D);
     env.step(actions.data());
@@ -67,12 +70,12 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
       result.sequences.push_back(env.metrics(w));
       if (record) result.trajectories[env.reference(w)->name] = {env.recorded_object(w), env.recorded_qpos(w)};
       ++finished;
-      progress.update(static_cast<long>(finished));
+      report(static_cast<long>(finished));
       busy[w] = next < sequences.size();
       if (busy[w]) env.reset(w, *sequences[next++]);
     }
   }
-  progress.finish();
+  if (show_progress) progress.finish();
   // Keep the file order (sequence names) regardless of which world finished first.
   std::sort(result.sequences.begin(), result.sequences.end(),
             [](const SequenceMetrics& a, const SequenceMetrics& b) { return a.name < b.name; });

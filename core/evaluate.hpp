@@ -13,8 +13,8 @@
 
 namespace dt {
 
-// A controller maps observations to actions in [-1, 1] (worlds x dofs). Learned controllers come
-// with the learning issue; replay is the open-loop baseline they must beat.
+// A controller maps observations to actions in [-1, 1] (worlds x dofs). Replay is the open-loop
+// baseline; a trained policy is train.hpp's PolicyController.
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -45,7 +45,8 @@ struct EvalResult {
 
 ReferenceSet load_experiment_references(const Experiment& experiment);
 EvalResult evaluate(const Experiment& experiment, const ReferenceSet& references,
-                    const std::vector<const Reference*>& sequences, Controller& controller, bool record = false);
+                    const std::vector<const Reference*>& sequences, Controller& controller, bool record = false,
+                    bool show_progress = true);
 
 // The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
 std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);

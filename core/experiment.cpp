@@ -44,6 +44,9 @@ Experiment prepare_experiment(const ExperimentConfig& config, const PluginHost& 
   e.config = config;
   e.physics = plugin_for(config, host, "plugins.physics", config.plugins.physics, DT_KIND_PHYSICS);
   e.hand_plugin = plugin_for(config, host, "plugins.hand", config.plugins.hand, DT_KIND_HAND);
+  // Only the learning stages need a learner; they call require_learner().
+  if (host.find(config.learner.plugin))
+    e.learner = plugin_for(config, host, "learner.plugin", config.learner.plugin, DT_KIND_LEARNER);
   if (config.scene.object.shape == "mesh")
     require_capability(config, *e.physics, DT_PHYSICS_CAP_CONVEX_MESH, "scene.object.shape", "a mesh object");
   if (config.simulate.threads > 1)
@@ -64,6 +67,13 @@ Experiment prepare_experiment(const ExperimentConfig& config, const PluginHost& 
     throw ConfigError(config.source_file + ": " + err.what());
   }
   return e;
+}
+
+const Plugin& require_learner(const Experiment& e) {
+  if (!e.learner)
+    throw ConfigError(e.config.where("learner.plugin") + ": unknown learner plugin '" + e.config.learner.plugin +
+                      "' (run `dextrack plugins` to see the search path)");
+  return *e.learner;
 }
 
 }  // namespace dt

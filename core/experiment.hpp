@@ -17,6 +17,7 @@ struct Experiment {
   ExperimentConfig config;
   std::shared_ptr<const Plugin> physics;
   std::shared_ptr<const Plugin> hand_plugin;
+  std::shared_ptr<const Plugin> learner;  // null when learner.plugin is not found
   HandDescription hand;  // with the config's overrides
   Scene scene;
 };
@@ -27,5 +28,8 @@ std::vector<std::filesystem::path> plugin_search_path(const ExperimentConfig& co
 // Throws ConfigError (unknown plugin, missing capability: named with the key that asked for it)
 // or InputError (bad URDF or mesh).
 Experiment prepare_experiment(const ExperimentConfig& config, const PluginHost& host);
+
+// The experiment's learner plugin; throws ConfigError naming learner.plugin when it was not found.
+const Plugin& require_learner(const Experiment& experiment);
 
 }  // namespace dt

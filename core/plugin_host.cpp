@@ -2,6 +2,7 @@
 
 #define BOOST_DLL_USE_STD_FS 1
 #include <dextrack/dt_hand.h>
+#include <dextrack/dt_learner.h>
 #include <dextrack/dt_physics.h>
 
 #include <algorithm>
@@ -51,10 +52,16 @@ const std::vector<RequiredFunction>& required_functions(dt_plugin_kind kind) {
       DT_REQUIRED(dt_physics_vtable, read_state)};
   static const std::vector<RequiredFunction> hand = {DT_REQUIRED(dt_hand_vtable, last_error),
                                                      DT_REQUIRED(dt_hand_vtable, describe)};
+  static const std::vector<RequiredFunction> learner = {
+      DT_REQUIRED(dt_learner_vtable, last_error), DT_REQUIRED(dt_learner_vtable, create),
+      DT_REQUIRED(dt_learner_vtable, destroy),    DT_REQUIRED(dt_learner_vtable, act),
+      DT_REQUIRED(dt_learner_vtable, update),     DT_REQUIRED(dt_learner_vtable, save),
+      DT_REQUIRED(dt_learner_vtable, load)};
   static const std::vector<RequiredFunction> none;
   switch (kind) {
     case DT_KIND_PHYSICS: return physics;
     case DT_KIND_HAND: return hand;
+    case DT_KIND_LEARNER: return learner;
     default: return none;
   }
 }
@@ -99,6 +106,7 @@ const char* kind_name(dt_plugin_kind kind) {
   switch (kind) {
     case DT_KIND_PHYSICS: return "physics";
     case DT_KIND_HAND: return "hand";
+    case DT_KIND_LEARNER: return "learner";
     default: return "unknown";
   }
 }
@@ -242,7 +250,7 @@ void PluginHost::load_library(const fs::path& path) {
       refuse(path, name, "built for ABI " + abi_text(d.abi_version) + ", this host speaks ABI " + host_range);
       continue;
     }
-    if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND) {
+    if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER) {
       refuse(path, name, "unknown plugin kind " + std::to_string(d.kind));
       continue;
     }

@@ -32,9 +32,9 @@ void Progress::print(long done, bool final_line) {
   const int filled = static_cast<int>(width * done / total_);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.resize(width, '.');
-  std::fprintf(stderr, "%s%s [%s] %3d%%  %ld/%ld %s  %.0f %s/s  ETA %.1fs%s", tty_ ? "\r" : "", label_.c_str(),
-               bar.c_str(), static_cast<int>(100 * done / total_), done, total_, unit_.c_str(), rate, unit_.c_str(),
-               eta, (final_line || !tty_) ? "\n" : "");
+  std::fprintf(stderr, "%s%s [%s] %3d%%  %ld/%ld %s  %.*f %s/s  ETA %.1fs%s%s%s", tty_ ? "\r" : "", label_.c_str(),
+               bar.c_str(), static_cast<int>(100 * done / total_), done, total_, unit_.c_str(), rate < 10 ? 2 : 0, rate,
+               unit_.c_str(), eta, note_.empty() ? "" : "  ", note_.c_str(), (final_line || !tty_) ? "\n" : "\x1b[K");
   std::fflush(stderr);
 }
 

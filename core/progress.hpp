@@ -10,12 +10,13 @@ class Progress {
  public:
   Progress(std::string label, long total, std::string unit);
   void update(long done);  // cheap when nothing is printed
+  void note(std::string text) { note_ = std::move(text); }  // shown after the rate and ETA
   void finish();
 
  private:
   void print(long done, bool final_line);
 
-  std::string label_, unit_;
+  std::string label_, unit_, note_;
   long total_;
   bool tty_;
   int last_decile_ = -1;

@@ -40,6 +40,7 @@ struct ReferenceSet {
   const ObjectModel& object(const std::string& id) const;
   std::vector<const Reference*> split(const std::string& name) const;
   std::vector<std::string> split_names() const;  // in first-seen order
+  const Reference* find(const std::string& name) const;  // null if absent
 };
 
 // Limits the reader checks joint values against (from the hand's scene).

@@ -131,36 +131,11 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
   demo.metrics.object = ref.object_id;
   demo.metrics.motion = ref.motion;
   demo.success = !demo.metrics.success.empty() && demo.metrics.success[0];
+  demo.tracker = "sampling";
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  demo.wall_s = result.wall_s;
   return result;
 }
 
-void write_demonstrations(const std::string& path, const std::string& hand, const std::vector<std::string>& dof_names,
-                          const std::vector<Demonstration>& demos) {
-  using namespace hdf5;
-  write_atomically(path, [&](hid_t file) {
-    write_attr(file, "schema", std::string("dextrack.demonstrations"));
-    write_attr(file, "version", 1.0);
-    write_attr(file, "hand", hand);
-    write_attr(file, "dof_names", dof_names);
-    Handle all = create_group(file, "demonstrations");
-    for (const Demonstration& d : demos) {
-      Handle g = create_group(all.get(), d.reference);
-      const hsize_t frames = d.rewards.size();
-      write_attr(g.get(), "reference", d.reference);
-      write_attr(g.get(), "episode_reward", d.episode_reward);
-      write_attr(g.get(), "success", d.success ? 1.0 : 0.0);
-      write_attr(g.get(), "T_err_m", d.metrics.translation_error);
-      write_attr(g.get(), "R_err_rad", d.metrics.rotation_error);
-      write_attr(g.get(), "E_wrist", d.metrics.wrist_error);
-      write_attr(g.get(), "E_finger", d.metrics.finger_error);
-      write_dataset(g.get(), "hand_qpos", d.qpos, {frames, d.dofs});
-      write_dataset(g.get(), "object_pose", d.object, {frames, 7});
-      write_dataset(g.get(), "targets", d.targets, {frames, d.dofs});
-      write_dataset(g.get(), "actions", d.actions, {frames, d.dofs});
-      write_dataset(g.get(), "rewards", d.rewards, {frames});
-    }
-  });
-}
 
 }  // namespace dt

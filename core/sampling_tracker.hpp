@@ -11,24 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "core/demonstrations.hpp"
 #include "core/experiment.hpp"
 #include "core/metrics.hpp"
 #include "core/reference.hpp"
 
 namespace dt {
 
-struct Demonstration {
-  std::string reference;
-  std::size_t dofs = 0;
-  std::vector<double> qpos;     // frames x dofs, achieved (frames 1 .. T-1)
-  std::vector<double> object;   // frames x 7, achieved
-  std::vector<double> targets;  // frames x dofs, the PD targets applied
-  std::vector<double> actions;  // frames x dofs, residual actions in [-1, 1]
-  std::vector<double> rewards;  // frames
-  SequenceMetrics metrics;
-  double episode_reward = 0;
-  bool success = false;  // the first success threshold
-};
 
 struct TrackResult {
   Demonstration demonstration;
@@ -40,8 +29,5 @@ struct TrackResult {
 // track.* settings. Deterministic for a seed.
 TrackResult track_sampling(const Experiment& experiment, const ReferenceSet& references, const Reference& reference);
 
-// Demonstrations in HDF5 (schema dextrack.demonstrations v1, one group per reference), atomic.
-void write_demonstrations(const std::string& path, const std::string& hand, const std::vector<std::string>& dof_names,
-                          const std::vector<Demonstration>& demonstrations);
 
 }  // namespace dt

@@ -3,6 +3,8 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <chrono>
+
 #include "core/error.hpp"
 #include "core/scene_builder.hpp"
 
@@ -25,9 +27,10 @@ struct TrackingEnv::Slot {
   MetricsAccumulator metrics;
   double episode_reward = 0;
   std::vector<double> recorded_object, recorded_qpos;
+  std::chrono::steady_clock::duration physics_time{}, step_time{};
 };
 
-TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& references)
+TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& references, std::size_t worlds)
     : experiment_(experiment),
       references_(references),
       config_(experiment.config.env),
@@ -38,7 +41,7 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
       action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()),
       points_(experiment.scene, experiment.hand) {
   const Scene& scene = experiment.scene;
-  slots_.resize(config_.worlds);
+  slots_.resize(worlds > 0 ? worlds : config_.worlds);
   for (Slot& s : slots_) {
     s.cum.assign(dofs_, 0.0);
     s.target.assign(dofs_, 0.0);
@@ -64,6 +67,19 @@ const Reference* TrackingEnv::reference(std::size_t world) const { return slots_
 std::size_t TrackingEnv::frame(std::size_t world) const { return slots_[world].t; }
 double TrackingEnv::episode_reward(std::size_t world) const { return slots_[world].episode_reward; }
 const WorldState& TrackingEnv::state(std::size_t world) const { return slots_[world].state; }
+const double* TrackingEnv::cumulative_residual(std::size_t world) const { return slots_[world].cum.data(); }
+const double* TrackingEnv::baseline(std::size_t world) const { return slots_[world].baseline; }
+const double* TrackingEnv::targets(std::size_t world) const { return slots_[world].target.data(); }
+
+TrackingEnv::Timing TrackingEnv::timing() const {
+  Timing t;
+  for (const Slot& s : slots_) {
+    t.physics_s += std::chrono::duration<double>(s.physics_time).count();
+    t.step_s += std::chrono::duration<double>(s.step_time).count();
+  }
+  return t;
+}
+
 const std::vector<double>& TrackingEnv::recorded_object(std::size_t world) const { return slots_[world].recorded_object; }
 const std::vector<double>& TrackingEnv::recorded_qpos(std::size_t world) const { return slots_[world].recorded_qpos; }
 
@@ -134,6 +150,7 @@ void TrackingEnv::step(const double* actions) {
 }
 
 void TrackingEnv::step_world(Slot& s, const double* action) {
+  const auto started = std::chrono::steady_clock::now();
   const Reference& ref = *s.reference;
   const std::size_t next = s.t + 1;
   const double* baseline_next = s.baseline + next * dofs_;
@@ -142,6 +159,7 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
   s.world->set_targets(s.target.data(), dofs_);
   s.world->step(substeps_);
   s.world->read(s.state, false);
+  s.physics_time += std::chrono::steady_clock::now() - started;
   update_tips(s, false);
 
   const Pose object = pose_from7(s.state.object_pose);
@@ -160,6 +178,7 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
   const std::size_t i = static_cast<std::size_t>(&s - slots_.data());
   observe(s, observations_.data() + i * obs_dim_);
   rewards_[i] = reward;
+  s.step_time += std::chrono::steady_clock::now() - started;
 }
 
 void TrackingEnv::observe(Slot& s, double* o) const {

@@ -48,7 +48,8 @@ std::size_t observation_size(std::size_t dofs, std::size_t fingertips);
 
 class TrackingEnv {
  public:
-  TrackingEnv(const Experiment& experiment, const ReferenceSet& references);
+  // worlds = 0: env.worlds of the config.
+  TrackingEnv(const Experiment& experiment, const ReferenceSet& references, std::size_t worlds = 0);
   ~TrackingEnv();
   TrackingEnv(const TrackingEnv&) = delete;
   TrackingEnv& operator=(const TrackingEnv&) = delete;
@@ -73,6 +74,17 @@ class TrackingEnv {
   double episode_reward(std::size_t world) const;
   SequenceMetrics metrics(std::size_t world) const;  // of the episode so far
   const WorldState& state(std::size_t world) const;
+  // The residual action's state: what an expert label is computed against.
+  const ResidualAction& action_rule() const { return action_rule_; }
+  const double* cumulative_residual(std::size_t world) const;
+  const double* baseline(std::size_t world) const;  // frames x dofs
+  const double* targets(std::size_t world) const;   // the PD targets of the last step
+
+  // CPU seconds spent in every world's physics and in the whole of its steps, since construction.
+  struct Timing {
+    double physics_s = 0, step_s = 0;
+  };
+  Timing timing() const;
 
   // Keep every frame's object pose (7) and hand qpos (dofs) of each episode, for sim-to-sim
   // comparisons. Buffers are reserved at reset, so recording does not allocate in step().

@@ -58,3 +58,20 @@ dextrack_warnings(alloc_tests)
 set_source_files_properties(test_no_allocation.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
 add_dependencies(alloc_tests dextrack_physics_mujoco dextrack_hand_allegro)
 catch_discover_tests(alloc_tests)
+
+# --- the learner conformance suite: the same file for every learner plugin ----------------------
+add_executable(learner_conformance test_main.cpp learner_conformance.cpp)
+target_link_libraries(learner_conformance PRIVATE dextrack_core Catch2::Catch2)
+dextrack_warnings(learner_conformance)
+add_dependencies(learner_conformance dextrack_learner_ppo_il)
+foreach(learner ppo_il)
+  add_test(NAME learner_conformance/${learner} COMMAND learner_conformance --success --reporter compact)
+  set_tests_properties(learner_conformance/${learner} PROPERTIES ENVIRONMENT "DEXTRACK_TEST_LEARNER=dextrack.learner.${learner}")
+endforeach()
+
+# PPO's own pieces (GAE, the clipped objective, the KL-adaptive step, the imitation term), on the
+# plugin's core library.
+add_executable(ppo_il_tests test_main.cpp test_ppo_il.cpp)
+target_link_libraries(ppo_il_tests PRIVATE dextrack_ppo_core Catch2::Catch2)
+dextrack_warnings(ppo_il_tests)
+catch_discover_tests(ppo_il_tests)

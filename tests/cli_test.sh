@@ -10,8 +10,9 @@ cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
-echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.1 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.1" || fail "plugins lacks allegro: $out"
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.2 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.0\.0 +1\.2" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.2" || fail "plugins lacks allegro: $out"
 
 valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
 echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"

@@ -2,6 +2,7 @@
  * struct that crosses the ABI is pinned: a change here is an ABI change and needs a version bump. */
 #include <dextrack/dt_abi.h>
 #include <dextrack/dt_hand.h>
+#include <dextrack/dt_learner.h>
 #include <dextrack/dt_physics.h>
 #include <dextrack/dt_scene.h>
 
@@ -45,6 +46,11 @@ _Static_assert(offsetof(dt_physics_vtable, export_native) == 104, "export_native
 _Static_assert(sizeof(dt_joint_gains) == 64, "dt_joint_gains layout");
 _Static_assert(sizeof(dt_hand_description) == 376, "dt_hand_description layout");
 _Static_assert(sizeof(dt_hand_vtable) == 24, "dt_hand_vtable layout");
+_Static_assert(sizeof(dt_option) == 16, "dt_option layout");
+_Static_assert(sizeof(dt_learner_spec) == 40, "dt_learner_spec layout");
+_Static_assert(sizeof(dt_learner_batch) == 88, "dt_learner_batch layout");
+_Static_assert(sizeof(dt_learner_stats) == 72, "dt_learner_stats layout");
+_Static_assert(sizeof(dt_learner_vtable) == 64, "dt_learner_vtable layout");
 #endif
 
 int main(void) {

@@ -25,7 +25,7 @@ extern "C" {
 
 /* ABI version: major changes break compatibility, minor ones only append. */
 #define DT_ABI_VERSION_MAJOR 1u
-#define DT_ABI_VERSION_MINOR 1u /* 1.1: dt_hand_description v2 (palm axes, motors) */
+#define DT_ABI_VERSION_MINOR 2u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners */
 #define DT_MAKE_VERSION(major, minor) ((((uint32_t)(major)) << 16) | ((uint32_t)(minor) & 0xffffu))
 #define DT_VERSION_MAJOR(v) (((uint32_t)(v)) >> 16)
 #define DT_VERSION_MINOR(v) (((uint32_t)(v)) & 0xffffu)
@@ -61,6 +61,7 @@ typedef int32_t dt_status;
 typedef int32_t dt_plugin_kind;
 #define DT_KIND_PHYSICS 1
 #define DT_KIND_HAND 2
+#define DT_KIND_LEARNER 3 /* dt_learner.h */
 
 /* Services the host offers every plugin. Valid from negotiation until the library is unloaded. */
 #define DT_HOST_SERVICES_VERSION 1u

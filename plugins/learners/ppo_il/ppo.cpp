@@ -1,0 +1,451 @@
+#include "ppo.hpp"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace ppo {
+namespace {
+
+constexpr int64_t kFormat = 0x50504f494c31;  // "PPOIL1": first tensor of every checkpoint
+constexpr double kObsClip = 5.0;             // normalised observations are clipped, as rl_games
+
+double to_double(const std::string& key, const std::string& v) {
+  try {
+    std::size_t used = 0;
+    const double d = std::stod(v, &used);
+    if (used != v.size() || !std::isfinite(d)) throw std::invalid_argument(v);
+    return d;
+  } catch (const std::exception&) {
+    throw std::invalid_argument("option '" + key + "': expected a number, got '" + v + "'");
+  }
+}
+
+bool to_bool(const std::string& key, const std::string& v) {
+  if (v == "true" || v == "1") return true;
+  if (v == "false" || v == "0") return false;
+  throw std::invalid_argument("option '" + key + "': expected true or false, got '" + v + "'");
+}
+
+int to_positive_int(const std::string& key, const std::string& v) {
+  const double d = to_double(key, v);
+  if (d < 1 || d != std::floor(d) || d > 1e9)
+    throw std::invalid_argument("option '" + key + "': expected a positive integer, got '" + v + "'");
+  return static_cast<int>(d);
+}
+
+// The option table: key, documentation, and how it reads into / prints from Options.
+struct OptionSpec {
+  const char* key;
+  const char* doc;
+  void (*read)(Options&, const std::string& key, const std::string& value);
+  std::string (*show)(const Options&);
+};
+
+std::string show_double(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+#define DOUBLE_OPTION(name, field, lo, hi, doc)                                                                  \
+  OptionSpec {                                                                                                 \
+    name, doc,                                                                                                 \
+        [](Options& o, const std::string& k, const std::string& v) {                                           \
+          const double d = to_double(k, v);                                                                    \
+          if (!(d >= lo && d <= hi))                                                                           \
+            throw std::invalid_argument("option '" + k + "': expected a value in [" #lo ", " #hi "], got " + v); \
+          o.field = d;                                                                                         \
+        },                                                                                                     \
+        [](const Options& o) { return show_double(o.field); }                                                  \
+  }
+#define BOOL_OPTION(name, field, doc)                                                                              \
+  OptionSpec {                                                                                                     \
+    name, doc, [](Options& o, const std::string& k, const std::string& v) { o.field = to_bool(k, v); },            \
+        [](const Options& o) { return std::string(o.field ? "true" : "false"); }                                   \
+  }
+#define INT_OPTION(name, field, doc)                                                                               \
+  OptionSpec {                                                                                                     \
+    name, doc, [](Options& o, const std::string& k, const std::string& v) { o.field = to_positive_int(k, v); },    \
+        [](const Options& o) { return std::to_string(o.field); }                                                   \
+  }
+
+const std::vector<OptionSpec>& option_specs() {
+  static const std::vector<OptionSpec> specs = {
+      {"hidden", "MLP widths of the actor and of the critic, comma-separated (ELU)",
+       [](Options& o, const std::string& k, const std::string& v) {
+         std::vector<int> widths;
+         std::stringstream s(v);
+         std::string part;
+         while (std::getline(s, part, ',')) widths.push_back(to_positive_int(k, part));
+         if (widths.empty()) throw std::invalid_argument("option '" + k + "': expected widths like 256,128");
+         o.hidden = widths;
+       },
+       [](const Options& o) {
+         std::string out;
+         for (int w : o.hidden) out += (out.empty() ? "" : ",") + std::to_string(w);
+         return out;
+       }},
+      DOUBLE_OPTION("gamma", gamma, 0.0, 1.0, "discount"),
+      DOUBLE_OPTION("lambda", lambda, 0.0, 1.0, "GAE lambda"),
+      DOUBLE_OPTION("learning_rate", learning_rate, 1e-7, 1.0, "Adam step (initial, when adaptive)"),
+      BOOL_OPTION("adaptive_lr", adaptive_lr, "adapt the step to keep the KL near kl_target"),
+      DOUBLE_OPTION("kl_target", kl_target, 1e-6, 1.0, "target KL of the adaptive schedule"),
+      DOUBLE_OPTION("clip", clip, 0.0, 1.0, "PPO ratio clip"),
+      DOUBLE_OPTION("entropy_coef", entropy_coef, 0.0, 1.0, "entropy bonus"),
+      INT_OPTION("mini_epochs", mini_epochs, "passes over each rollout"),
+      INT_OPTION("minibatch", minibatch, "rows per minibatch"),
+      DOUBLE_OPTION("critic_coef", critic_coef, 0.0, 1e3, "value loss weight (times 0.5)"),
+      DOUBLE_OPTION("grad_norm", grad_norm, 1e-6, 1e6, "gradient norm clip"),
+      DOUBLE_OPTION("reward_scale", reward_scale, 1e-9, 1e9, "rewards are multiplied by this"),
+      BOOL_OPTION("normalize_observations", normalize_observations, "running mean/std of the observations"),
+      BOOL_OPTION("normalize_value", normalize_value, "running mean/std of the returns"),
+      BOOL_OPTION("learned_sigma", learned_sigma, "learn the action std (else fixed)"),
+      DOUBLE_OPTION("sigma", sigma, 1e-4, 10.0, "initial (or fixed) action std"),
+      DOUBLE_OPTION("c_sup", c_sup, 0.0, 1e6, "imitation weight (eq. 4), summed over a minibatch"),
+      INT_OPTION("threads", threads, "torch intra-op threads"),
+  };
+  return specs;
+}
+
+// Running mean and variance (Chan et al.'s parallel update), kept as double buffers of a module.
+void rms_update(torch::Tensor& mean, torch::Tensor& var, torch::Tensor& count, const torch::Tensor& x) {
+  const auto batch_mean = x.mean(0);
+  const auto batch_var = x.var(0, /*unbiased=*/false);
+  const double n = static_cast<double>(x.size(0));
+  const double c = count.item<double>();
+  const auto delta = batch_mean - mean;
+  const double total = c + n;
+  const auto new_mean = mean + delta * (n / total);
+  const auto m2 = var * c + batch_var * n + delta.pow(2) * (c * n / total);
+  mean.copy_(new_mean);
+  var.copy_(m2 / total);
+  count.fill_(total);
+}
+
+torch::nn::Sequential mlp(int64_t in, const std::vector<int>& hidden, int64_t out, double last_gain) {
+  torch::nn::Sequential net;
+  int64_t width = in;
+  for (int h : hidden) {
+    net->push_back(torch::nn::Linear(width, h));
+    net->push_back(torch::nn::ELU());
+    width = h;
+  }
+  torch::nn::Linear last(width, out);
+  {
+    torch::NoGradGuard no_grad;
+    last->weight.mul_(last_gain);
+    last->bias.zero_();
+  }
+  net->push_back(last);
+  return net;
+}
+
+struct Net : torch::nn::Module {
+  torch::nn::Sequential actor{nullptr}, critic{nullptr};
+  torch::Tensor log_std, obs_mean, obs_var, obs_count, ret_mean, ret_var, ret_count;
+
+  Net(int64_t obs_dim, int64_t act_dim, const Options& o) {
+    // A near-zero initial mean: an untrained residual policy starts as replay.
+    actor = register_module("actor", mlp(obs_dim, o.hidden, act_dim, 0.01));
+    critic = register_module("critic", mlp(obs_dim, o.hidden, 1, 1.0));
+    log_std = register_parameter("log_std", torch::full({act_dim}, std::log(o.sigma)), o.learned_sigma);
+    const auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
+    obs_mean = register_buffer("obs_mean", torch::zeros({obs_dim}, f64));
+    obs_var = register_buffer("obs_var", torch::ones({obs_dim}, f64));
+    obs_count = register_buffer("obs_count", torch::full({1}, 1e-4, f64));
+    ret_mean = register_buffer("ret_mean", torch::zeros({1}, f64));
+    ret_var = register_buffer("ret_var", torch::ones({1}, f64));
+    ret_count = register_buffer("ret_count", torch::full({1}, 1e-4, f64));
+  }
+};
+
+torch::Tensor gaussian_log_prob(const torch::Tensor& a, const torch::Tensor& mu, const torch::Tensor& log_std) {
+  const auto z = (a - mu) * torch::exp(-log_std);
+  return (-0.5 * z.pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(-1);
+}
+
+torch::Tensor clipped_surrogate(const torch::Tensor& ratio, const torch::Tensor& advantage, double clip) {
+  return -torch::min(ratio * advantage, torch::clamp(ratio, 1.0 - clip, 1.0 + clip) * advantage);
+}
+
+torch::Tensor from_doubles(const double* p, std::vector<int64_t> shape) {
+  return torch::from_blob(const_cast<double*>(p), shape, torch::kFloat64).to(torch::kFloat32);
+}
+
+void to_doubles(const torch::Tensor& t, double* out) {
+  const auto d = t.to(torch::kFloat64).contiguous();
+  std::memcpy(out, d.data_ptr<double>(), sizeof(double) * static_cast<std::size_t>(d.numel()));
+}
+
+std::mutex& init_mutex() {  // torch's default generator seeds the initial weights
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
+
+Options parse_options(const std::map<std::string, std::string>& text) {
+  Options o;
+  for (const auto& [key, value] : text) {
+    const OptionSpec* spec = nullptr;
+    for (const OptionSpec& s : option_specs())
+      if (key == s.key) spec = &s;
+    if (spec == nullptr) {
+      std::string known;
+      for (const OptionSpec& s : option_specs()) known += (known.empty() ? "" : ", ") + std::string(s.key);
+      throw std::invalid_argument("unknown option '" + key + "' (known: " + known + ")");
+    }
+    spec->read(o, key, value);
+  }
+  return o;
+}
+
+std::string describe_options() {
+  const Options defaults;
+  std::string out;
+  for (const OptionSpec& s : option_specs()) out += std::string(s.key) + " = " + s.show(defaults) + "  # " + s.doc + "\n";
+  return out;
+}
+
+void gae(const double* rewards, const double* values, const uint8_t* dones, const double* last_values, std::size_t steps,
+         std::size_t envs, double gamma, double lambda, double* advantages, double* returns) {
+  for (std::size_t n = 0; n < envs; ++n) {
+    double next_value = last_values[n], next_advantage = 0;
+    for (std::size_t t = steps; t-- > 0;) {
+      const std::size_t r = t * envs + n;
+      const double live = dones[r] ? 0.0 : 1.0;
+      const double delta = rewards[r] + gamma * next_value * live - values[r];
+      next_advantage = delta + gamma * lambda * live * next_advantage;
+      advantages[r] = next_advantage;
+      returns[r] = next_advantage + values[r];
+      next_value = values[r];
+    }
+  }
+}
+
+double surrogate_gradient(double ratio, double advantage, double clip) {
+  auto r = torch::tensor({ratio}, torch::TensorOptions().dtype(torch::kFloat64).requires_grad(true));
+  auto a = torch::tensor({advantage}, torch::kFloat64);
+  clipped_surrogate(r, a, clip).sum().backward();
+  return r.grad().item<double>();
+}
+
+double adapt_learning_rate(double lr, double kl, double kl_target) {
+  if (kl > 2.0 * kl_target) return std::max(lr / 1.5, 1e-6);
+  if (kl < 0.5 * kl_target) return std::min(lr * 1.5, 1e-2);
+  return lr;
+}
+
+struct Learner::Impl {
+  int64_t obs_dim, act_dim;
+  Options o;
+  std::shared_ptr<Net> net;
+  std::unique_ptr<torch::optim::Adam> optimizer;
+  at::Generator generator;
+  double lr;
+
+  Impl(std::size_t obs, std::size_t act, uint64_t seed, const Options& options)
+      : obs_dim(static_cast<int64_t>(obs)),
+        act_dim(static_cast<int64_t>(act)),
+        o(options),
+        generator(at::make_generator<at::CPUGeneratorImpl>(seed)),
+        lr(options.learning_rate) {
+    torch::set_num_threads(o.threads);
+    {
+      std::lock_guard<std::mutex> lock(init_mutex());
+      torch::manual_seed(seed);
+      net = std::make_shared<Net>(obs_dim, act_dim, o);
+    }
+    optimizer = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(lr).eps(1e-8));
+  }
+
+  torch::Tensor normalise(const torch::Tensor& x) const {
+    if (!o.normalize_observations) return x;
+    const auto mean = net->obs_mean.to(torch::kFloat32), scale = torch::rsqrt(net->obs_var + 1e-8).to(torch::kFloat32);
+    return torch::clamp((x - mean) * scale, -kObsClip, kObsClip);
+  }
+  torch::Tensor value_out(const torch::Tensor& normalised_value) const {
+    if (!o.normalize_value) return normalised_value;
+    return normalised_value * torch::sqrt(net->ret_var + 1e-8).to(torch::kFloat32) + net->ret_mean.to(torch::kFloat32);
+  }
+  void set_lr(double value) {
+    lr = value;
+    for (auto& group : optimizer->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  }
+};
+
+Learner::Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options)
+    : impl_(std::make_unique<Impl>(observation_dim, action_dim, seed, options)) {}
+Learner::~Learner() = default;
+
+void Learner::act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
+                  double* log_probs, double* values) {
+  Impl& m = *impl_;
+  torch::NoGradGuard no_grad;
+  const auto x = m.normalise(from_doubles(observations, {static_cast<int64_t>(count), m.obs_dim}));
+  const auto mu = m.net->actor->forward(x);
+  auto a = mu;
+  if (!deterministic) a = mu + torch::exp(m.net->log_std) * torch::randn(mu.sizes(), m.generator, torch::kFloat32);
+  to_doubles(a, actions);
+  if (means) to_doubles(mu, means);
+  if (log_probs) to_doubles(gaussian_log_prob(a, mu, m.net->log_std), log_probs);
+  if (values) to_doubles(m.value_out(m.net->critic->forward(x).squeeze(-1)), values);
+}
+
+Stats Learner::update(const Batch& b) {
+  Impl& m = *impl_;
+  const std::size_t rows = b.steps * b.envs;
+  if (rows == 0) throw std::invalid_argument("empty rollout batch");
+  // Advantages and returns in the learner's units (scaled rewards; values as act() gave them).
+  std::vector<double> rewards(rows), advantages(rows), returns(rows);
+  for (std::size_t r = 0; r < rows; ++r) rewards[r] = b.rewards[r] * m.o.reward_scale;
+  gae(rewards.data(), b.values, b.dones, b.last_values, b.steps, b.envs, m.o.gamma, m.o.lambda, advantages.data(),
+      returns.data());
+  const auto n = static_cast<int64_t>(rows);
+  auto adv = torch::from_blob(advantages.data(), {n}, torch::kFloat64).clone();
+  adv = ((adv - adv.mean()) / (adv.std() + 1e-8)).to(torch::kFloat32);
+  auto ret = torch::from_blob(returns.data(), {n}, torch::kFloat64).clone();
+  if (m.o.normalize_value) {
+    torch::NoGradGuard no_grad;
+    rms_update(m.net->ret_mean, m.net->ret_var, m.net->ret_count, ret.unsqueeze(1));
+    ret = (ret - m.net->ret_mean) * torch::rsqrt(m.net->ret_var + 1e-8);
+  }
+  ret = ret.to(torch::kFloat32);
+  const auto raw_obs = torch::from_blob(const_cast<double*>(b.observations), {n, m.obs_dim}, torch::kFloat64);
+  const auto obs = m.normalise(raw_obs.to(torch::kFloat32));
+  const auto act = from_doubles(b.actions, {n, m.act_dim});
+  const auto old_logp = from_doubles(b.log_probs, {n});
+  const bool supervised = b.expert_actions != nullptr && m.o.c_sup > 0;
+  torch::Tensor expert, mask;
+  if (supervised) {
+    expert = from_doubles(b.expert_actions, {n, m.act_dim});
+    mask = b.expert_mask ? from_doubles(b.expert_mask, {n}) : torch::ones({n});
+  }
+
+  Stats s;
+  double labelled = 0, kl_sum = 0;
+  int minibatches = 0, last_epoch_minibatches = 0;
+  const int64_t size = std::min<int64_t>(m.o.minibatch, n);
+  for (int epoch = 0; epoch < m.o.mini_epochs; ++epoch) {
+    const auto perm = torch::randperm(n, m.generator, torch::kInt64);
+    kl_sum = 0;
+    last_epoch_minibatches = 0;
+    for (int64_t start = 0; start + size <= n; start += size) {
+      const auto idx = perm.slice(0, start, start + size);
+      const auto o = obs.index_select(0, idx);
+      const auto mu = m.net->actor->forward(o);
+      const auto logp = gaussian_log_prob(act.index_select(0, idx), mu, m.net->log_std);
+      const auto ratio = torch::exp(logp - old_logp.index_select(0, idx));
+      const auto policy_loss = clipped_surrogate(ratio, adv.index_select(0, idx), m.o.clip).mean();
+      const auto value = m.net->critic->forward(o).squeeze(-1);
+      const auto value_loss = (value - ret.index_select(0, idx)).pow(2).mean();
+      const auto entropy = (0.5 + 0.5 * std::log(2.0 * M_PI) + m.net->log_std).sum();
+      auto loss = policy_loss + 0.5 * m.o.critic_coef * value_loss - m.o.entropy_coef * entropy;
+      if (supervised) {
+        const auto w = mask.index_select(0, idx);
+        const auto error = (mu - expert.index_select(0, idx)).pow(2).sum(-1);
+        loss = loss + m.o.c_sup * (w * error).sum();
+        const double count = w.sum().item<double>();
+        if (count > 0) s.imitation_loss += (w * error).sum().item<double>();
+        labelled += count;
+      }
+      m.optimizer->zero_grad();
+      loss.backward();
+      torch::nn::utils::clip_grad_norm_(m.net->parameters(), m.o.grad_norm);
+      m.optimizer->step();
+      double kl;
+      {
+        torch::NoGradGuard no_grad;
+        const auto log_ratio = logp.detach() - old_logp.index_select(0, idx);
+        kl = ((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>();  // k3 estimator of KL(old||new)
+        s.clip_fraction += ((ratio.detach() - 1).abs() > m.o.clip).to(torch::kFloat32).mean().item<double>();
+      }
+      if (m.o.adaptive_lr) m.set_lr(adapt_learning_rate(m.lr, kl, m.o.kl_target));
+      s.policy_loss += policy_loss.item<double>();
+      s.value_loss += value_loss.item<double>();
+      s.entropy += entropy.item<double>();
+      kl_sum += kl;
+      ++minibatches;
+      ++last_epoch_minibatches;
+    }
+  }
+  if (m.o.normalize_observations) {
+    torch::NoGradGuard no_grad;
+    rms_update(m.net->obs_mean, m.net->obs_var, m.net->obs_count, raw_obs);
+  }
+  s.policy_loss /= minibatches;
+  s.value_loss /= minibatches;
+  s.entropy /= minibatches;
+  s.clip_fraction /= minibatches;
+  s.kl = kl_sum / std::max(1, last_epoch_minibatches);
+  s.imitation_loss = labelled > 0 ? s.imitation_loss / labelled : 0.0;
+  s.learning_rate = m.lr;
+  s.sigma = torch::exp(m.net->log_std).mean().item<double>();
+  return s;
+}
+
+std::string Learner::save() const {
+  const Impl& m = *impl_;
+  torch::serialize::OutputArchive archive;
+  archive.write("format", torch::tensor({kFormat}, torch::kInt64));
+  std::vector<int64_t> shape{m.obs_dim, m.act_dim, m.o.learned_sigma ? 1 : 0};
+  shape.insert(shape.end(), m.o.hidden.begin(), m.o.hidden.end());
+  archive.write("shape", torch::tensor(shape, torch::kInt64));
+  archive.write("learning_rate", torch::tensor({m.lr}, torch::kFloat64));
+  archive.write("generator", m.generator.get_state());
+  m.net->save(archive);
+  torch::serialize::OutputArchive optimizer;
+  m.optimizer->save(optimizer);
+  archive.write("optimizer", optimizer);
+  std::ostringstream out;
+  archive.save_to(out);
+  return out.str();
+}
+
+void Learner::load(const std::string& bytes) {
+  Impl& m = *impl_;
+  torch::serialize::InputArchive archive;
+  try {
+    std::istringstream in(bytes);
+    archive.load_from(in);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("not a ppo_il checkpoint (unreadable: " + std::string(e.what()).substr(0, 200) + ")");
+  }
+  try {
+    torch::Tensor format, shape, lr, generator;
+    archive.read("format", format);
+    if (format.numel() != 1 || format.item<int64_t>() != kFormat) throw std::invalid_argument("not a ppo_il checkpoint");
+    archive.read("shape", shape);
+    std::vector<int64_t> expected{m.obs_dim, m.act_dim, m.o.learned_sigma ? 1 : 0};
+    expected.insert(expected.end(), m.o.hidden.begin(), m.o.hidden.end());
+    const std::vector<int64_t> found(shape.data_ptr<int64_t>(), shape.data_ptr<int64_t>() + shape.numel());
+    if (found != expected) {
+      auto text = [](const std::vector<int64_t>& v) {
+        std::string s;
+        for (int64_t x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+        return s;
+      };
+      throw std::invalid_argument("checkpoint shape (observations, actions, learned sigma, hidden) " + text(found) +
+                                  " does not match this learner's " + text(expected));
+    }
+    archive.read("learning_rate", lr);
+    archive.read("generator", generator);
+    m.net->load(archive);
+    torch::serialize::InputArchive optimizer;
+    archive.read("optimizer", optimizer);
+    m.optimizer->load(optimizer);
+    m.generator.set_state(generator);
+    m.set_lr(lr.item<double>());
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("incomplete ppo_il checkpoint: " + std::string(e.what()).substr(0, 200));
+  }
+}
+
+}  // namespace ppo

@@ -1,0 +1,89 @@
+// PPO with action supervision (DexTrack's eq. 4) on libtorch. This header hides torch so that
+// only ppo.cpp pays its compile time; the plugin entry points and the tests include this alone.
+//
+// Loss per minibatch:  policy (clipped surrogate) + 0.5 * critic_coef * value loss
+//                      - entropy_coef * entropy + c_sup * sum_i mask_i * |mu(o_i) - a_expert_i|^2
+// The imitation term is a sum over the minibatch's rows, as the paper writes it (so its weight
+// relative to the mean PPO terms grows with the minibatch size); the others are means.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ppo {
+
+struct Options {
+  std::vector<int> hidden{256, 128, 64};  // actor and critic MLP widths (ELU)
+  double gamma = 0.99;
+  double lambda = 0.95;        // GAE
+  double learning_rate = 5e-4;
+  bool adaptive_lr = true;     // rl_games' KL-adaptive schedule
+  double kl_target = 0.008;
+  double clip = 0.2;
+  double entropy_coef = 0.0;
+  int mini_epochs = 5;
+  int minibatch = 1024;        // rows per minibatch
+  double critic_coef = 4.0;
+  double grad_norm = 1.0;
+  double reward_scale = 0.01;
+  bool normalize_observations = true;
+  bool normalize_value = true;
+  bool learned_sigma = false;  // fixed sigma by default, as DexTrack
+  double sigma = 0.3;          // initial (or fixed) action standard deviation
+  double c_sup = 5e-4;         // imitation weight
+  int threads = 2;             // torch intra-op threads
+};
+
+// Parses key/value text options; throws std::invalid_argument naming an unknown key or a bad value.
+Options parse_options(const std::map<std::string, std::string>& text);
+// Every option with its default, one "key = value  # doc" line each.
+std::string describe_options();
+
+// Generalised advantage estimation over `steps` x `envs` rows (row = t * envs + n): advantages
+// and returns (= advantages + values). dones[r] = 1 ends the episode after row r (no bootstrap).
+void gae(const double* rewards, const double* values, const uint8_t* dones, const double* last_values, std::size_t steps,
+         std::size_t envs, double gamma, double lambda, double* advantages, double* returns);
+
+// d(clipped surrogate loss)/d(ratio) for one sample, computed by autograd: negative when raising
+// the ratio lowers the loss (positive advantage inside the clip range), zero where clipped.
+double surrogate_gradient(double ratio, double advantage, double clip);
+
+// The KL-adaptive step (rl_games): lr / 1.5 when kl > 2 target, lr * 1.5 when kl < target / 2,
+// within [1e-6, 1e-2].
+double adapt_learning_rate(double lr, double kl, double kl_target);
+
+struct Batch {
+  std::size_t steps = 0, envs = 0;
+  const double *observations = nullptr, *actions = nullptr, *log_probs = nullptr, *values = nullptr,
+               *rewards = nullptr, *last_values = nullptr, *expert_actions = nullptr, *expert_mask = nullptr;
+  const uint8_t* dones = nullptr;
+};
+
+struct Stats {
+  double policy_loss = 0, value_loss = 0, imitation_loss = 0, entropy = 0, kl = 0, learning_rate = 0,
+         clip_fraction = 0, sigma = 0;
+};
+
+class Learner {
+ public:
+  Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options);
+  ~Learner();
+  Learner(const Learner&) = delete;
+  Learner& operator=(const Learner&) = delete;
+
+  // Any of means, log_probs, values may be null.
+  void act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
+           double* log_probs, double* values);
+  Stats update(const Batch& batch);
+  std::string save() const;
+  void load(const std::string& bytes);  // throws std::invalid_argument saying why
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ppo

@@ -1,0 +1,160 @@
+// PPO's pieces on hand-computed cases, and the imitation term on a fixed batch.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "ppo.hpp"
+
+TEST_CASE("GAE matches a hand computation, with and without episode ends") {
+  const double rewards[] = {1, 2, 3}, values[] = {0.5, 1.0, 1.5}, last[] = {2.0};
+  double adv[3], ret[3];
+  const uint8_t end_at_last[] = {0, 0, 1};
+  ppo::gae(rewards, values, end_at_last, last, 3, 1, 0.9, 0.8, adv, ret);
+  // t=2: 3 - 1.5; t=1: (2 + 0.9*1.5 - 1) + 0.72*1.5; t=0: (1 + 0.9 - 0.5) + 0.72*A1
+  CHECK(adv[2] == Approx(1.5));
+  CHECK(adv[1] == Approx(3.43));
+  CHECK(adv[0] == Approx(3.8696));
+  CHECK(ret[0] == Approx(3.8696 + 0.5));
+  const uint8_t open_ended[] = {0, 0, 0};  // bootstraps from the last value
+  ppo::gae(rewards, values, open_ended, last, 3, 1, 0.9, 0.8, adv, ret);
+  CHECK(adv[2] == Approx(3.3));
+  CHECK(adv[1] == Approx(4.726));
+  CHECK(adv[0] == Approx(4.80272));
+  const uint8_t end_first[] = {1, 0, 0};  // nothing flows back across an episode end
+  ppo::gae(rewards, values, end_first, last, 3, 1, 0.9, 0.8, adv, ret);
+  CHECK(adv[0] == Approx(0.5));
+}
+
+TEST_CASE("GAE keeps environments apart (row = t * envs + n)") {
+  const double rewards[] = {1, 10, 1, 10}, values[] = {0, 0, 0, 0}, last[] = {0, 0};
+  const uint8_t dones[] = {0, 0, 1, 1};
+  double adv[4], ret[4];
+  ppo::gae(rewards, values, dones, last, 2, 2, 1.0, 1.0, adv, ret);
+  CHECK(adv[0] == Approx(2.0));
+  CHECK(adv[1] == Approx(20.0));
+}
+
+TEST_CASE("the clipped objective's gradient has the right sign and vanishes where clipped") {
+  CHECK(ppo::surrogate_gradient(1.0, 1.0, 0.2) == Approx(-1.0));   // good action: raise its probability
+  CHECK(ppo::surrogate_gradient(1.0, -1.0, 0.2) == Approx(1.0));   // bad action: lower it
+  CHECK(ppo::surrogate_gradient(1.5, 1.0, 0.2) == Approx(0.0));    // already raised past 1 + clip
+  CHECK(ppo::surrogate_gradient(0.5, -1.0, 0.2) == Approx(0.0));   // already lowered past 1 - clip
+  CHECK(ppo::surrogate_gradient(0.5, 1.0, 0.2) == Approx(-1.0));   // lowered a good action: undo
+}
+
+TEST_CASE("the KL-adaptive step shrinks on large KL, grows on small, within bounds") {
+  CHECK(ppo::adapt_learning_rate(1e-3, 0.02, 0.008) == Approx(1e-3 / 1.5));
+  CHECK(ppo::adapt_learning_rate(1e-3, 0.001, 0.008) == Approx(1.5e-3));
+  CHECK(ppo::adapt_learning_rate(1e-3, 0.008, 0.008) == Approx(1e-3));
+  CHECK(ppo::adapt_learning_rate(1e-6, 1.0, 0.008) == Approx(1e-6));
+  CHECK(ppo::adapt_learning_rate(1e-2, 0.0, 0.008) == Approx(1e-2));
+}
+
+TEST_CASE("options: defaults as DexTrack's, unknown keys and bad values refused by name") {
+  const ppo::Options o = ppo::parse_options({});
+  CHECK(o.gamma == 0.99);
+  CHECK(o.lambda == 0.95);
+  CHECK(o.learning_rate == 5e-4);
+  CHECK(o.kl_target == 0.008);
+  CHECK(o.clip == 0.2);
+  CHECK(o.mini_epochs == 5);
+  CHECK(o.critic_coef == 4.0);
+  CHECK(o.grad_norm == 1.0);
+  CHECK(o.reward_scale == 0.01);
+  CHECK(o.c_sup == 5e-4);
+  CHECK_FALSE(o.learned_sigma);
+  CHECK(ppo::parse_options({{"hidden", "32,16"}}).hidden == std::vector<int>{32, 16});
+  CHECK_THROWS_WITH(ppo::parse_options({{"gama", "0.9"}}), Catch::Contains("unknown option 'gama'"));
+  CHECK_THROWS_WITH(ppo::parse_options({{"gamma", "high"}}), Catch::Contains("expected a number"));
+  CHECK_THROWS_WITH(ppo::parse_options({{"clip", "3"}}), Catch::Contains("clip"));
+  CHECK_THROWS_WITH(ppo::parse_options({{"hidden", "32,-1"}}), Catch::Contains("positive integer"));
+}
+
+namespace {
+
+struct Fixed {
+  static constexpr std::size_t obs = 3, act = 2, rows = 128;
+  std::vector<double> o = std::vector<double>(rows * obs), a = std::vector<double>(rows * act),
+                      logp = std::vector<double>(rows), v = std::vector<double>(rows),
+                      r = std::vector<double>(rows, 0.0), last = std::vector<double>(rows, 0.0),
+                      expert = std::vector<double>(rows * act, 0.7), mask = std::vector<double>(rows, 1.0);
+  std::vector<uint8_t> done = std::vector<uint8_t>(rows, 1);
+  Fixed() {
+    std::mt19937 rng(4);
+    std::normal_distribution<double> g;
+    for (double& x : o) x = g(rng);
+  }
+  ppo::Batch batch(ppo::Learner& l) {
+    l.act(o.data(), rows, false, a.data(), nullptr, logp.data(), v.data());
+    ppo::Batch b;
+    b.steps = 1;
+    b.envs = rows;
+    b.observations = o.data();
+    b.actions = a.data();
+    b.log_probs = logp.data();
+    b.values = v.data();
+    b.rewards = r.data();
+    b.dones = done.data();
+    b.last_values = last.data();
+    b.expert_actions = expert.data();
+    b.expert_mask = mask.data();
+    return b;
+  }
+  // Mean |mu - 0.7| over the labelled (mask 1) and the unlabelled rows.
+  std::pair<double, double> errors(ppo::Learner& l) {
+    std::vector<double> mu(rows * act);
+    l.act(o.data(), rows, true, mu.data(), nullptr, nullptr, nullptr);
+    double e[2] = {0, 0}, n[2] = {0, 0};
+    for (std::size_t i = 0; i < rows; ++i)
+      for (std::size_t d = 0; d < act; ++d) {
+        const int k = mask[i] > 0 ? 0 : 1;
+        e[k] += std::abs(mu[i * act + d] - 0.7);
+        n[k] += 1;
+      }
+    return {e[0] / std::max(1.0, n[0]), e[1] / std::max(1.0, n[1])};
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the imitation term pulls the mean toward the expert actions on a fixed batch") {
+  Fixed f;
+  ppo::Options o;
+  o.hidden = {32, 32};
+  o.c_sup = 0.01;
+  o.normalize_observations = false;  // the batch's own statistics stay out of the comparison
+  ppo::Learner l(Fixed::obs, Fixed::act, 1, o);
+  const double before = f.errors(l).first;
+  double stats_loss = 0;
+  for (int it = 0; it < 40; ++it) stats_loss = l.update(f.batch(l)).imitation_loss;
+  const double after = f.errors(l).first;
+  INFO("mean |mu - expert| " << before << " -> " << after << ", last imitation loss " << stats_loss);
+  CHECK(before == Approx(0.7).margin(0.05));
+  CHECK(after < 0.2 * before);
+  CHECK(stats_loss < 0.1);
+}
+
+TEST_CASE("the imitation term is masked: unlabelled rows and c_sup = 0 do not imitate") {
+  ppo::Options o;
+  o.hidden = {32, 32};
+  o.c_sup = 0.01;
+  o.normalize_observations = false;
+  {
+    // No labels: the policy moves only by PPO on the critic's noise (zero reward), not toward 0.7.
+    Fixed f;
+    std::fill(f.mask.begin(), f.mask.end(), 0.0);
+    ppo::Learner l(Fixed::obs, Fixed::act, 1, o);
+    const double before = f.errors(l).second;
+    for (int it = 0; it < 40; ++it) CHECK(l.update(f.batch(l)).imitation_loss == 0.0);
+    CHECK(f.errors(l).second > 0.9 * before);
+  }
+  {
+    Fixed f;
+    o.c_sup = 0.0;
+    ppo::Learner l(Fixed::obs, Fixed::act, 1, o);
+    const double before = f.errors(l).first;
+    for (int it = 0; it < 40; ++it) l.update(f.batch(l));
+    CHECK(f.errors(l).first > 0.9 * before);
+  }
+}
