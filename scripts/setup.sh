@@ -16,6 +16,7 @@ PACKAGES=(
   libhdf5-dev                             # reference datasets
   libceres-dev                            # retargeting (nonlinear least squares)
   libbullet-dev libode-dev                # Bullet and ODE physics plugins
+  libtorch-dev libopenblas0-openmp        # the ppo_il learner (OpenMP BLAS: 10x faster than pthreads)
   catch2                                  # tests
   python3 python3-numpy python3-h5py      # tools/ importers and their tests
 )
