@@ -16,6 +16,8 @@
 #include "core/experiment.hpp"
 #include "core/plugin_host.hpp"
 #include "core/evaluate.hpp"
+#include "core/encoder.hpp"
+#include "core/progress.hpp"
 #include "core/reference_generator.hpp"
 #include "core/perturbation.hpp"
 #include "core/retarget.hpp"
@@ -49,9 +51,16 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
   }
 }
 
+// --seed N: another seed of the same experiment, in a run directory of its own.
+long g_seed_override = -1;
+
 dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& host,
                                const std::vector<std::string>& extra_paths) {
-  const dt::ExperimentConfig config = dt::load_config(config_path);
+  dt::ExperimentConfig config = dt::load_config(config_path);
+  if (g_seed_override >= 0) {
+    config.learner.seed = static_cast<unsigned>(g_seed_override);
+    config.run_dir += "_seed" + std::to_string(g_seed_override);
+  }
   std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
   for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
   host.load_from(path);
@@ -89,13 +98,16 @@ std::vector<dt::Demonstration> mine(const dt::Experiment& e, const dt::Reference
                                     const std::vector<const dt::Reference*>& chosen, const std::string& tracker,
                                     const fs::path& run_dir) {
   std::vector<dt::Demonstration> demos;
+  dt::Progress progress("mine (" + tracker + " tracker)", static_cast<long>(chosen.size()), "refs");
   for (const dt::Reference* r : chosen) {
     if (tracker == "rl") {
       demos.push_back(dt::track_rl(e, refs, *r, (run_dir / "rl").string()));
     } else {
       demos.push_back(dt::track_sampling(e, refs, *r).demonstration);
     }
+    progress.update(static_cast<long>(demos.size()));
   }
+  progress.finish();
   return demos;
 }
 
@@ -115,6 +127,7 @@ void print_training(const dt::TrainResult& r, std::ostream& out) {
 int main(int argc, char** argv) {
   CLI::App app{"dextrack: learn a neural tracking controller for dexterous hands from human references"};
   app.require_subcommand(1);
+  long seed = -1;
   std::vector<std::string> plugin_paths;
   app.add_option("--plugin-path", plugin_paths, "extra plugin directory or library (repeatable)");
 
@@ -137,6 +150,7 @@ int main(int argc, char** argv) {
   generate->add_option("config", config_path, "experiment YAML")->required();
   auto* eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
   eval->add_option("config", config_path, "experiment YAML")->required();
+  eval->add_option("--seed", seed, "evaluate the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
 
   auto* sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
   sim2sim->add_option("config", config_path, "experiment YAML")->required();
@@ -148,15 +162,22 @@ int main(int argc, char** argv) {
   train->add_option("config", config_path, "experiment YAML")->required();
   bool resume = false;
   train->add_flag("--resume", resume, "continue from <run_dir>/last.ckpt");
+  train->add_option("--seed", seed, "override learner.seed; results go to <run_dir>_seed<N>");
   auto* flywheel = app.add_subcommand("flywheel", "stage 1: sample training references, mine demonstrations, train, evaluate");
   flywheel->add_option("config", config_path, "experiment YAML")->required();
   flywheel->add_flag("--resume", resume, "reuse mined demonstrations and continue the training");
+  flywheel->add_option("--seed", seed, "override learner.seed; results go to <run_dir>_seed<N>");
+  std::string demonstrations_from;
+  flywheel->add_option("--demonstrations", demonstrations_from, "reuse this demonstrations file instead of mining");
+  auto* features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
+  features->add_option("config", config_path, "experiment YAML")->required();
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
   CLI11_PARSE(app, argc, argv);
 
   try {
+    g_seed_override = seed;
     dt::PluginHost host;
     if (plugins->parsed()) {
       std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
@@ -277,6 +298,17 @@ int main(int argc, char** argv) {
       std::cout << "results in " << run.run_dir << "/ (config.yaml, train.csv, last.ckpt, best.ckpt)\n";
       return 0;
     }
+    if (features->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::ReferenceSet refs = dt::load_experiment_references(e);
+      const dt::FeaturesReport r = dt::compute_features(e, refs);
+      std::cout << std::fixed << std::setprecision(3) << "encoded " << r.objects << " objects ("
+                << e.config.features.latent_dim << "-d latent, " << e.config.features.points << " points each) in "
+                << std::setprecision(1) << r.wall_s << " s: reconstruction Chamfer " << std::setprecision(2)
+                << 1e6 * r.loss << " mm^2, between different objects " << 1e6 * r.between_objects << " mm^2\n"
+                << "wrote " << r.path << " and " << r.path << ".encoder.ckpt\n";
+      return 0;
+    }
     if (flywheel->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
@@ -290,7 +322,10 @@ int main(int argc, char** argv) {
       std::shuffle(pool.begin(), pool.end(), rng);
       std::vector<const dt::Reference*> sampled(pool.begin(), pool.begin() + std::min<long>(static_cast<long>(pool.size()), e.config.flywheel.samples));
       const std::string demo_path = (run_dir / "demonstrations.h5").string();
-      if (!(resume && fs::exists(demo_path))) {
+      if (!demonstrations_from.empty()) {
+        fs::create_directories(run_dir);
+        fs::copy_file(demonstrations_from, demo_path, fs::copy_options::overwrite_existing);
+      } else if (!(resume && fs::exists(demo_path))) {
         const auto demos = mine(e, refs, sampled, e.config.track.tracker, run_dir);
         dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos);
       }
@@ -315,7 +350,8 @@ int main(int argc, char** argv) {
       const dt::TrainResult r = dt::train_policy(e, refs, run);
       print_training(r, std::cout);
       // 3. Evaluate the best checkpoint on eval.splits.
-      auto learner = dt::load_policy(e, r.best_checkpoint, dt::observation_size(e.scene.dof_count(), e.hand.fingertips.size()), e.scene.dof_count());
+      const dt::TrackingEnv probe(e, refs, 1);
+      auto learner = dt::load_policy(e, r.best_checkpoint, probe.observation_dim(), probe.dofs());
       dt::PolicyController controller(*learner, "flywheel stage 1 (best.ckpt)");
       const dt::EvalResult result = dt::evaluate(e, refs, dt::select_splits(refs, e.config), controller);
       dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));

@@ -18,3 +18,7 @@ add_dependencies(bench_bullet_step dextrack_physics_bullet dextrack_hand_allegro
 # The plugin sources are included, not headers: their internal types trip this warning only there.
 target_compile_options(bench_ode_step PRIVATE -Wno-subobject-linkage)
 target_compile_options(bench_bullet_step PRIVATE -Wno-subobject-linkage)
+add_executable(bench_train bench_train.cpp)
+target_link_libraries(bench_train PRIVATE dextrack_core)
+dextrack_warnings(bench_train)
+add_dependencies(bench_train dextrack_physics_mujoco dextrack_hand_allegro dextrack_learner_ppo_il)

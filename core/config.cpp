@@ -183,6 +183,8 @@ void visit(V& v, EnvConfig& c) {
   v.key("early_termination", c.early_termination, "end an episode when the object strays too far");
   v.key("early_termination_distance", c.early_termination_distance, "object position error that ends it (m)",
         Range{0, 10});
+  v.key("object_features", c.object_features,
+        "append each object's geometry feature (features.path, from `dextrack features`) to the observation");
 }
 
 template <class V>
@@ -251,6 +253,18 @@ void visit(V& v, TrainConfig& c) {
 }
 
 template <class V>
+void visit(V& v, FeaturesConfig& c) {
+  v.key("plugin", c.plugin, "the encoder plugin");
+  v.key("options", c.options, "options passed to the encoder as text, e.g. {learning_rate: 0.001}");
+  v.key("path", c.path, "the features file; '' = <references.path stem>.features.h5");
+  v.key("points", c.points, "surface points per cloud", Range{8, 1e5});
+  v.key("latent_dim", c.latent_dim, "feature size (DexTrack: 256)", Range{1, 1e5});
+  v.key("steps", c.steps, "optimisation steps", Range{1, 1e8});
+  v.key("resample_every", c.resample_every, "steps between fresh surface samples", Range{1, 1e8});
+  v.key("seed", c.seed, "seeds the network and the samples", Range{0, 4e9});
+}
+
+template <class V>
 void visit(V& v, FlywheelConfig& c) {
   v.key("samples", c.samples, "training references drawn uniformly, then tracked (track.tracker)",
         Range{1, 1e6});
@@ -279,6 +293,7 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("learner", c.learner, "the learner plugin (PPO + imitation)");
   v.section("train", c.train, "the `train` stage: PPO (+ imitation) in the batched environment");
   v.section("flywheel", c.flywheel, "the `flywheel` stage 1: sample, mine demonstrations, train");
+  v.section("features", c.features, "the `features` stage: object geometry features (PointNet autoencoder)");
 }
 
 // ============================================================================================

@@ -107,6 +107,7 @@ struct EnvConfig {
   RewardConfig reward;
   bool early_termination = false;
   double early_termination_distance = 0.2;  // m of object position error
+  bool object_features = false;             // append each object's geometry feature (features.path)
 };
 
 struct EvalConfig {
@@ -164,6 +165,18 @@ struct TrainConfig {
   unsigned checkpoint_every = 5;
 };
 
+// `dextrack features`: the object geometry encoder, trained on every object of the references.
+struct FeaturesConfig {
+  std::string plugin = "dextrack.encoder.pointnet_ae";
+  std::map<std::string, std::string> options;
+  std::string path;           // '' = <references.path stem>.features.h5
+  unsigned points = 256;      // surface points per cloud
+  unsigned latent_dim = 256;
+  unsigned steps = 600;
+  unsigned resample_every = 50;
+  unsigned seed = 1;
+};
+
 // `dextrack flywheel`, stage 1: sample training references, mine demonstrations, train.
 struct FlywheelConfig {
   unsigned samples = 20;  // training references drawn uniformly
@@ -190,6 +203,7 @@ struct ExperimentConfig {
   LearnerConfig learner;
   TrainConfig train;
   FlywheelConfig flywheel;
+  FeaturesConfig features;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

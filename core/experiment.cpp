@@ -47,6 +47,8 @@ Experiment prepare_experiment(const ExperimentConfig& config, const PluginHost& 
   // Only the learning stages need a learner; they call require_learner().
   if (host.find(config.learner.plugin))
     e.learner = plugin_for(config, host, "learner.plugin", config.learner.plugin, DT_KIND_LEARNER);
+  if (host.find(config.features.plugin))
+    e.encoder = plugin_for(config, host, "features.plugin", config.features.plugin, DT_KIND_ENCODER);
   if (config.scene.object.shape == "mesh")
     require_capability(config, *e.physics, DT_PHYSICS_CAP_CONVEX_MESH, "scene.object.shape", "a mesh object");
   if (config.simulate.threads > 1)

@@ -18,6 +18,7 @@ struct Experiment {
   std::shared_ptr<const Plugin> physics;
   std::shared_ptr<const Plugin> hand_plugin;
   std::shared_ptr<const Plugin> learner;  // null when learner.plugin is not found
+  std::shared_ptr<const Plugin> encoder;  // null when features.plugin is not found
   HandDescription hand;  // with the config's overrides
   Scene scene;
 };

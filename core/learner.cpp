@@ -103,8 +103,11 @@ nlohmann::json checkpoint_metadata(const Learner& learner, uint64_t seed) {
 }
 
 void write_checkpoint(const std::string& path, const Learner& learner, const nlohmann::json& meta) {
+  write_checkpoint_bytes(path, meta, learner.save());
+}
+
+void write_checkpoint_bytes(const std::string& path, const nlohmann::json& meta, const std::string& bytes) {
   const std::string json = meta.dump();
-  const std::string bytes = learner.save();
   std::string out = kMagic;
   put_u64(out, json.size());
   out += json;
@@ -149,7 +152,7 @@ nlohmann::json read_checkpoint(const std::string& path, std::string* learner_byt
   } catch (const std::exception& e) {
     throw fail(std::string("unreadable metadata: ") + e.what());
   }
-  for (const char* key : {"learner", "observation_dim", "action_dim", "seed", "options"})
+  for (const char* key : {"seed", "options"})
     if (!meta.contains(key)) throw fail(std::string("metadata lacks '") + key + "'");
   if (learner_bytes) *learner_bytes = data.substr(bytes_at, bytes_size);
   return meta;
@@ -158,6 +161,8 @@ nlohmann::json read_checkpoint(const std::string& path, std::string* learner_byt
 std::unique_ptr<Learner> load_learner(const std::string& path, const PluginHost& host, nlohmann::json* meta_out) {
   std::string bytes;
   const nlohmann::json meta = read_checkpoint(path, &bytes);
+  for (const char* key : {"learner", "observation_dim", "action_dim"})
+    if (!meta.contains(key)) throw InputError("checkpoint " + path + ": not a learner's (metadata lacks '" + key + "')");
   auto plugin = host.get(meta["learner"].get<std::string>(), DT_KIND_LEARNER);
   auto learner = std::make_unique<Learner>(plugin, meta["observation_dim"].get<std::size_t>(),
                                            meta["action_dim"].get<std::size_t>(), meta["seed"].get<uint64_t>(),

@@ -60,6 +60,8 @@ class Learner {
 // The metadata every checkpoint carries (`meta` may add more: the training loop's state).
 nlohmann::json checkpoint_metadata(const Learner& learner, uint64_t seed);
 void write_checkpoint(const std::string& path, const Learner& learner, const nlohmann::json& meta);
+// The envelope around any plugin state (encoders use it too).
+void write_checkpoint_bytes(const std::string& path, const nlohmann::json& meta, const std::string& state);
 // Verifies the envelope; returns the metadata and fills `learner_bytes`. Throws InputError naming
 // the file and what is wrong with it.
 nlohmann::json read_checkpoint(const std::string& path, std::string* learner_bytes = nullptr);

@@ -1,6 +1,7 @@
 #include "core/plugin_host.hpp"
 
 #define BOOST_DLL_USE_STD_FS 1
+#include <dextrack/dt_encoder.h>
 #include <dextrack/dt_hand.h>
 #include <dextrack/dt_learner.h>
 #include <dextrack/dt_physics.h>
@@ -57,8 +58,14 @@ const std::vector<RequiredFunction>& required_functions(dt_plugin_kind kind) {
       DT_REQUIRED(dt_learner_vtable, destroy),    DT_REQUIRED(dt_learner_vtable, act),
       DT_REQUIRED(dt_learner_vtable, update),     DT_REQUIRED(dt_learner_vtable, save),
       DT_REQUIRED(dt_learner_vtable, load)};
+  static const std::vector<RequiredFunction> encoder = {
+      DT_REQUIRED(dt_encoder_vtable, last_error), DT_REQUIRED(dt_encoder_vtable, create),
+      DT_REQUIRED(dt_encoder_vtable, destroy),    DT_REQUIRED(dt_encoder_vtable, train),
+      DT_REQUIRED(dt_encoder_vtable, encode),     DT_REQUIRED(dt_encoder_vtable, reconstruct),
+      DT_REQUIRED(dt_encoder_vtable, save),       DT_REQUIRED(dt_encoder_vtable, load)};
   static const std::vector<RequiredFunction> none;
   switch (kind) {
+    case DT_KIND_ENCODER: return encoder;
     case DT_KIND_PHYSICS: return physics;
     case DT_KIND_HAND: return hand;
     case DT_KIND_LEARNER: return learner;
@@ -107,6 +114,7 @@ const char* kind_name(dt_plugin_kind kind) {
     case DT_KIND_PHYSICS: return "physics";
     case DT_KIND_HAND: return "hand";
     case DT_KIND_LEARNER: return "learner";
+    case DT_KIND_ENCODER: return "encoder";
     default: return "unknown";
   }
 }
@@ -250,7 +258,8 @@ void PluginHost::load_library(const fs::path& path) {
       refuse(path, name, "built for ABI " + abi_text(d.abi_version) + ", this host speaks ABI " + host_range);
       continue;
     }
-    if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER) {
+    if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER &&
+        d.kind != DT_KIND_ENCODER) {
       refuse(path, name, "unknown plugin kind " + std::to_string(d.kind));
       continue;
     }

@@ -5,6 +5,7 @@
 
 #include <chrono>
 
+#include "core/encoder.hpp"
 #include "core/error.hpp"
 #include "core/scene_builder.hpp"
 
@@ -17,6 +18,7 @@ struct TrackingEnv::Slot {
   std::string object_id;
   const Reference* reference = nullptr;
   const double* baseline = nullptr;  // frames x dofs
+  const double* feature = nullptr;   // the object's geometry feature (env.object_features)
   std::size_t t = 0;
   bool done = true;
   std::vector<double> cum, target, previous_action, reset_qpos;
@@ -41,6 +43,16 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
       action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()),
       points_(experiment.scene, experiment.hand) {
   const Scene& scene = experiment.scene;
+  if (config_.object_features) {
+    const std::string path = features_path(experiment.config);
+    for (auto& [id, v] : read_object_features(path).by_object) features_[id] = std::move(v);
+    feature_dim_ = features_.empty() ? 0 : features_.begin()->second.size();
+    obs_dim_ += feature_dim_;
+    for (const auto& [id, object] : references.objects)
+      if (!features_.count(id))
+        throw InputError(path + ": no feature for object '" + id + "' of " + experiment.config.references.path +
+                         " (run `dextrack features` on these references)");
+  }
   slots_.resize(worlds > 0 ? worlds : config_.worlds);
   for (Slot& s : slots_) {
     s.cum.assign(dofs_, 0.0);
@@ -102,6 +114,7 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
     s.world = model_for(ref.object_id)->create_world();
     s.object_id = ref.object_id;
   }
+  if (feature_dim_ > 0) s.feature = features_.at(ref.object_id).data();
   s.reference = &ref;
   s.baseline = baseline ? baseline : ref.hand_qpos.data();
   s.t = frame;
@@ -222,6 +235,7 @@ void TrackingEnv::observe(Slot& s, double* o) const {
   for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d] - st.hand_qpos[d]);
   for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d]);
   for (std::size_t d = 0; d < dofs_; ++d) put(s.cum[d]);
+  for (std::size_t k = 0; k < feature_dim_; ++k) put(s.feature[k]);
 }
 
 SequenceMetrics TrackingEnv::metrics(std::size_t world) const {

@@ -23,7 +23,7 @@
 //   delta qpos                       D     (reference qpos at t+1 - qpos)
 //   next reference qpos              D
 //   cumulative residual              D
-//   object feature                   0     (filled by the learning issue's object encoder)
+//   object feature                   0, or the encoder's latent (256) with env.object_features
 #pragma once
 
 #include <oneapi/tbb/task_arena.h>
@@ -111,6 +111,8 @@ class TrackingEnv {
   std::vector<Slot> slots_;
   std::vector<double> observations_, rewards_;
   std::unique_ptr<oneapi::tbb::task_arena> arena_;
+  std::map<std::string, std::vector<double>> features_;  // by object id
+  std::size_t feature_dim_ = 0;
   bool recording_ = false;
 };
 

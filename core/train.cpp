@@ -81,6 +81,8 @@ std::unique_ptr<Learner> load_policy(const Experiment& e, const std::string& pat
   std::string bytes;
   const nlohmann::json meta = read_checkpoint(path, &bytes);
   require_learner(e);
+  for (const char* key : {"learner", "observation_dim", "action_dim"})
+    if (!meta.contains(key)) throw InputError("checkpoint " + path + ": not a learner's (metadata lacks '" + key + "')");
   const std::string name = meta["learner"].get<std::string>();
   if (name != e.learner->name)
     throw InputError("checkpoint " + path + ": made by learner '" + name + "', the experiment uses '" + e.learner->name + "'");
@@ -185,6 +187,12 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   std::vector<uint8_t> done(rows);
   const bool with_experts = !supervised.empty();
 
+  // The untrained policy (a near-zero residual: replay) is the first candidate for best.ckpt, so
+  // training can only improve on it in validation.
+  if (start == 0 && !run.validation.empty()) {
+    std::tie(result.best_success, result.best_translation_error) = validate(e, refs, run.validation, *learner);
+    write_checkpoint(best_path, *learner, meta_now(0));
+  }
   Progress progress(run.label, iterations, "it");
   const auto started = Clock::now();
   double env_s = 0, learner_s = 0;
@@ -253,8 +261,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     double val_success = std::nan(""), val_t_err = std::nan("");
     if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
       std::tie(val_success, val_t_err) = validate(e, refs, run.validation, *learner);
-      if (better(val_success, val_t_err, result.best_success, result.best_translation_error) ||
-          !std::filesystem::exists(best_path)) {
+      if (better(val_success, val_t_err, result.best_success, result.best_translation_error)) {
         result.best_success = val_success;
         result.best_translation_error = val_t_err;
         write_checkpoint(best_path, *learner, meta_now(done_iterations));

@@ -27,7 +27,7 @@ target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
   DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dextrack_warnings(unit_tests)
-add_dependencies(unit_tests dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
+add_dependencies(unit_tests dextrack_learner_ppo_il dextrack_encoder_pointnet_ae dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
   fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
   fixture_good_hand fixture_bad_name)
 catch_discover_tests(unit_tests)

@@ -86,6 +86,48 @@ printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\ntrack: {split: 
 "$dextrack" track track.yaml > track.log 2>&1 || fail "track: $(cat track.log)"
 grep -q "demonstrations in runs/tiny/demonstrations.h5" track.log || fail "track output: $(cat track.log)"
 [ -s runs/tiny/demonstrations.h5 ] || fail "no demonstration file"
+# Learning, tiny: object features, train (+ resume), eval of the checkpoint, the flywheel, the RL
+# tracker beside the sampling one; a bad learner option and a damaged checkpoint are refused.
+cat > learn.yaml <<YAML
+experiment: learn
+references: {path: runs/tiny/refs.h5}
+env: {worlds: 2, threads: 2, object_features: true}
+features: {points: 32, latent_dim: 8, steps: 20, resample_every: 10}
+learner: {options: {hidden: '16', minibatch: 16, mini_epochs: 1, threads: 1}}
+train: {split: S0, iterations: 2, horizon: 4, validation_split: S1, validation_count: 1, eval_every: 1,
+        demonstration_threshold: -1000000}
+track: {split: S0, count: 1, samples: 4, horizon: 2, tracker: sampling, rl_iterations: 2}
+flywheel: {samples: 1}
+eval: {controller: policy, splits: [S1]}
+YAML
+"$dextrack" train learn.yaml > tr.log 2>&1 && fail "train without features should fail: $(cat tr.log)"
+grep -q "no such object features file (run \`dextrack features CONFIG\`)" tr.log || fail "features missing: $(cat tr.log)"
+"$dextrack" features learn.yaml > ft.log 2>&1 || fail "features: $(cat ft.log)"
+grep -q "encoded .* objects (8-d latent, 32 points each)" ft.log || fail "features output: $(cat ft.log)"
+[ -s runs/tiny/refs.features.h5 ] && [ -s runs/tiny/refs.features.h5.encoder.ckpt ] || fail "no features file"
+"$dextrack" train learn.yaml > tr.log 2>&1 || fail "train: $(cat tr.log)"
+grep -q "trained 2 iterations, 16 transitions" tr.log || fail "train output: $(cat tr.log)"
+[ "$(wc -l < runs/learn/train.csv)" -eq 3 ] || fail "train.csv: $(cat runs/learn/train.csv)"
+sed -i 's/iterations: 2,/iterations: 3,/' learn.yaml
+"$dextrack" train learn.yaml --resume > tr.log 2>&1 || fail "resume: $(cat tr.log)"
+grep -q "trained 3 iterations, 24 transitions" tr.log || fail "resume output: $(cat tr.log)"
+[ "$(wc -l < runs/learn/train.csv)" -eq 4 ] || fail "resumed train.csv: $(cat runs/learn/train.csv)"
+"$dextrack" eval learn.yaml > ev.log 2>&1 || fail "eval policy: $(cat ev.log)"
+grep -q "controller: policy best.ckpt" ev.log || fail "eval policy output: $(cat ev.log)"
+"$dextrack" flywheel learn.yaml > fw.log 2>&1 || fail "flywheel: $(cat fw.log)"
+grep -q "mined 1 demonstrations with the sampling tracker" fw.log || fail "flywheel output: $(cat fw.log)"
+sed -i 's/tracker: sampling/tracker: both/' learn.yaml
+"$dextrack" track learn.yaml > tk.log 2>&1 || fail "track both: $(cat tk.log)"
+grep -q "rl tracker: succeeded on" tk.log && [ -s runs/learn/demonstrations_rl.h5 ] || fail "rl tracker: $(cat tk.log)"
+head -c 3000 runs/learn/best.ckpt > runs/learn/cut.ckpt
+printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\neval: {controller: policy, checkpoint: runs/learn/cut.ckpt}\n' > cut.yaml
+set +e
+msg=$("$dextrack" eval cut.yaml 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "checkpoint runs/learn/cut.ckpt: truncated" || fail "cut checkpoint: $msg"
+printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\nlearner: {options: {gama: 0.9}}\ntrain: {split: S0, validation_split: S0}\n' > opt.yaml
+msg=$("$dextrack" train opt.yaml 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "learner.options: .*unknown option 'gama'" || fail "bad option: $msg"
+set -e
 # Human keypoints -> import -> retarget -> robot references -> eval (Debian's python3: numpy, h5py).
 py=/usr/bin/python3
 $py "$src/tests/make_hand_keypoints.py" hand.npy

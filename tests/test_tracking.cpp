@@ -6,7 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <set>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/evaluate.hpp"
@@ -20,6 +22,9 @@
 #include "core/sampling_tracker.hpp"
 #include "core/reward.hpp"
 #include "core/tracking_env.hpp"
+#include "core/train.hpp"
+#include "core/encoder.hpp"
+#include "core/object_points.hpp"
 #include "test_support.hpp"
 
 using Catch::Contains;
@@ -429,4 +434,171 @@ TEST_CASE("reference perturbations do what they say and stay within the limits",
   CHECK(std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2)) == Approx(0.01));
   CHECK(a[2] < b[2]);  // palm down: pushed towards the table
   CHECK(dt::perturb(set, "jitter", 0.0, 1, e.scene, e.hand.palm_normal).sequences.front().hand_qpos == ref.hand_qpos);
+}
+
+// --- learning: demonstrations on disk, checkpoints, the training loop ----------------------------
+
+namespace {
+
+dt::Experiment learning_experiment(const std::string& extra = "") {
+  return experiment(
+      "learner: {options: {hidden: '16,16', minibatch: 64, mini_epochs: 2, threads: 1}}\n"
+      "train: {iterations: 3, horizon: 8, eval_every: 2, checkpoint_every: 1, validation_split: S0,"
+      " validation_count: 1, demonstration_threshold: -1000000}\n" + extra);
+}
+
+}  // namespace
+
+TEST_CASE("demonstrations read back as written; a wrong file is refused by name", "[learn]") {
+  const dt::ReferenceSet& set = benchmark();
+  dt::Experiment e = experiment("track: {samples: 4, horizon: 2, threads: 2}\n");
+  const dt::Demonstration d = dt::track_sampling(e, set, *set.split("S0").front()).demonstration;
+  const std::string path = temp("dextrack_demos_roundtrip.h5");
+  dt::write_demonstrations(path, set.hand, set.dof_names, {d});
+  const dt::DemonstrationSet read = dt::read_demonstrations(path);
+  REQUIRE(read.by_reference.count(d.reference) == 1);
+  const dt::Demonstration& r = read.by_reference.at(d.reference);
+  CHECK(r.targets == d.targets);
+  CHECK(r.actions == d.actions);
+  CHECK(r.episode_reward == d.episode_reward);
+  CHECK(r.tracker == "sampling");
+  CHECK_THROWS_WITH(dt::read_demonstrations(temp("no_such_demos.h5")), Contains("no such demonstrations file"));
+  dt::write_references(temp("refs_not_demos.h5"), set);
+  CHECK_THROWS_WITH(dt::read_demonstrations(temp("refs_not_demos.h5")), Contains("expected 'dextrack.demonstrations'"));
+}
+
+TEST_CASE("checkpoints load back bit-exactly; truncated, corrupt and foreign files are refused", "[learn]") {
+  const dt::Experiment e = learning_experiment();
+  const std::size_t O = dt::observation_size(kDofs, 4);
+  auto learner = dt::make_learner(e, O, kDofs);
+  const std::string path = temp("dextrack_test.ckpt");
+  dt::write_checkpoint(path, *learner, dt::checkpoint_metadata(*learner, 1));
+  auto loaded = dt::load_policy(e, path, O, kDofs);
+  std::vector<double> obs(3 * O, 0.1), a(3 * kDofs), b(3 * kDofs);
+  for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = std::sin(0.37 * static_cast<double>(i));
+  learner->act(obs.data(), 3, true, a.data());
+  loaded->act(obs.data(), 3, true, b.data());
+  CHECK(a == b);
+
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto write = [&](const std::string& name, const std::string& content) {
+    std::ofstream(temp(name), std::ios::binary) << content;
+    return temp(name);
+  };
+  CHECK_THROWS_WITH(dt::load_policy(e, write("t.ckpt", bytes.substr(0, bytes.size() / 2)), O, kDofs),
+                    Contains("truncated"));
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] ^= 0x5a;
+  CHECK_THROWS_WITH(dt::load_policy(e, write("c.ckpt", flipped), O, kDofs), Contains("checksum mismatch"));
+  CHECK_THROWS_WITH(dt::load_policy(e, write("f.ckpt", "hello"), O, kDofs), Contains("not a dextrack checkpoint"));
+  CHECK_THROWS_WITH(dt::load_policy(e, path, O + 1, kDofs), Contains("observations"));
+  CHECK_THROWS_WITH(dt::load_policy(e, temp("none.ckpt"), O, kDofs), Contains("cannot open"));
+}
+
+TEST_CASE("training writes its log and checkpoints, imitates demonstrations and resumes", "[learn]") {
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Experiment e = learning_experiment("track: {samples: 4, horizon: 2, threads: 2}\n");
+  const dt::Reference& ref = *set.split("train").front();
+  dt::DemonstrationSet demos;
+  demos.by_reference[ref.name] = dt::track_sampling(e, set, ref).demonstration;
+  const std::string dir = temp("dextrack_train_test");
+  std::filesystem::remove_all(dir);
+  dt::TrainRun run;
+  run.references = dt::training_references(e, set);
+  run.validation = dt::validation_references(e, set);
+  run.demonstrations = &demos;
+  run.run_dir = dir;
+  run.show_progress = false;
+  const dt::TrainResult first = dt::train_policy(e, set, run);
+  CHECK(first.iterations == 3);
+  CHECK(first.transitions == 3 * 4 * 8);
+  CHECK(first.supervised_references == 1);
+  CHECK(std::filesystem::exists(dir + "/best.ckpt"));
+  auto rows = [&] {
+    std::ifstream in(dir + "/train.csv");
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    return lines;
+  };
+  REQUIRE(rows().size() == 4);  // header + 3 iterations
+  CHECK_THAT(rows()[0], Contains("imitation_loss"));
+  // Some iteration had a world on the demonstrated reference: a nonzero imitation loss.
+  bool imitated = false;
+  for (std::size_t i = 1; i < rows().size(); ++i) {
+    std::stringstream s(rows()[i]);
+    std::string field;
+    for (int k = 0; k <= 12; ++k) std::getline(s, field, ',');
+    imitated = imitated || std::stod(field) > 0;
+  }
+  CHECK(imitated);
+  // --resume continues at iteration 3 and keeps the log.
+  run.resume = true;
+  run.iterations = 5;
+  const dt::TrainResult resumed = dt::train_policy(e, set, run);
+  CHECK(resumed.iterations == 5);
+  CHECK(resumed.transitions == 5 * 4 * 8);
+  CHECK(rows().size() == 6);
+  // The best checkpoint drives the environment as a controller.
+  auto learner = dt::load_policy(e, dir + "/best.ckpt", dt::observation_size(kDofs, 4), kDofs);
+  dt::PolicyController controller(*learner);
+  const dt::Demonstration rollout = dt::rollout_demonstration(e, set, ref, controller);
+  CHECK(rollout.rewards.size() == ref.frames() - 1);
+  for (double a : rollout.actions) REQUIRE(std::abs(a) <= 1.0);
+}
+
+TEST_CASE("the PointNet autoencoder reconstructs a sphere and a box better than chance", "[learn][features]") {
+  dt::ObjectModel sphere, box;
+  sphere.id = "sphere";
+  box.id = "box";
+  dt::ObjectPart s, b;
+  s.type = DT_GEOM_SPHERE;
+  s.size = Eigen::Vector3d(0.04, 0, 0);
+  b.type = DT_GEOM_BOX;
+  b.size = Eigen::Vector3d(0.05, 0.03, 0.02);
+  sphere.parts = {s};
+  box.parts = {b};
+  constexpr std::size_t n = 128;
+  auto clouds = [&](uint64_t seed) {
+    std::vector<double> c = dt::sample_surface(sphere, n, seed), d = dt::sample_surface(box, n, seed + 1);
+    c.insert(c.end(), d.begin(), d.end());
+    return c;
+  };
+  // The samples lie on the surfaces.
+  const std::vector<double> c = clouds(1);
+  for (std::size_t i = 0; i < n; ++i)
+    REQUIRE(Eigen::Vector3d(c[3 * i], c[3 * i + 1], c[3 * i + 2]).norm() == Approx(0.04).margin(1e-9));
+  dt::Encoder encoder(dt::test::host().get("dextrack.encoder.pointnet_ae", DT_KIND_ENCODER), n, 32, 1,
+                      {{"threads", "1"}});
+  for (uint64_t round = 0; round < 8; ++round) encoder.train(clouds(10 + round), 40);
+  const std::vector<double> recon = encoder.reconstruct(c);
+  // Chance: as many points uniform in the box's bounding volume.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  std::vector<double> noise(3 * n);
+  for (double& v : noise) v = u(rng);
+  const double sphere_error = dt::chamfer_distance(&recon[0], &c[0], n);
+  const double box_error = dt::chamfer_distance(&recon[3 * n], &c[3 * n], n);
+  const double chance_sphere = dt::chamfer_distance(noise.data(), &c[0], n);
+  const double chance_box = dt::chamfer_distance(noise.data(), &c[3 * n], n);
+  const double swapped = dt::chamfer_distance(&recon[0], &c[3 * n], n);  // sphere's reconstruction vs the box
+  INFO("Chamfer (mm^2): sphere " << 1e6 * sphere_error << " (chance " << 1e6 * chance_sphere << "), box "
+                                 << 1e6 * box_error << " (chance " << 1e6 * chance_box << "), sphere vs box "
+                                 << 1e6 * swapped);
+  CHECK(sphere_error < 0.3 * chance_sphere);
+  CHECK(box_error < 0.3 * chance_box);
+  CHECK(sphere_error < swapped);
+  // Different shapes, different features.
+  const std::vector<double> z = encoder.encode(c);
+  double distance = 0;
+  for (std::size_t k = 0; k < 32; ++k) distance += std::abs(z[k] - z[32 + k]);
+  CHECK(distance > 1e-3);
+  // Its state round-trips; garbage is refused.
+  dt::Encoder copy(dt::test::host().get("dextrack.encoder.pointnet_ae", DT_KIND_ENCODER), n, 32, 2, {{"threads", "1"}});
+  copy.load(encoder.save());
+  CHECK(copy.encode(c) == z);
+  CHECK_THROWS_AS(copy.load("garbage"), dt::PluginError);
 }

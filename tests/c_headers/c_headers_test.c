@@ -1,6 +1,7 @@
 /* The public headers compile as C11 with -Wall -Wextra -pedantic -Werror, and the layout of every
  * struct that crosses the ABI is pinned: a change here is an ABI change and needs a version bump. */
 #include <dextrack/dt_abi.h>
+#include <dextrack/dt_encoder.h>
 #include <dextrack/dt_hand.h>
 #include <dextrack/dt_learner.h>
 #include <dextrack/dt_physics.h>
@@ -51,6 +52,8 @@ _Static_assert(sizeof(dt_learner_spec) == 40, "dt_learner_spec layout");
 _Static_assert(sizeof(dt_learner_batch) == 88, "dt_learner_batch layout");
 _Static_assert(sizeof(dt_learner_stats) == 72, "dt_learner_stats layout");
 _Static_assert(sizeof(dt_learner_vtable) == 64, "dt_learner_vtable layout");
+_Static_assert(sizeof(dt_encoder_spec) == 40, "dt_encoder_spec layout");
+_Static_assert(sizeof(dt_encoder_vtable) == 72, "dt_encoder_vtable layout");
 #endif
 
 int main(void) {

@@ -25,7 +25,7 @@ extern "C" {
 
 /* ABI version: major changes break compatibility, minor ones only append. */
 #define DT_ABI_VERSION_MAJOR 1u
-#define DT_ABI_VERSION_MINOR 2u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners */
+#define DT_ABI_VERSION_MINOR 2u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners, encoders */
 #define DT_MAKE_VERSION(major, minor) ((((uint32_t)(major)) << 16) | ((uint32_t)(minor) & 0xffffu))
 #define DT_VERSION_MAJOR(v) (((uint32_t)(v)) >> 16)
 #define DT_VERSION_MINOR(v) (((uint32_t)(v)) & 0xffffu)
@@ -62,6 +62,17 @@ typedef int32_t dt_plugin_kind;
 #define DT_KIND_PHYSICS 1
 #define DT_KIND_HAND 2
 #define DT_KIND_LEARNER 3 /* dt_learner.h */
+#define DT_KIND_ENCODER 4 /* dt_encoder.h */
+
+/* One option as text, e.g. {"hidden", "256,128"}: the plugin parses and checks it and refuses an
+ * unknown key by name. Learners and encoders take their options this way. */
+typedef struct dt_option {
+  const char* key;
+  const char* value;
+} dt_option;
+
+/* Receives a plugin's saved state, possibly in several calls; returns 0 to stop with an error. */
+typedef int32_t (*dt_write_fn)(void* context, const void* data, uint64_t size);
 
 /* Services the host offers every plugin. Valid from negotiation until the library is unloaded. */
 #define DT_HOST_SERVICES_VERSION 1u

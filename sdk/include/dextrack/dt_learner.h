@@ -18,13 +18,6 @@ extern "C" {
 
 typedef struct dt_learner dt_learner; /* opaque, owned by the plugin */
 
-/* One learner option as text, e.g. {"hidden", "256,128"}; the learner parses and checks it and
- * refuses an unknown key by name. */
-typedef struct dt_option {
-  const char* key;
-  const char* value;
-} dt_option;
-
 #define DT_LEARNER_SPEC_VERSION 1u
 typedef struct dt_learner_spec {
   uint32_t struct_size;
@@ -70,9 +63,6 @@ typedef struct dt_learner_stats {
   double clip_fraction;
   double sigma; /* mean action standard deviation */
 } dt_learner_stats;
-
-/* Receives a checkpoint's bytes, possibly in several calls; returns 0 to stop with an error. */
-typedef int32_t (*dt_write_fn)(void* context, const void* data, uint64_t size);
 
 #define DT_LEARNER_VTABLE_VERSION 1u
 typedef struct dt_learner_vtable {

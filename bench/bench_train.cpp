@@ -1,0 +1,73 @@
+// End-to-end training throughput at the default sizes (32 worlds, horizon 32, PPO MLP 256-128-64,
+// 5 mini-epochs of 1024-row minibatches): transitions per second of `dextrack train`, with the
+// split between simulation (physics), observation/reward and the learner; and, as the baseline
+// measured in the same run, the environment alone collecting the same transitions (replay).
+//
+//   bench_train [config.yaml] [iterations]
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/config.hpp"
+#include "core/evaluate.hpp"
+#include "core/experiment.hpp"
+#include "core/reference_generator.hpp"
+#include "core/tracking_env.hpp"
+#include "core/train.hpp"
+
+int main(int argc, char** argv) {
+  const std::string config_path = argc > 1 ? argv[1] : "configs/flywheel.yaml";
+  const unsigned iterations = argc > 2 ? static_cast<unsigned>(std::stoi(argv[2])) : 30;
+  dt::ExperimentConfig config = dt::load_config(config_path);
+  config.generate = dt::GenerateConfig{};
+  config.generate.train = 8;
+  config.generate.s0 = config.generate.s1 = config.generate.s2 = config.generate.s3 = 1;
+  config.generate.instances_seen = 2;
+  config.generate.instances_novel = 1;
+  config.train.eval_every = 1000000;  // no validation inside the measurement
+  config.train.checkpoint_every = 1000000;
+  config.train.iterations = iterations;
+  dt::PluginHost host;
+  host.load_from(dt::plugin_search_path(config));
+  const dt::Experiment e = dt::prepare_experiment(config, host);
+  const dt::ReferenceSet refs = dt::generate_benchmark(e);
+
+  // Baseline: the environment alone, the same number of transitions, replay actions.
+  dt::TrackingEnv env(e, refs);
+  const std::vector<const dt::Reference*> train = refs.split("train");
+  const std::size_t B = env.worlds(), D = env.dofs();
+  std::vector<double> zeros(B * D, 0.0);
+  for (std::size_t w = 0; w < B; ++w) env.reset(w, *train[w % train.size()]);
+  const long transitions = static_cast<long>(iterations) * static_cast<long>(B * config.train.horizon);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long done = 0; done < transitions; done += static_cast<long>(B)) {
+    env.step(zeros.data());
+    for (std::size_t w = 0; w < B; ++w)
+      if (env.done(w)) env.reset(w, *train[w % train.size()]);
+  }
+  const double env_only = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  dt::TrainRun run;
+  run.references = train;
+  run.run_dir = (std::filesystem::temp_directory_path() / "dextrack_bench_train").string();
+  std::filesystem::remove_all(run.run_dir);
+  run.show_progress = false;
+  const dt::TrainResult r = dt::train_policy(e, refs, run);
+  const double physics_wall = r.env_s * (r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0);
+  const double other = r.wall_s - r.env_s - r.learner_s;
+  std::printf("%u iterations x %zu worlds x %u steps = %ld transitions, learner %s {", iterations, B,
+              config.train.horizon, r.transitions, e.learner->name.c_str());
+  for (const auto& [k, v] : config.learner.options) std::printf(" %s: %s", k.c_str(), v.c_str());
+  std::printf(" }\n\n");
+  std::printf("%-34s %12s %10s\n", "", "seconds", "share");
+  std::printf("%-34s %12.2f %9.1f%%\n", "simulation (physics)", physics_wall, 100 * physics_wall / r.wall_s);
+  std::printf("%-34s %12.2f %9.1f%%\n", "observation, reward, action rule", r.env_s - physics_wall,
+              100 * (r.env_s - physics_wall) / r.wall_s);
+  std::printf("%-34s %12.2f %9.1f%%\n", "learner (act + update)", r.learner_s, 100 * r.learner_s / r.wall_s);
+  std::printf("%-34s %12.2f %9.1f%%\n", "host (buffers, labels, resets)", other, 100 * other / r.wall_s);
+  std::printf("%-34s %12.2f\n\n", "total", r.wall_s);
+  const double train_rate = static_cast<double>(r.transitions) / r.wall_s, env_rate = static_cast<double>(transitions) / env_only;
+  std::printf("training %.0f transitions/s; environment alone %.0f transitions/s; ratio %.3f\n", train_rate, env_rate,
+              train_rate / env_rate);
+  return 0;
+}
