@@ -602,3 +602,25 @@ TEST_CASE("the PointNet autoencoder reconstructs a sphere and a box better than 
   CHECK(copy.encode(c) == z);
   CHECK_THROWS_AS(copy.load("garbage"), dt::PluginError);
 }
+
+TEST_CASE("expert labels computed online reproduce the demonstration they come from", "[learn]") {
+  const dt::ReferenceSet& set = benchmark();
+  dt::Experiment e = experiment("track: {samples: 8, horizon: 4, threads: 2}\n");
+  const dt::Reference& ref = *set.split("S0").front();
+  const dt::Demonstration d = dt::track_sampling(e, set, ref).demonstration;
+  dt::TrackingEnv env(e, set, 1);
+  env.reset(0, ref);
+  std::vector<double> label(kDofs);
+  std::size_t f = 0;
+  double worst = 0;
+  while (!env.done(0)) {
+    env.action_rule().expert_action(env.baseline(0) + (f + 1) * kDofs, &d.targets[f * kDofs], env.cumulative_residual(0),
+                                    label.data());
+    env.step(label.data());
+    for (std::size_t k = 0; k < kDofs; ++k) worst = std::max(worst, std::abs(env.targets(0)[k] - d.targets[f * kDofs + k]));
+    ++f;
+  }
+  CHECK(f == d.frames());
+  CHECK(worst < 1e-9);
+  CHECK(env.episode_reward(0) == Approx(d.episode_reward).epsilon(1e-6));
+}

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Tabulate metrics.json of several runs (methods x seeds) per split, as a Markdown table.
+
+    compare_runs.py NAME=RUN_DIR[,RUN_DIR...] ...
+
+Each NAME is a method; its run directories are its seeds. Per split: the paper's five metrics
+(medians over the split's sequences, then averaged over seeds) and both success rates as the mean
+over seeds with the per-seed values in brackets.
+"""
+import json
+import sys
+
+
+def load(run_dir):
+    with open(f"{run_dir}/metrics.json") as f:
+        return json.load(f)
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__)
+        return 2
+    methods = []
+    for arg in argv[1:]:
+        name, _, dirs = arg.partition("=")
+        if not dirs:
+            print(f"error: expected NAME=RUN_DIR[,RUN_DIR...], got '{arg}'", file=sys.stderr)
+            return 2
+        methods.append((name, [load(d) for d in dirs.split(",")]))
+    splits = list(methods[0][1][0]["splits"].keys())
+    print("| split | method | seeds | R_err | T_err (cm) | E_wrist | E_finger | succ 10cm-20deg-0.8 (%) | succ 10cm-40deg-1.2 (%) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for split in splits:
+        for name, runs in methods:
+            rows = [r["splits"][split] for r in runs]
+            mean = lambda key: sum(r[key] for r in rows) / len(rows)
+            def success(i):
+                values = [r["success_percent"][i] for r in rows]
+                text = f"{sum(values) / len(values):.1f}"
+                return text + (" [" + ", ".join(f"{v:.1f}" for v in values) + "]" if len(values) > 1 else "")
+            print(f"| {split} | {name} | {len(rows)} | {mean('R_err_rad'):.4f} | {mean('T_err_cm'):.2f} | "
+                  f"{mean('E_wrist'):.4f} | {mean('E_finger'):.4f} | {success(0)} | {success(1)} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
