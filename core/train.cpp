@@ -174,10 +174,14 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   result.supervised_references = supervised.size();
 
   std::mt19937_64 rng(e.config.learner.seed * 1000003ull + start);
+  // A demonstrated reference starts at frame 0, as its demonstration did: the labels are relative
+  // to the cumulative residual, and a mid-reference start (residual 0, the demonstration's not)
+  // would label a jump back onto the demonstration's accumulated targets, clamped at +-1.
   auto reset_world = [&](std::size_t w) {
     const Reference& r = *run.references[std::uniform_int_distribution<std::size_t>(0, run.references.size() - 1)(rng)];
+    const bool random_start = c.random_start && !supervised.count(&r);
     const std::size_t frame =
-        c.random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng) : std::size_t{0};
+        random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng) : std::size_t{0};
     env.reset(w, r, frame);
   };
   for (std::size_t w = 0; w < B; ++w) reset_world(w);
