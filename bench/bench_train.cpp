@@ -1,4 +1,5 @@
 // End-to-end training throughput at the default sizes (32 worlds, horizon 32, PPO MLP 256-128-64,
+// 213-value observation (no object features),
 // 5 mini-epochs of 1024-row minibatches): transitions per second of `dextrack train`, with the
 // split between simulation (physics), observation/reward and the learner; and, as the baseline
 // measured in the same run, the environment alone collecting the same transitions (replay).
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   config.train.eval_every = 1000000;  // no validation inside the measurement
   config.train.checkpoint_every = 1000000;
   config.train.iterations = iterations;
+  config.env.object_features = false;  // the generated objects have no features file
   dt::PluginHost host;
   host.load_from(dt::plugin_search_path(config));
   const dt::Experiment e = dt::prepare_experiment(config, host);
