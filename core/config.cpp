@@ -241,7 +241,7 @@ void visit(V& v, TrainConfig& c) {
   v.key("sequences", c.sequences, "by name; [] = the whole split (tracker: its first)");
   v.key("iterations", c.iterations, "PPO iterations (rollout + update)", Range{1, 1e9});
   v.key("horizon", c.horizon, "control steps per world per iteration", Range{1, 100000});
-  v.key("random_start", c.random_start, "episodes start at a random frame of their reference");
+  v.key("random_start", c.random_start, "episodes start at a random frame (demonstrated references: frame 0)");
   v.key("demonstrations", c.demonstrations, "demonstrations (HDF5) that supervise the policy; '' = none");
   v.key("demonstration_threshold", c.demonstration_threshold,
         "the episode reward a demonstration needs to supervise (DexTrack: 50)", Range{-1e12, 1e12});
