@@ -21,6 +21,7 @@
 #include "core/reference_generator.hpp"
 #include "core/perturbation.hpp"
 #include "core/retarget.hpp"
+#include "core/human_source.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
@@ -72,6 +73,15 @@ struct ControllerChoice {
   std::unique_ptr<dt::Learner> learner;
   std::unique_ptr<dt::Controller> controller;
 };
+
+dt::RetargetOptions retarget_options(const dt::RetargetConfig& c) {
+  dt::RetargetOptions o;
+  o.smoothness = c.smoothness;
+  o.scale = c.scale;
+  o.penetration = c.penetration;
+  o.clearance = c.clearance;
+  return o;
+}
 
 ControllerChoice make_controller(const dt::Experiment& e, const dt::ReferenceSet& refs) {
   ControllerChoice c;
@@ -213,13 +223,23 @@ int main(int argc, char** argv) {
     if (generate->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
       dt::GenerateReport report;
-      const dt::ReferenceSet set = dt::generate_benchmark(e, &report);
-      dt::write_references(e.config.references.path, set);
-      std::cout << "wrote " << e.config.references.path << ": " << report.sequences << " sequences of "
+      const bool human = e.config.generate.source == "human";
+      if (human && e.config.retarget.input.empty())
+        throw dt::ConfigError(e.config.where("retarget.input") +
+                              ": generate.source human writes the human references there; name a file");
+      const dt::ReferenceSet robot = dt::generate_benchmark(e, &report);
+      const dt::ReferenceSet set = human ? dt::human_references(e, robot) : robot;
+      const std::string& path = human ? e.config.retarget.input : e.config.references.path;
+      dt::write_references(path, set);
+      std::cout << "wrote " << path << ": " << report.sequences << (human ? " human" : "") << " sequences of "
                 << set.objects.size() << " objects (" << report.rejected_objects << " of " << report.objects
                 << " drawn objects redrawn: no grasp) in " << std::fixed << std::setprecision(1) << report.seconds << " s\n";
       for (const std::string& split : set.split_names())
         std::cout << "  " << std::left << std::setw(6) << split << set.split(split).size() << " sequences\n";
+      if (human)
+        std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()
+                  << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e)
+                  << " m (retarget.scale 0 uses their ratio)\n";
       return 0;
     }
     if (eval->parsed()) {
@@ -372,22 +392,31 @@ int main(int argc, char** argv) {
       const dt::ReferenceSet human = dt::read_references(e.config.retarget.input, options);
       std::vector<dt::RetargetReport> reports;
       const dt::ReferenceSet robot =
-          dt::retarget_references(e, human, {e.config.retarget.smoothness, e.config.retarget.scale, 50}, &reports);
+          dt::retarget_references(e, human, retarget_options(e.config.retarget), &reports);
       dt::write_references(e.config.references.path, robot);
       static const char* const names[21] = {"wrist", "thumb1", "thumb2", "thumb3", "thumb_tip", "index1", "index2",
                                             "index3", "index_tip", "middle1", "middle2", "middle3", "middle_tip",
                                             "ring1", "ring2", "ring3", "ring_tip", "pinky1", "pinky2", "pinky3",
                                             "pinky_tip"};
-      std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "\n" << std::left
-                << std::setw(34) << "sequence" << std::right << std::setw(8) << "frames" << std::setw(10) << "frames/s";
-      for (const auto& [k, v] : reports.front().median_residual) std::cout << std::setw(12) << names[k];
+      std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "; pen: deepest keypoint "
+                << "link inside the object (mm)\n" << std::left << std::setw(34) << "sequence" << std::right
+                << std::setw(8) << "frames" << std::setw(10) << "frames/s" << std::setw(7) << "scale" << std::setw(7) << "pen";
+      for (const auto& [k, v] : reports.front().median_residual) std::cout << std::setw(11) << names[k];
       std::cout << "\n" << std::fixed;
+      std::size_t frames = 0;
+      double seconds = 0;
       for (const dt::RetargetReport& r : reports) {
         std::cout << std::left << std::setw(34) << r.sequence << std::right << std::setw(8) << r.frames
-                  << std::setprecision(0) << std::setw(10) << r.frames / r.seconds << std::setprecision(2);
-        for (const auto& [k, v] : r.median_residual) std::cout << std::setw(12) << 1000 * v;
+                  << std::setprecision(0) << std::setw(10) << r.frames / r.seconds << std::setprecision(2)
+                  << std::setw(7) << r.scale << std::setprecision(1) << std::setw(7) << 1000 * r.max_penetration
+                  << std::setprecision(2);
+        for (const auto& [k, v] : r.median_residual) std::cout << std::setw(11) << 1000 * v;
         std::cout << "\n";
+        frames += r.frames;
+        seconds += r.seconds;
       }
+      std::cout << std::setprecision(0) << frames << " frames in " << std::setprecision(2) << seconds << " s ("
+                << std::setprecision(0) << frames / seconds << " frames/s on one core)\n";
       std::cout << "wrote " << e.config.references.path << ": " << robot.sequences.size() << " robot references\n";
       return 0;
     }

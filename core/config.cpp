@@ -132,6 +132,10 @@ void visit(V& v, ReferencesConfig& c) {
 
 template <class V>
 void visit(V& v, GenerateConfig& c) {
+  v.key("source", c.source,
+        "robot: robot references to references.path | human: the synthetic human hand's keypoints (same motions) "
+        "to retarget.input, for `dextrack retarget`",
+        Choices{{"robot", "human"}});
   v.key("seed", c.seed, "the same seed gives the same file", Range{0, 4e9});
   v.key("train", c.train, "training sequences (seen categories and motions)", Range{0, 100000});
   v.key("s0", c.s0, "S0: seen objects, seen motions", Range{0, 100000});
@@ -222,8 +226,13 @@ void visit(V& v, TrackConfig& c) {
 template <class V>
 void visit(V& v, RetargetConfig& c) {
   v.key("input", c.input, "human references (HDF5, hand 'mano', docs/reference-format.md)");
-  v.key("scale", c.scale, "human keypoints scaled about the wrist (robot hands are larger)", Range{0.1, 10});
+  v.key("scale", c.scale,
+        "human keypoints scaled about the wrist (robot hands are larger); 0 = auto: robot / human "
+        "wrist-to-middle-fingertip length",
+        Range{0, 10});
   v.key("smoothness", c.smoothness, "weight of the frame-to-frame smoothness term", Range{0, 1e3});
+  v.key("penetration", c.penetration, "weight of the hand-object penetration term (0 = off)", Range{0, 1e6});
+  v.key("clearance", c.clearance, "distance (m) the keypoint links keep from the object's surface", Range{0, 0.05});
 }
 
 template <class V>

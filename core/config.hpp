@@ -88,6 +88,7 @@ struct ReferencesConfig {
 
 // The synthetic benchmark (`dextrack generate`).
 struct GenerateConfig {
+  std::string source = "robot";  // robot: references.path | human: keypoints of the human skeleton, to retarget.input
   unsigned seed = 1;
   unsigned train = 120, s0 = 30, s1 = 30, s2 = 30, s3 = 30;  // sequences per split
   unsigned instances_seen = 3;   // object instances per seen category (train, S0, S2)
@@ -140,6 +141,8 @@ struct RetargetConfig {
   std::string input;         // human references (hand "mano"), relative to the working directory
   double scale = 1.0;        // human keypoints scaled about the wrist keypoint
   double smoothness = 1e-3;  // weight of |q - q_previous|^2
+  double penetration = 10.0; // weight of the keypoint links' depth inside the object (squared, m^2)
+  double clearance = 0.0;    // m the keypoint links keep from the object's surface
 };
 
 // The learner plugin and its options (text, checked by the plugin: `dextrack schema` lists ours).

@@ -80,7 +80,7 @@ void write_references(const std::string& path, const ReferenceSet& set) {
     write_attr(file, "schema", std::string(kSchema));
     write_attr(file, "version", static_cast<double>(kSchemaVersion));
     write_attr(file, "hand", set.hand);
-    write_attr(file, "dof_names", set.dof_names);
+    if (set.hand != kHumanHand) write_attr(file, "dof_names", set.dof_names);  // human references have none
     Handle objects = create_group(file, "objects");
     for (const auto& [id, o] : set.objects) {
       Handle g = create_group(objects.get(), id);

@@ -19,6 +19,7 @@ PACKAGES=(
   libtorch-dev libopenblas0-openmp        # the ppo_il learner (OpenMP BLAS: 10x faster than pthreads)
   catch2                                  # tests
   python3 python3-numpy python3-h5py      # tools/ importers and their tests
+  python3-torch                           # unpickling TACO's hand poses (torch tensors)
 )
 
 missing=()

@@ -164,4 +164,32 @@ set -e
 [ ! -e g2.h5 ] || fail "a refused GRAB import wrote a file"
 printf 'experiment: grab\nreferences: {path: runs/grab/robot.h5}\nretarget: {input: grab.h5}\n' > grab.yaml
 "$dextrack" retarget grab.yaml > grt.log 2>&1 || fail "retarget grab: $(cat grt.log)"
+# TACO layout: torch-tensor pickles, (N, 4, 4) object poses, a centimetre mesh; written by the test.
+mkdir taco
+$py "$src/tests/make_taco_fixture.py" taco
+$py "$src/tools/import_taco.py" taco "(lift, cube, table)" 20231104_001 taco.h5 --mano taco/MANO_RIGHT.pkl \
+  --split S0 > taco.log 2>&1 || fail "import_taco: $(cat taco.log)"
+grep -q "sequence 'taco_20231104_001' (29 frames, object taco_007)" taco.log || fail "import_taco output: $(cat taco.log)"
+set +e
+msg=$($py "$src/tools/import_taco.py" taco "(lift, cube, table)" bad_shape t2.h5 --mano taco/MANO_RIGHT.pkl 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "frame 00000: hand_pose: expected 48 values, got shape (45,)" || fail "taco shape: $msg"
+msg=$($py "$src/tools/import_taco.py" taco "(lift, cube, table)" no_trans t2.h5 --mano taco/MANO_RIGHT.pkl 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "frame 00000: missing key 'hand_trans'" || fail "taco key: $msg"
+msg=$($py "$src/tools/import_taco.py" taco "(lift, cube, table)" short_object t2.h5 --mano taco/MANO_RIGHT.pkl 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "tool_007.npy: expected shape (15, 4, 4)" || fail "taco object: $msg"
+msg=$($py "$src/tools/import_taco.py" taco "(lift, cube, table)" 20231104_001 t2.h5 --mano grab/not_mano.pkl 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "not a MANO model: missing key(s) shapedirs" || fail "taco mano: $msg"
+set -e
+[ ! -e t2.h5 ] || fail "a refused TACO import wrote a file"
+printf 'experiment: taco\nreferences: {path: runs/taco/robot.h5}\nretarget: {input: taco.h5}\n' > taco.yaml
+"$dextrack" retarget taco.yaml > trt.log 2>&1 || fail "retarget taco (mesh object): $(cat trt.log)"
+grep -q "wrote runs/taco/robot.h5: 1 robot references" trt.log || fail "retarget taco output: $(cat trt.log)"
+# The synthetic human source -> retarget (auto scale) -> eval: the quickstart's human path, small.
+printf 'experiment: synth\nreferences: {path: runs/synth/robot.h5}\nretarget: {input: runs/synth/human.h5, scale: 0}\ngenerate: {source: human, seed: 3, train: 0, s0: 1, s1: 0, s2: 1, s3: 0, instances_seen: 1, frames_min: 90, frames_max: 90}\nenv: {worlds: 2}\n' > synth.yaml
+"$dextrack" generate synth.yaml > sg.log 2>&1 || fail "generate human: $(cat sg.log)"
+grep -q "wrote runs/synth/human.h5: 2 human sequences" sg.log || fail "generate human output: $(cat sg.log)"
+[ ! -e runs/synth/robot.h5 ] || fail "generate.source human wrote robot references"
+"$dextrack" retarget synth.yaml > sr.log 2>&1 || fail "retarget synthetic human: $(cat sr.log)"
+grep -q "frames/s on one core" sr.log || fail "retarget summary: $(cat sr.log)"
+"$dextrack" eval synth.yaml > se.log 2>&1 || fail "eval of the retargeted synthetic human: $(cat se.log)"
 echo "cli: all checks passed"

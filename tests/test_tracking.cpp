@@ -19,6 +19,9 @@
 #include "core/reference_generator.hpp"
 #include "core/residual_action.hpp"
 #include "core/retarget.hpp"
+#include "core/human_source.hpp"
+#include "core/object_sdf.hpp"
+#include <ceres/jet.h>
 #include "core/sampling_tracker.hpp"
 #include "core/reward.hpp"
 #include "core/tracking_env.hpp"
@@ -384,7 +387,10 @@ TEST_CASE("retargeting round trip: robot keypoints back to joints, for every han
                                         " instances_novel: 1, frames_min: 100, frames_max: 100}");
     const dt::ReferenceSet set = dt::generate_benchmark(e);
     const dt::Reference& ref = set.sequences.front();
-    dt::Retargeter retargeter(e.scene, e.hand, {1e-4, 1.0, 100});
+    dt::RetargetOptions options;
+    options.smoothness = 1e-4;
+    options.max_iterations = 100;
+    dt::Retargeter retargeter(e.scene, e.hand, options);
     std::vector<double> keypoints(ref.frames() * 63, 0.0);
     for (std::size_t t = 0; t < ref.frames(); ++t) {
       const std::vector<double> p = retargeter.robot_keypoints(ref.qpos(t));
@@ -406,6 +412,159 @@ TEST_CASE("retargeting round trip: robot keypoints back to joints, for every han
     CHECK(median < 1e-3);
     CHECK(worst < 5e-3);
     CHECK(wrist < 5e-3);
+  }
+}
+
+TEST_CASE("object distance fields: primitives, a composite, a convex mesh, and their derivatives", "[retarget]") {
+  const auto part = [](int type, Eigen::Vector3d size, Eigen::Vector3d at = Eigen::Vector3d::Zero()) {
+    dt::ObjectPart p;
+    p.type = type;
+    p.size = size;
+    p.pose.position = at;
+    return p;
+  };
+  const auto distance = [](const dt::ObjectModel& o, double x, double y, double z) {
+    return dt::ObjectSdf(o)(Eigen::Vector3d(x, y, z));
+  };
+  dt::ObjectModel sphere, box, capsule, cylinder, tool, cube;
+  sphere.parts = {part(DT_GEOM_SPHERE, {0.05, 0, 0})};
+  CHECK(distance(sphere, 0.1, 0, 0) == Approx(0.05));
+  CHECK(distance(sphere, 0, 0.01, 0) == Approx(-0.04));
+  box.parts = {part(DT_GEOM_BOX, {0.02, 0.03, 0.04}, {0.1, 0, 0})};
+  CHECK(distance(box, 0.1, 0, 0) == Approx(-0.02));
+  CHECK(distance(box, 0.15, 0, 0) == Approx(0.03));
+  CHECK(distance(box, 0.13, 0.04, 0) == Approx(std::sqrt(2) * 0.01));
+  capsule.parts = {part(DT_GEOM_CAPSULE, {0.01, 0.05, 0})};
+  CHECK(distance(capsule, 0, 0, 0.08) == Approx(0.02));
+  CHECK(distance(capsule, 0.03, 0, 0.04) == Approx(0.02));
+  cylinder.parts = {part(DT_GEOM_CYLINDER, {0.02, 0.05, 0})};
+  CHECK(distance(cylinder, 0, 0, 0.06) == Approx(0.01));
+  CHECK(distance(cylinder, 0.03, 0, 0) == Approx(0.01));
+  CHECK(distance(cylinder, 0, 0, 0) == Approx(-0.02));
+  tool.parts = {part(DT_GEOM_CYLINDER, {0.01, 0.05, 0}), part(DT_GEOM_SPHERE, {0.03, 0, 0}, {0, 0, 0.08})};
+  CHECK(distance(tool, 0, 0, 0.08) == Approx(-0.03));  // the union: inside the head
+  CHECK(distance(tool, 0.02, 0, 0) == Approx(0.01));   // beside the handle
+  for (double x : {-0.03, 0.03})
+    for (double y : {-0.03, 0.03})
+      for (double z : {-0.03, 0.03}) cube.mesh_vertices.insert(cube.mesh_vertices.end(), {x, y, z});
+  cube.mesh_faces = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+  CHECK(distance(cube, 0, 0, 0) == Approx(-0.03));
+  CHECK(distance(cube, 0.05, 0, 0) == Approx(0.02));
+  CHECK(distance(cube, 0, -0.01, 0) == Approx(-0.02));
+  // Through Ceres' Jets: the gradient outside the box's +x face is +x.
+  using Jet = ceres::Jet<double, 3>;
+  const Eigen::Matrix<Jet, 3, 1> p(Jet(0.15, 0), Jet(0.0, 1), Jet(0.01, 2));
+  const Jet d = dt::ObjectSdf(box)(p);
+  CHECK(d.a == Approx(0.03));
+  CHECK(d.v[0] == Approx(1.0));
+  CHECK(d.v[1] == Approx(0.0).margin(1e-9));
+}
+
+TEST_CASE("the penetration term keeps the robot's keypoint links out of the object", "[retarget]") {
+  const dt::Experiment e = experiment("", "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
+                                          " instances_novel: 1, frames_min: 100, frames_max: 100}");
+  const dt::ReferenceSet set = dt::generate_benchmark(e);
+  const dt::Reference& ref = set.sequences.front();
+  dt::RetargetOptions options;
+  options.penetration = 0;
+  const dt::Retargeter free(e.scene, e.hand, options);
+  // Human keypoints on the robot's own links, 20 frames of the grasp; a sphere that swallows the
+  // index fingertip (keypoint 8), 6 mm below it, and nothing else.
+  const std::size_t first = 60, frames = 20;
+  std::vector<double> keypoints(frames * 63, 0.0), position, quaternion;
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  for (std::size_t t = 0; t < frames; ++t) {
+    const std::vector<double> p = free.robot_keypoints(ref.qpos(first + t));
+    for (std::size_t j = 0; j < free.correspondences(); ++j) {
+      const std::size_t k = static_cast<std::size_t>(free.keypoint_indices()[j]);
+      for (std::size_t c = 0; c < 3; ++c) keypoints[63 * t + 3 * k + c] = p[3 * j + c];
+      if (k == 8 && t == 0) tip = Eigen::Vector3d(p[3 * j], p[3 * j + 1], p[3 * j + 2]);
+    }
+  }
+  tip.z() -= 0.006;  // off centre, where the distance field has a gradient
+  for (std::size_t t = 0; t < frames; ++t) {
+    position.insert(position.end(), {tip.x(), tip.y(), tip.z()});
+    quaternion.insert(quaternion.end(), {1.0, 0.0, 0.0, 0.0});
+  }
+  dt::ObjectModel ball;
+  dt::ObjectPart p;
+  p.type = DT_GEOM_SPHERE;
+  p.size = {0.015, 0, 0};
+  ball.parts = {p};
+  const dt::ObjectSdf sdf(ball);
+  const dt::RetargetObject object{&sdf, position.data(), quaternion.data()};
+  const std::vector<double> start(ref.qpos(first), ref.qpos(first) + ref.dofs);
+  const dt::RetargetResult without = free.solve(keypoints, start, object);
+  options.penetration = 100;
+  const dt::RetargetResult with = dt::Retargeter(e.scene, e.hand, options).solve(keypoints, start, object);
+  const double before = *std::max_element(without.penetration.begin(), without.penetration.end());
+  const double after = *std::max_element(with.penetration.begin(), with.penetration.end());
+  INFO("deepest keypoint link inside the ball: " << 1000 * before << " mm without the term, " << 1000 * after
+                                                  << " mm with it");
+  CHECK(before > 0.005);
+  CHECK(after < 0.3 * before);
+}
+
+TEST_CASE("the synthetic human hand: adult proportions, rigid bones, digits on the object, retargets onto every hand",
+          "[human]") {
+  for (const std::string& hand : dt::test::host().names_of_kind(DT_KIND_HAND)) {
+    INFO(hand);
+    const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n",
+                                        "{seed: 5, train: 0, s0: 2, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
+                                        " instances_novel: 1, frames_min: 100, frames_max: 100}");
+    const dt::ReferenceSet robot = dt::generate_benchmark(e);
+    const dt::ReferenceSet human = dt::human_references(e, robot);
+    REQUIRE(human.hand == dt::kHumanHand);
+    REQUIRE(human.sequences.size() == robot.sequences.size());
+    CHECK(dt::human_hand_length() == Approx(0.187).margin(0.01));
+    for (std::size_t i = 0; i < human.sequences.size(); ++i) {
+      const dt::Reference& h = human.sequences[i];
+      const dt::Reference& r = robot.sequences[i];
+      REQUIRE(h.frames() == r.frames());
+      CHECK(h.object_pos == r.object_pos);
+      const auto kp = [&](std::size_t t, int k) {
+        const double* p = h.mano.data() + 63 * t + 3 * static_cast<std::size_t>(k);
+        return Eigen::Vector3d(p[0], p[1], p[2]);
+      };
+      // Bones keep their lengths in every frame (a skeleton, not a cloud of points).
+      for (int k : {2, 7, 11, 18}) {
+        const int parent = (k - 1) % 4 == 0 ? 0 : k - 1;
+        const double length = (kp(0, k) - kp(0, parent)).norm();
+        for (std::size_t t = 0; t < h.frames(); t += 9) REQUIRE((kp(t, k) - kp(t, parent)).norm() == Approx(length));
+      }
+      CHECK(dt::human_middle_finger_length(h) == Approx(dt::human_hand_length()));
+      // At the last frame (grasped) the fingertips are near the object's surface, at the first
+      // (approach, open hand) further away.
+      const dt::ObjectSdf sdf(robot.object(r.object_id));
+      const auto surface = [&](std::size_t t, int k) {
+        const Eigen::Quaterniond q(h.object_quat[4 * t], h.object_quat[4 * t + 1], h.object_quat[4 * t + 2],
+                                   h.object_quat[4 * t + 3]);
+        const Eigen::Vector3d o(h.object_pos[3 * t], h.object_pos[3 * t + 1], h.object_pos[3 * t + 2]);
+        return sdf(Eigen::Vector3d(q.conjugate() * (kp(t, k) - o)));
+      };
+      int touching = 0;
+      for (int k : {4, 8, 12, 16, 20}) touching += surface(h.frames() - 1, k) < 0.02;
+      CHECK(touching >= 2);
+      CHECK(surface(0, 8) > surface(h.frames() - 1, 8));
+    }
+    // Retargeted back onto the robot hand (auto scale): keypoints and penetration stay small.
+    std::vector<dt::RetargetReport> reports;
+    dt::RetargetOptions options;
+    options.scale = 0;
+    const dt::ReferenceSet back = dt::retarget_references(e, human, options, &reports);
+    REQUIRE(back.sequences.size() == human.sequences.size());
+    for (const dt::RetargetReport& rep : reports) {
+      double tips = 0;
+      int n = 0;
+      for (const auto& [k, v] : rep.median_residual)
+        if (k == 4 || k == 8 || k == 12 || k == 16) tips += v, ++n;
+      INFO(rep.sequence << ": scale " << rep.scale << ", median fingertip residual " << 1000 * tips / n
+                        << " mm, deepest penetration " << 1000 * rep.max_penetration << " mm, "
+                        << rep.frames / rep.seconds << " frames/s");
+      CHECK(rep.scale > 1.0);
+      CHECK(tips / n < 0.03);
+      CHECK(rep.max_penetration < 0.01);
+    }
   }
 }
 

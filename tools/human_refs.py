@@ -32,7 +32,8 @@ def parse_object(tool, spec):
 
 
 def write(tool, output, name, keypoints, object_pos, object_quat, category, parts, fps, split, density=500.0,
-          append=False):
+          append=False, mesh=None):
+    """mesh: None, or (vertices V x 3 in metres, faces F x 3) of the object (engines use its hull)."""
     string = lambda s: np.bytes_(s.encode())
     T = keypoints.shape[0]
     if keypoints.shape != (T, 21, 3) or object_pos.shape != (T, 3) or object_quat.shape != (T, 4):
@@ -59,7 +60,10 @@ def write(tool, output, name, keypoints, object_pos, object_quat, category, part
             o.attrs["category"] = string(category)
             o.attrs["density"] = float(density)
             o.attrs["friction"] = 1.0
-            o.create_dataset("parts", data=parts)
+            o.create_dataset("parts", data=np.asarray(parts, dtype=np.float64).reshape(-1, 11))
+            if mesh is not None:
+                o.create_dataset("mesh_vertices", data=np.asarray(mesh[0], dtype=np.float64))
+                o.create_dataset("mesh_faces", data=np.asarray(mesh[1], dtype=np.int64))
             s = f.require_group("sequences").create_group(name)
             s.attrs["object_id"] = string(object_id)
             s.attrs["motion"] = string("")
@@ -86,3 +90,20 @@ def quat_wxyz(R):
         z = np.copysign(np.sqrt(max(0.0, 1 - m[0, 0] - m[1, 1] + m[2, 2])) / 2, m[1, 0] - m[0, 1])
         q[i] = [w, x, y, z]
     return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def resample(times, values, new_times):
+    """Linear interpolation along axis 0 of (T, ...) values sampled at `times`."""
+    flat = values.reshape(values.shape[0], -1)
+    out = np.stack([np.interp(new_times, times, flat[:, i]) for i in range(flat.shape[1])], axis=1)
+    return out.reshape((len(new_times),) + values.shape[1:])
+
+
+def resample_quat(times, quats, new_times):
+    """Normalised linear interpolation of (T, 4) quaternions, signs made continuous first."""
+    q = quats.copy()
+    for i in range(1, len(q)):
+        if np.dot(q[i], q[i - 1]) < 0:
+            q[i] = -q[i]
+    out = resample(times, q, new_times)
+    return out / np.linalg.norm(out, axis=1, keepdims=True)

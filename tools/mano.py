@@ -13,6 +13,7 @@ import numpy as np
 
 REQUIRED = ("v_template", "shapedirs", "posedirs", "J_regressor", "weights", "kintree_table", "hands_components")
 TIPS_SMPLX = {"thumb": 744, "index": 320, "middle": 443, "ring": 554, "pinky": 671}
+TIPS_MANOPTH = {"thumb": 745, "index": 317, "middle": 444, "ring": 556, "pinky": 673}  # right hand
 # native MANO joints: 0 wrist, 1-3 index, 4-6 middle, 7-9 pinky, 10-12 ring, 13-15 thumb
 TO_MANOPTH21 = [0, 13, 14, 15, "thumb", 1, 2, 3, "index", 4, 5, 6, "middle", 10, 11, 12, "ring", 7, 8, 9, "pinky"]
 
@@ -66,8 +67,9 @@ def rodrigues(r):
 
 
 def keypoints(model, global_orient, hand_pose, transl, betas=None, v_template=None, pca=True, flat_hand_mean=True,
-              centre_on_wrist=False):
-    """One frame of MANO parameters -> (21, 3) keypoints in manopth order (metres)."""
+              centre_on_wrist=False, tips=TIPS_SMPLX):
+    """One frame of MANO parameters -> (21, 3) keypoints in manopth order (metres). The fingertips
+    are the vertices `tips` (the smplx ids by default; TACO's manopth uses TIPS_MANOPTH)."""
     comps = model["hands_components"]
     theta = hand_pose @ comps[: len(hand_pose)] if pca else np.asarray(hand_pose, dtype=np.float64)
     if not flat_hand_mean and "hands_mean" in model:
@@ -91,7 +93,7 @@ def keypoints(model, global_orient, hand_pose, transl, betas=None, v_template=No
     A[:, :3, 3] -= np.einsum("jab,jb->ja", G[:, :3, :3], J)
     T = np.einsum("vj,jab->vab", model["weights"], A)
     verts = np.einsum("vab,vb->va", T[:, :3, :3], v) + T[:, :3, 3]
-    out = np.stack([verts[TIPS_SMPLX[k]] if isinstance(k, str) else joints[k] for k in TO_MANOPTH21])
+    out = np.stack([verts[tips[k]] if isinstance(k, str) else joints[k] for k in TO_MANOPTH21])
     if centre_on_wrist:
         out = out - joints[0]
     return out + np.asarray(transl, dtype=np.float64)

@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""Imports a TACO sequence as dextrack human references: the right hand's MANO parameters become
+the 21 keypoints (MANO_RIGHT.pkl is the user's own), the tool's (or target's) pose its trajectory
+and its mesh its geometry, resampled from TACO's 30 fps to --fps.
+
+  /usr/bin/python3 tools/import_taco.py TACO_ROOT TRIPLET SEQUENCE OUT.h5 --mano MANO_RIGHT.pkl \\
+      [--role tool|target] [--object box:0.03,0.03,0.03] [--fps 60] [--name NAME] [--split S0] [--append]
+
+TACO layout and conventions (shared/reference/datasets.md):
+  Hand_Poses/<triplet>/<seq>/right_hand.pkl        {frame: {hand_pose (48,), hand_trans (3,)}} (torch
+                                                   tensors; a folder of per-frame pkl files works too)
+  Hand_Poses/<triplet>/<seq>/right_hand_shape.pkl  {hand_shape (10,)} (zeros when absent)
+  Object_Poses/<triplet>/<seq>/tool_<id>.npy       (N, 4, 4) object -> world, metres
+  Object_Models/<id>_cm.obj                        centimetres
+MANO as TACO's manopth: axis-angle (no PCA), flat hand mean, centred on the wrist joint, then
+hand_trans added (hand_trans is the wrist's world position); fingertips from manopth's vertices.
+Unpickling TACO's tensors needs torch (Debian: python3-torch).
+"""
+import argparse
+import glob
+import os
+import pickle
+
+import numpy as np
+
+import human_refs
+import mano
+
+TOOL = "import_taco"
+TACO_FPS = 30.0
+
+
+def fail(message):
+    human_refs.fail(TOOL, message)
+
+
+def unpickle(path):
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    except ModuleNotFoundError as e:
+        fail(f"{path}: unpickling needs the Python module '{e.name}' (TACO stores torch tensors: "
+             f"apt-get install python3-torch)")
+    except (pickle.UnpicklingError, EOFError) as e:
+        fail(f"{path}: not a readable pickle ({e})")
+
+
+def vector(value, where, size):
+    a = np.asarray(value.detach().cpu().numpy() if hasattr(value, "detach") else value, dtype=np.float64)
+    if a.size != size:
+        fail(f"{where}: expected {size} values, got shape {a.shape}")
+    a = a.reshape(-1)
+    if not np.isfinite(a).all():
+        fail(f"{where}: not finite")
+    return a
+
+
+def frame_order(key):
+    text = str(key)
+    return (0, int(text)) if text.isdigit() else (1, text)
+
+
+def load_hand(path):
+    """right_hand.pkl (a dict keyed by frame) or a folder of per-frame pkl files -> pose (T, 48), trans (T, 3)."""
+    if os.path.isdir(path):
+        files = sorted(glob.glob(os.path.join(path, "*.pkl")), key=lambda p: frame_order(os.path.splitext(os.path.basename(p))[0]))
+        frames = [(os.path.basename(p), unpickle(p)) for p in files]
+    else:
+        data = unpickle(path)
+        if not isinstance(data, dict):
+            fail(f"{path}: expected a dict keyed by frame, got {type(data).__name__}")
+        frames = [(k, data[k]) for k in sorted(data, key=frame_order)]
+    if not frames:
+        fail(f"{path}: no frames")
+    pose, trans = [], []
+    for key, frame in frames:
+        where = f"{path}: frame {key}"
+        for k in ("hand_pose", "hand_trans"):
+            if not isinstance(frame, dict) or k not in frame:
+                fail(f"{where}: missing key '{k}'")
+        pose.append(vector(frame["hand_pose"], f"{where}: hand_pose", 48))
+        trans.append(vector(frame["hand_trans"], f"{where}: hand_trans", 3))
+    return np.stack(pose), np.stack(trans)
+
+
+def load_obj(path):
+    """Vertices (metres: TACO's models are in centimetres) and triangles of an OBJ file."""
+    vertices, faces = [], []
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            fields = line.split()
+            if not fields:
+                continue
+            try:
+                if fields[0] == "v":
+                    vertices.append([float(x) for x in fields[1:4]])
+                elif fields[0] == "f":
+                    ids = [int(x.split("/")[0]) for x in fields[1:]]
+                    ids = [i - 1 if i > 0 else len(vertices) + i for i in ids]
+                    faces.extend([ids[0], ids[i], ids[i + 1]] for i in range(1, len(ids) - 1))
+            except (ValueError, IndexError):
+                fail(f"{path}:{number}: malformed '{fields[0]}' line")
+    if len(vertices) < 4 or not faces:
+        fail(f"{path}: expected a mesh (at least 4 vertices and a face), got {len(vertices)} vertices, {len(faces)} faces")
+    v, fa = 0.01 * np.asarray(vertices), np.asarray(faces, dtype=np.int64)
+    if fa.min() < 0 or fa.max() >= len(v):
+        fail(f"{path}: a face refers to a vertex that does not exist")
+    return v, fa
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("root", help="the TACO folder (Hand_Poses, Object_Poses, Object_Models)")
+    ap.add_argument("triplet", help="e.g. '(stir, spoon, bowl)'")
+    ap.add_argument("sequence", help="the sequence folder's name")
+    ap.add_argument("output")
+    ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
+    ap.add_argument("--role", choices=["tool", "target"], default="tool", help="which object the hand manipulates")
+    ap.add_argument("--object", help="a primitive instead of the object's mesh, e.g. box:0.03,0.03,0.03")
+    ap.add_argument("--fps", type=float, default=60.0)
+    ap.add_argument("--name")
+    ap.add_argument("--split", default="all")
+    ap.add_argument("--append", action="store_true")
+    args = ap.parse_args()
+
+    hand_dir = os.path.join(args.root, "Hand_Poses", args.triplet, args.sequence)
+    object_dir = os.path.join(args.root, "Object_Poses", args.triplet, args.sequence)
+    for d in (hand_dir, object_dir):
+        if not os.path.isdir(d):
+            fail(f"{d}: no such folder (TACO layout: Hand_Poses/<triplet>/<seq>, Object_Poses/<triplet>/<seq>)")
+    hand_path = os.path.join(hand_dir, "right_hand.pkl")
+    if not os.path.exists(hand_path) and os.path.isdir(os.path.join(hand_dir, "right_hand")):
+        hand_path = os.path.join(hand_dir, "right_hand")
+    if not os.path.exists(hand_path):
+        fail(f"{hand_path}: no such file")
+    pose, trans = load_hand(hand_path)
+    T = pose.shape[0]
+    betas = np.zeros(10)
+    shape_path = os.path.join(hand_dir, "right_hand_shape.pkl")
+    if os.path.exists(shape_path):
+        shape = unpickle(shape_path)
+        if not isinstance(shape, dict) or "hand_shape" not in shape:
+            fail(f"{shape_path}: missing key 'hand_shape'")
+        betas = vector(shape["hand_shape"], f"{shape_path}: hand_shape", 10)
+
+    objects = sorted(glob.glob(os.path.join(object_dir, f"{args.role}_*.npy")))
+    if len(objects) != 1:
+        fail(f"{object_dir}: expected one {args.role}_<id>.npy, found {len(objects)}")
+    object_id = os.path.splitext(os.path.basename(objects[0]))[0][len(args.role) + 1:]
+    M = np.load(objects[0])
+    if M.shape != (T, 4, 4):
+        fail(f"{objects[0]}: expected shape ({T}, 4, 4) (one pose per hand frame), got {M.shape}")
+    if not np.isfinite(M).all():
+        fail(f"{objects[0]}: not finite")
+
+    mesh = None
+    if args.object:
+        category, parts, _ = human_refs.parse_object(TOOL, args.object)
+    else:
+        model_path = os.path.join(args.root, "Object_Models", f"{object_id}_cm.obj")
+        if not os.path.exists(model_path):
+            fail(f"{model_path}: no such file (or give --object)")
+        mesh = load_obj(model_path)
+        category, parts = f"taco_{object_id}", np.zeros((0, 11))
+
+    try:
+        model = mano.load(args.mano)
+    except mano.ManoError as e:
+        fail(str(e))
+    keypoints = np.stack([mano.keypoints(model, pose[t, :3], pose[t, 3:], trans[t], betas=betas, pca=False,
+                                         flat_hand_mean=True, centre_on_wrist=True, tips=mano.TIPS_MANOPTH)
+                          for t in range(T)])
+    times = np.arange(T) / TACO_FPS
+    new_times = np.arange(0.0, times[-1] + 1e-9, 1.0 / args.fps)
+    name = args.name or f"taco_{args.sequence}"
+    human_refs.write(TOOL, args.output, name, human_refs.resample(times, keypoints, new_times),
+                     human_refs.resample(times, M[:, :3, 3], new_times),
+                     human_refs.resample_quat(times, human_refs.quat_wxyz(M[:, :3, :3]), new_times), category, parts,
+                     args.fps, args.split, append=args.append, mesh=mesh)
+
+
+if __name__ == "__main__":
+    main()
