@@ -54,6 +54,7 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
 
 // --seed N: another seed of the same experiment, in a run directory of its own.
 long g_seed_override = -1;
+std::string g_controller_override;  // eval --controller
 
 dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& host,
                                const std::vector<std::string>& extra_paths) {
@@ -61,6 +62,10 @@ dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& h
   if (g_seed_override >= 0) {
     config.learner.seed = static_cast<unsigned>(g_seed_override);
     config.run_dir += "_seed" + std::to_string(g_seed_override);
+  }
+  if (!g_controller_override.empty() && g_controller_override != config.eval.controller) {
+    config.eval.controller = g_controller_override;
+    config.run_dir += "_" + g_controller_override;  // keeps the configured controller's results
   }
   std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
   for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
@@ -161,6 +166,9 @@ int main(int argc, char** argv) {
   auto* eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
   eval->add_option("config", config_path, "experiment YAML")->required();
   eval->add_option("--seed", seed, "evaluate the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
+  std::string controller_choice;
+  eval->add_option("--controller", controller_choice, "override eval.controller; results go to <run_dir>_<controller>")
+      ->check(CLI::IsMember({"replay", "policy"}));
 
   auto* sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
   sim2sim->add_option("config", config_path, "experiment YAML")->required();
@@ -188,6 +196,7 @@ int main(int argc, char** argv) {
 
   try {
     g_seed_override = seed;
+    g_controller_override = controller_choice;
     dt::PluginHost host;
     if (plugins->parsed()) {
       std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
