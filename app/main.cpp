@@ -88,6 +88,54 @@ dt::RetargetOptions retarget_options(const dt::RetargetConfig& c) {
   return o;
 }
 
+// Retargets human references to the experiment's hand: writes references.path and, per frame,
+// the keypoint residuals and penetration to <run_dir>/retarget_residuals.csv; prints a summary.
+void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) {
+  std::vector<dt::RetargetReport> reports;
+  const dt::ReferenceSet robot = dt::retarget_references(e, human, retarget_options(e.config.retarget), &reports);
+  dt::write_references(e.config.references.path, robot);
+  static const char* const names[21] = {"wrist", "thumb1", "thumb2", "thumb3", "thumb_tip", "index1", "index2",
+                                        "index3", "index_tip", "middle1", "middle2", "middle3", "middle_tip",
+                                        "ring1", "ring2", "ring3", "ring_tip", "pinky1", "pinky2", "pinky3",
+                                        "pinky_tip"};
+  std::ostringstream csv;
+  csv << "sequence,frame";
+  for (const auto& [k, v] : reports.front().median_residual) csv << "," << names[k] << "_mm";
+  csv << ",penetration_mm\n" << std::setprecision(4);
+  for (const dt::RetargetReport& r : reports) {
+    const std::size_t M = r.median_residual.size();
+    for (std::size_t t = 0; t < r.frames; ++t) {
+      csv << r.sequence << "," << t;
+      for (std::size_t j = 0; j < M; ++j) csv << "," << 1000 * r.residuals[t * M + j];
+      csv << "," << 1000 * r.penetration[t] << "\n";
+    }
+  }
+  fs::create_directories(e.config.run_dir);
+  const std::string csv_path = (fs::path(e.config.run_dir) / "retarget_residuals.csv").string();
+  dt::write_file_atomic(csv_path, csv.str());
+  std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "; pen: deepest keypoint "
+            << "link inside the object (mm)\n" << std::left << std::setw(34) << "sequence" << std::right
+            << std::setw(8) << "frames" << std::setw(10) << "frames/s" << std::setw(7) << "scale" << std::setw(7) << "pen";
+  for (const auto& [k, v] : reports.front().median_residual) std::cout << std::setw(11) << names[k];
+  std::cout << "\n" << std::fixed;
+  std::size_t frames = 0;
+  double seconds = 0;
+  for (const dt::RetargetReport& r : reports) {
+    std::cout << std::left << std::setw(34) << r.sequence << std::right << std::setw(8) << r.frames
+              << std::setprecision(0) << std::setw(10) << r.frames / r.seconds << std::setprecision(2)
+              << std::setw(7) << r.scale << std::setprecision(1) << std::setw(7) << 1000 * r.max_penetration
+              << std::setprecision(2);
+    for (const auto& [k, v] : r.median_residual) std::cout << std::setw(11) << 1000 * v;
+    std::cout << "\n";
+    frames += r.frames;
+    seconds += r.seconds;
+  }
+  std::cout << std::setprecision(0) << frames << " frames in " << std::setprecision(2) << seconds << " s ("
+            << std::setprecision(0) << frames / seconds << " frames/s on one core)\n"
+            << "wrote " << e.config.references.path << ": " << robot.sequences.size() << " robot references; "
+            << "per-frame residuals in " << csv_path << "\n";
+}
+
 ControllerChoice make_controller(const dt::Experiment& e, const dt::ReferenceSet& refs) {
   ControllerChoice c;
   if (e.config.eval.controller == "replay") {
@@ -245,10 +293,12 @@ int main(int argc, char** argv) {
                 << " drawn objects redrawn: no grasp) in " << std::fixed << std::setprecision(1) << report.seconds << " s\n";
       for (const std::string& split : set.split_names())
         std::cout << "  " << std::left << std::setw(6) << split << set.split(split).size() << " sequences\n";
-      if (human)
+      if (human) {
         std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()
                   << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e)
                   << " m (retarget.scale 0 uses their ratio)\n";
+        retarget_and_write(e, set);  // the robot references every later stage reads
+      }
       return 0;
     }
     if (eval->parsed()) {
@@ -399,34 +449,7 @@ int main(int argc, char** argv) {
       options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
       options.expected_hand = dt::kHumanHand;
       const dt::ReferenceSet human = dt::read_references(e.config.retarget.input, options);
-      std::vector<dt::RetargetReport> reports;
-      const dt::ReferenceSet robot =
-          dt::retarget_references(e, human, retarget_options(e.config.retarget), &reports);
-      dt::write_references(e.config.references.path, robot);
-      static const char* const names[21] = {"wrist", "thumb1", "thumb2", "thumb3", "thumb_tip", "index1", "index2",
-                                            "index3", "index_tip", "middle1", "middle2", "middle3", "middle_tip",
-                                            "ring1", "ring2", "ring3", "ring_tip", "pinky1", "pinky2", "pinky3",
-                                            "pinky_tip"};
-      std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "; pen: deepest keypoint "
-                << "link inside the object (mm)\n" << std::left << std::setw(34) << "sequence" << std::right
-                << std::setw(8) << "frames" << std::setw(10) << "frames/s" << std::setw(7) << "scale" << std::setw(7) << "pen";
-      for (const auto& [k, v] : reports.front().median_residual) std::cout << std::setw(11) << names[k];
-      std::cout << "\n" << std::fixed;
-      std::size_t frames = 0;
-      double seconds = 0;
-      for (const dt::RetargetReport& r : reports) {
-        std::cout << std::left << std::setw(34) << r.sequence << std::right << std::setw(8) << r.frames
-                  << std::setprecision(0) << std::setw(10) << r.frames / r.seconds << std::setprecision(2)
-                  << std::setw(7) << r.scale << std::setprecision(1) << std::setw(7) << 1000 * r.max_penetration
-                  << std::setprecision(2);
-        for (const auto& [k, v] : r.median_residual) std::cout << std::setw(11) << 1000 * v;
-        std::cout << "\n";
-        frames += r.frames;
-        seconds += r.seconds;
-      }
-      std::cout << std::setprecision(0) << frames << " frames in " << std::setprecision(2) << seconds << " s ("
-                << std::setprecision(0) << frames / seconds << " frames/s on one core)\n";
-      std::cout << "wrote " << e.config.references.path << ": " << robot.sequences.size() << " robot references\n";
+      retarget_and_write(e, human);
       return 0;
     }
     if (track->parsed()) {

@@ -8,6 +8,7 @@ plugins:
 references:
   path: runs/quickstart/benchmark.h5
 generate:
+  # source: human   # start from human references instead: see configs/quickstart_human.yaml
   seed: 7
   train: 0          # the quickstart only evaluates; training arrives with the learning issue
   s0: 12

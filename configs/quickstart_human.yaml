@@ -1,10 +1,11 @@
 # The quickstart from human references: the synthetic human hand (21 MANO keypoints, average adult
 # proportions) performs the benchmark's motions on its objects; retargeting turns its keypoints
 # into Allegro references; replay tracks them on every split. Nothing to download.
-#   dextrack generate configs/quickstart_human.yaml   # human keypoints -> retarget.input
-#   dextrack retarget configs/quickstart_human.yaml   # -> references.path (robot references)
+#   dextrack generate configs/quickstart_human.yaml   # human keypoints -> retarget.input, retargeted
+#                                                     # -> references.path (robot references)
 #   dextrack eval configs/quickstart_human.yaml
-# With your own human data, skip `generate`: import it (tools/import_*.py) to retarget.input.
+# With your own human data, skip `generate`: import it (tools/import_*.py) to retarget.input, then
+# `dextrack retarget configs/quickstart_human.yaml`.
 experiment: quickstart_human
 plugins:
   physics: dextrack.physics.mujoco

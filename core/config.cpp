@@ -134,7 +134,7 @@ template <class V>
 void visit(V& v, GenerateConfig& c) {
   v.key("source", c.source,
         "robot: robot references to references.path | human: the synthetic human hand's keypoints (same motions) "
-        "to retarget.input, for `dextrack retarget`",
+        "to retarget.input, then retargeted (retarget.*) into references.path",
         Choices{{"robot", "human"}});
   v.key("seed", c.seed, "the same seed gives the same file", Range{0, 4e9});
   v.key("train", c.train, "training sequences (seen categories and motions)", Range{0, 100000});

@@ -88,7 +88,7 @@ struct ReferencesConfig {
 
 // The synthetic benchmark (`dextrack generate`).
 struct GenerateConfig {
-  std::string source = "robot";  // robot: references.path | human: keypoints of the human skeleton, to retarget.input
+  std::string source = "robot";  // robot: references.path | human: the human hand's keypoints to retarget.input, retargeted to references.path
   unsigned seed = 1;
   unsigned train = 120, s0 = 30, s1 = 30, s2 = 30, s3 = 30;  // sequences per split
   unsigned instances_seen = 3;   // object instances per seen category (train, S0, S2)

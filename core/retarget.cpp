@@ -296,6 +296,8 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
       rep.seconds = r.seconds;
       rep.scale = o.scale;
       rep.max_penetration = *std::max_element(r.penetration.begin(), r.penetration.end());
+      rep.residuals = r.residuals;
+      rep.penetration = r.penetration;
       const std::size_t M = retargeter.correspondences();
       for (std::size_t j = 0; j < M; ++j) {
         std::vector<double> v;

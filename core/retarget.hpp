@@ -71,6 +71,8 @@ struct RetargetReport {
   std::vector<std::pair<int, double>> median_residual;  // (MANO keypoint, median distance m)
   double max_penetration = 0;                           // m, over the frames
   double scale = 1;                                     // the scale used
+  std::vector<double> residuals;    // frames x correspondences (m), in median_residual's order
+  std::vector<double> penetration;  // frames (m)
 };
 
 // Wrist (keypoint 0) to middle fingertip (keypoint 12) of the robot hand at its initial

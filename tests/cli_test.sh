@@ -188,8 +188,10 @@ grep -q "wrote runs/taco/robot.h5: 1 robot references" trt.log || fail "retarget
 printf 'experiment: synth\nreferences: {path: runs/synth/robot.h5}\nretarget: {input: runs/synth/human.h5, scale: 0}\ngenerate: {source: human, seed: 3, train: 0, s0: 1, s1: 0, s2: 1, s3: 0, instances_seen: 1, frames_min: 90, frames_max: 90}\nenv: {worlds: 2}\n' > synth.yaml
 "$dextrack" generate synth.yaml > sg.log 2>&1 || fail "generate human: $(cat sg.log)"
 grep -q "wrote runs/synth/human.h5: 2 human sequences" sg.log || fail "generate human output: $(cat sg.log)"
-[ ! -e runs/synth/robot.h5 ] || fail "generate.source human wrote robot references"
+grep -q "wrote runs/synth/robot.h5: 2 robot references" sg.log || fail "generate human retargets: $(cat sg.log)"
 "$dextrack" retarget synth.yaml > sr.log 2>&1 || fail "retarget synthetic human: $(cat sr.log)"
 grep -q "frames/s on one core" sr.log || fail "retarget summary: $(cat sr.log)"
+head -1 runs/synth/retarget_residuals.csv | grep -q "^sequence,frame,wrist_mm,.*,penetration_mm$" || fail "residuals csv"
+[ "$(wc -l < runs/synth/retarget_residuals.csv)" -eq 181 ] || fail "residuals csv rows: $(wc -l < runs/synth/retarget_residuals.csv)"
 "$dextrack" eval synth.yaml > se.log 2>&1 || fail "eval of the retargeted synthetic human: $(cat se.log)"
 echo "cli: all checks passed"
