@@ -63,6 +63,7 @@ find_package(Torch REQUIRED)  # only the learner plugins link it
 add_subdirectory(sdk)
 add_subdirectory(core)
 add_subdirectory(app)
+add_subdirectory(viewer)
 add_subdirectory(plugins/physics/mujoco)
 add_subdirectory(plugins/physics/ode)
 add_subdirectory(plugins/physics/bullet)

@@ -22,6 +22,7 @@
 #include "core/perturbation.hpp"
 #include "core/retarget.hpp"
 #include "core/human_source.hpp"
+#include "core/viewer.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
@@ -237,6 +238,13 @@ int main(int argc, char** argv) {
   flywheel->add_option("--demonstrations", demonstrations_from, "reuse this demonstrations file instead of mining");
   auto* features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
   features->add_option("config", config_path, "experiment YAML")->required();
+  auto* view = app.add_subcommand("view", "write RUN_DIR/viewer.html: a self-contained browser replay of an eval run");
+  std::string view_dir;
+  std::vector<std::string> view_sequences;
+  std::size_t view_max = 12;
+  view->add_option("run_dir", view_dir, "a run directory written by `dextrack eval`")->required();
+  view->add_option("--sequences", view_sequences, "sequences to include, by name (default: the first --max)");
+  view->add_option("--max", view_max, "how many sequences when --sequences is not given");
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
@@ -334,13 +342,16 @@ int main(int argc, char** argv) {
         std::cout << table.str() << "results in " << run_dir.string() << "/ (robustness.json, robustness.txt)\n";
         return 0;
       }
-      const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay);
+      const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
       dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
       dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
+      dt::write_run_recording(run_dir.string(), result, refs, sequences);
       std::ostringstream table;
       dt::print_metrics_table(result, table);
       dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
-      std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, metrics.json, metrics.txt)\n";
+      std::cout << table.str() << "results in " << run_dir.string()
+                << "/ (config.yaml, metrics.json, metrics.txt, rollouts.h5, references.h5; `dextrack view "
+                << run_dir.string() << "` replays them)\n";
       return 0;
     }
     if (sim2sim->parsed()) {
@@ -439,6 +450,18 @@ int main(int argc, char** argv) {
       dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
       std::cout << table.str() << "results in " << run_dir.string()
                 << "/ (demonstrations.h5, train.csv, best.ckpt, metrics.json, metrics.txt)\n";
+      return 0;
+    }
+    if (view->parsed()) {
+      const fs::path config_path_of_run = fs::path(view_dir) / "config.yaml";
+      if (!fs::exists(config_path_of_run))
+        throw dt::InputError(config_path_of_run.string() + ": missing; is " + view_dir + " a run directory of `dextrack eval`?");
+      const dt::Experiment e = load_experiment(config_path_of_run.string(), host, plugin_paths);
+      dt::ViewOptions options;
+      options.sequences = view_sequences;
+      options.max_sequences = view_max;
+      const std::string out = dt::write_viewer(e, view_dir, options);
+      std::cout << "wrote " << out << " (" << fs::file_size(out) / 1024 << " KiB, self-contained: open it in a browser)\n";
       return 0;
     }
     if (retarget->parsed()) {

@@ -20,7 +20,11 @@ PACKAGES=(
   catch2                                  # tests
   python3 python3-numpy python3-h5py      # tools/ importers and their tests
   python3-torch                           # unpickling TACO's hand poses (torch tensors)
+  chromium                                # the viewer's browser test (headless)
 )
+# The viewer is bundled with npm at build time. A machine may have Node.js and npm from elsewhere
+# (NodeSource); take Debian's only when there is no npm at all.
+command -v npm > /dev/null || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

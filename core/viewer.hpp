@@ -1,0 +1,41 @@
+// Recorded run data and the browser replay viewer. `dextrack eval` records what the controller did
+// (rollouts.h5: the achieved hand joints and object pose per frame, in the reference format) next
+// to the references it tracked (references.h5); `dextrack view RUN_DIR` turns them into one
+// self-contained HTML file (viewer/src/main.js bundled with three.js at build time). Only the
+// recorded data and the hand plugin's geometry are read, so a run from any engine or machine
+// views the same.
+//
+// The embedded JSON: {run, controller, hand, fps, table_height, fingertips: [names],
+//   hand_bodies: [[geom]...], sequences: [{name, split, success, frames, object_geoms: [geom],
+//   achieved: {bodies: T x B x 7, object: T x 7}, reference: {...}, contacts: T,
+//   errors: {object_cm: T, rotation_deg: T, fingertips_mm: T x F}}]}
+// with geom = {type, size: [3], pos: [3], quat: [w, x, y, z], mesh: [N x 3]} and poses
+// position + quaternion (w, x, y, z). `contacts` counts fingertips within 5 mm of the object's
+// surface (from the recorded states, not an engine's contact list).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/evaluate.hpp"
+#include "core/experiment.hpp"
+#include "core/reference.hpp"
+
+namespace dt {
+
+// Writes <run_dir>/rollouts.h5 and <run_dir>/references.h5 from a recorded evaluation.
+void write_run_recording(const std::string& run_dir, const EvalResult& result, const ReferenceSet& references,
+                         const std::vector<const Reference*>& sequences);
+
+struct ViewOptions {
+  std::vector<std::string> sequences;  // by name; [] = the first max_sequences
+  std::size_t max_sequences = 12;
+};
+
+// Writes <run_dir>/viewer.html; returns its path. Throws InputError naming a missing or corrupt file.
+std::string write_viewer(const Experiment& experiment, const std::string& run_dir, const ViewOptions& options = {});
+
+// Where the bundled viewer script is: <executable>/../share/dextrack/viewer.js, or $DEXTRACK_VIEWER_JS.
+std::string viewer_bundle_path();
+
+}  // namespace dt

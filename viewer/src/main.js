@@ -1,0 +1,193 @@
+// The dextrack replay viewer: the hand and object of recorded rollouts, the reference as a
+// translucent ghost, a timeline, play/pause and speed, per-frame errors; a second sequence can be
+// shown beside the first. Reads the JSON that `dextrack view` embeds (core/viewer.cpp documents
+// it); bundled with three.js at build time, so the page needs no network.
+import * as THREE from 'three';
+import { ConvexGeometry } from 'three/examples/jsm/geometries/ConvexGeometry.js';
+
+const errors = [];
+window.addEventListener('error', (e) => errors.push(String(e.message || e)));
+const consoleError = console.error;
+console.error = (...args) => { errors.push(args.join(' ')); consoleError(...args); };
+
+const data = JSON.parse(document.getElementById('dextrack-data').textContent);
+const GEOM = { SPHERE: 1, BOX: 2, CAPSULE: 3, CYLINDER: 4, CONVEX_MESH: 5 };
+const $ = (id) => document.getElementById(id);
+
+function fail(message) {
+  $('status').textContent = message;
+  $('status').className = 'error';
+  document.title = 'dextrack viewer: ' + message;
+  throw new Error(message);
+}
+if (!data.sequences || data.sequences.length === 0) fail('no sequences in this run (nothing to show)');
+
+// --- three.js scene ---------------------------------------------------------------------------
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(window.devicePixelRatio || 1);
+const view = $('view');
+view.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xf4f4f0);
+const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 10);
+camera.up.set(0, 0, 1);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
+const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+sun.position.set(0.6, -0.8, 1.5);
+scene.add(sun);
+const table = new THREE.Mesh(new THREE.PlaneGeometry(2, 2), new THREE.MeshLambertMaterial({ color: 0xd9d2c5 }));
+table.position.z = data.table_height;
+scene.add(table);
+
+function geometryOf(g) {
+  const [a, b, c] = g.size;
+  let geometry;
+  switch (g.type) {
+    case GEOM.SPHERE: return new THREE.SphereGeometry(a, 20, 14);
+    case GEOM.BOX: return new THREE.BoxGeometry(2 * a, 2 * b, 2 * c);
+    case GEOM.CAPSULE: geometry = new THREE.CapsuleGeometry(a, 2 * b, 6, 16); break;
+    case GEOM.CYLINDER: geometry = new THREE.CylinderGeometry(a, a, 2 * b, 20); break;
+    case GEOM.CONVEX_MESH: {
+      const points = [];
+      for (let i = 0; i < g.mesh.length; i += 3) points.push(new THREE.Vector3(g.mesh[i], g.mesh[i + 1], g.mesh[i + 2]));
+      return new ConvexGeometry(points);
+    }
+    default: fail('unknown geometry type ' + g.type);
+  }
+  geometry.rotateX(Math.PI / 2);  // three.js capsules and cylinders run along y, ours along z
+  return geometry;
+}
+
+// One body of geoms; `ghost` makes it translucent.
+function makeBody(geoms, color, ghost) {
+  const group = new THREE.Group();
+  const material = new THREE.MeshLambertMaterial({ color, transparent: ghost, opacity: ghost ? 0.28 : 1, depthWrite: !ghost });
+  for (const g of geoms) {
+    const mesh = new THREE.Mesh(geometryOf(g), material);
+    mesh.position.set(...g.pos);
+    mesh.quaternion.set(g.quat[1], g.quat[2], g.quat[3], g.quat[0]);
+    group.add(mesh);
+  }
+  return group;
+}
+
+// A sequence on screen: achieved hand and object, and their ghosts, offset along x.
+class Shown {
+  constructor(sequence, offset) {
+    this.s = sequence;
+    this.root = new THREE.Group();
+    this.root.position.x = offset;
+    this.hand = data.hand_bodies.map((geoms) => makeBody(geoms, 0x3b5b92, false));
+    this.ghost = data.hand_bodies.map((geoms) => makeBody(geoms, 0x2e9b5f, true));
+    this.object = makeBody(sequence.object_geoms, 0xd9822b, false);
+    this.objectGhost = makeBody(sequence.object_geoms, 0x2e9b5f, true);
+    for (const b of [...this.hand, ...this.ghost, this.object, this.objectGhost]) this.root.add(b);
+    scene.add(this.root);
+  }
+  dispose() { scene.remove(this.root); }
+  frames() { return this.s.frames; }
+  show(t) {
+    t = Math.min(t, this.s.frames - 1);
+    const place = (body, poses, i) => {
+      body.position.set(poses[7 * i], poses[7 * i + 1], poses[7 * i + 2]);
+      body.quaternion.set(poses[7 * i + 4], poses[7 * i + 5], poses[7 * i + 6], poses[7 * i + 3]);
+    };
+    const B = data.hand_bodies.length;
+    for (let b = 0; b < B; ++b) {
+      place(this.hand[b], this.s.achieved.bodies, t * B + b);
+      place(this.ghost[b], this.s.reference.bodies, t * B + b);
+    }
+    place(this.object, this.s.achieved.object, t);
+    place(this.objectGhost, this.s.reference.object, t);
+  }
+}
+
+// --- UI ----------------------------------------------------------------------------------------
+const first = $('sequence'), second = $('beside');
+data.sequences.forEach((s, i) => {
+  const label = `${s.name} (${s.split}${s.success ? ', success' : ''})`;
+  first.add(new Option(label, i));
+  second.add(new Option(label, i));
+});
+let shown = [];
+let frame = 0, playing = true, last = performance.now(), clock = 0;
+
+function select() {
+  for (const s of shown) s.dispose();
+  shown = [new Shown(data.sequences[+first.value], 0)];
+  if (second.value !== '') shown.push(new Shown(data.sequences[+second.value], 0.45));
+  const T = Math.max(...shown.map((s) => s.frames()));
+  $('timeline').max = T - 1;
+  frame = Math.min(frame, T - 1);
+  const center = new THREE.Vector3(shown.length > 1 ? 0.22 : 0, 0, data.table_height + 0.08);
+  camera.position.set(center.x + 0.55, center.y - 0.75, center.z + 0.45);
+  camera.lookAt(center);
+  setFrame(frame);
+}
+
+function setFrame(t) {
+  frame = t;
+  $('timeline').value = t;
+  for (const s of shown) s.show(t);
+  const s = shown[0].s, i = Math.min(t, s.frames - 1);
+  const tips = s.errors.fingertips_mm.slice(i * data.fingertips.length, (i + 1) * data.fingertips.length);
+  $('readout').textContent =
+    `frame ${t} / ${s.frames - 1}  (${(t / data.fps).toFixed(2)} s)   object ${s.errors.object_cm[i].toFixed(1)} cm, ` +
+    `${s.errors.rotation_deg[i].toFixed(1)} deg   fingertips ` +
+    tips.map((v, k) => `${data.fingertips[k]} ${v.toFixed(0)} mm`).join(', ') + `   contacts ${s.contacts[i]}`;
+  renderer.render(scene, camera);
+}
+
+function resize() {
+  const w = view.clientWidth || 960, h = view.clientHeight || 600;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+  renderer.render(scene, camera);
+}
+
+first.onchange = second.onchange = select;
+$('timeline').oninput = (e) => setFrame(+e.target.value);
+$('play').onclick = () => { playing = !playing; $('play').textContent = playing ? 'pause' : 'play'; };
+window.addEventListener('resize', resize);
+$('title').textContent = `${data.run} — ${data.controller}, ${data.hand}`;
+select();
+resize();
+
+function tick(now) {
+  const dt = (now - last) / 1000;
+  last = now;
+  if (playing) {
+    clock += dt * data.fps * +$('speed').value;
+    const step = Math.floor(clock);
+    clock -= step;
+    if (step > 0) setFrame((frame + step) % (+$('timeline').max + 1));
+  }
+  requestAnimationFrame(tick);
+}
+
+// --- self-test (viewer.html#selftest): the timeline moves the hand, and the picture changes ------
+function pixels() {
+  const gl = renderer.getContext();
+  const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight, out = new Uint8Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, out);
+  return out;
+}
+if (location.hash === '#selftest') {
+  playing = false;
+  const s = shown[0];
+  setFrame(0);
+  const before = pixels(), palm0 = s.hand[0].getWorldPosition(new THREE.Vector3());
+  let distinct = 0;
+  for (let i = 0; i < before.length; i += 4) if (before[i] !== before[0] || before[i + 1] !== before[1]) ++distinct;
+  setFrame(s.frames() - 1);
+  const after = pixels(), palm1 = s.hand[0].getWorldPosition(new THREE.Vector3());
+  let changed = 0;
+  for (let i = 0; i < before.length; ++i) if (before[i] !== after[i]) ++changed;
+  const moved = palm0.distanceTo(palm1) * 1000;
+  const ok = errors.length === 0 && moved > 1 && changed > 0 && distinct > 0;
+  document.title = `SELFTEST ${ok ? 'PASS' : 'FAIL'} moved=${moved.toFixed(1)}mm changed=${changed} ` +
+    `nonblank=${distinct} errors=${errors.length}${errors.length ? ': ' + errors.join(' | ') : ''}`;
+} else {
+  requestAnimationFrame(tick);
+}
