@@ -23,6 +23,7 @@
 #include "core/retarget.hpp"
 #include "core/human_source.hpp"
 #include "core/viewer.hpp"
+#include "core/report.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
@@ -339,7 +340,8 @@ int main(int argc, char** argv) {
         dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
         dt::write_file_atomic((run_dir / "robustness.json").string(), json.dump(2) + "\n");
         dt::write_file_atomic((run_dir / "robustness.txt").string(), table.str());
-        std::cout << table.str() << "results in " << run_dir.string() << "/ (robustness.json, robustness.txt)\n";
+        dt::write_report(run_dir.string());
+        std::cout << table.str() << "results in " << run_dir.string() << "/ (report.html, robustness.json, robustness.txt)\n";
         return 0;
       }
       const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
@@ -349,9 +351,10 @@ int main(int argc, char** argv) {
       std::ostringstream table;
       dt::print_metrics_table(result, table);
       dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
+      dt::write_viewer(e, run_dir.string());
+      dt::write_report(run_dir.string());
       std::cout << table.str() << "results in " << run_dir.string()
-                << "/ (config.yaml, metrics.json, metrics.txt, rollouts.h5, references.h5; `dextrack view "
-                << run_dir.string() << "` replays them)\n";
+                << "/ (report.html, viewer.html, metrics.json, metrics.txt, rollouts.h5, references.h5, config.yaml)\n";
       return 0;
     }
     if (sim2sim->parsed()) {
@@ -385,7 +388,8 @@ int main(int argc, char** argv) {
       dt::write_file_atomic((fs::path(run.run_dir) / "config.yaml").string(), dt::to_yaml(e.config));
       const dt::TrainResult r = dt::train_policy(e, refs, run);
       print_training(r, std::cout);
-      std::cout << "results in " << run.run_dir << "/ (config.yaml, train.csv, last.ckpt, best.ckpt)\n";
+      dt::write_report(run.run_dir);
+      std::cout << "results in " << run.run_dir << "/ (report.html, config.yaml, train.csv, last.ckpt, best.ckpt)\n";
       return 0;
     }
     if (features->parsed()) {
@@ -443,13 +447,17 @@ int main(int argc, char** argv) {
       const dt::TrackingEnv probe(e, refs, 1);
       auto learner = dt::load_policy(e, r.best_checkpoint, probe.observation_dim(), probe.dofs());
       dt::PolicyController controller(*learner, "flywheel stage 1 (best.ckpt)");
-      const dt::EvalResult result = dt::evaluate(e, refs, dt::select_splits(refs, e.config), controller);
+      const std::vector<const dt::Reference*> evaluated = dt::select_splits(refs, e.config);
+      const dt::EvalResult result = dt::evaluate(e, refs, evaluated, controller, /*record=*/true);
       dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
       std::ostringstream table;
       dt::print_metrics_table(result, table);
       dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
+      dt::write_run_recording(run_dir.string(), result, refs, evaluated);
+      dt::write_viewer(e, run_dir.string());
+      dt::write_report(run_dir.string());
       std::cout << table.str() << "results in " << run_dir.string()
-                << "/ (demonstrations.h5, train.csv, best.ckpt, metrics.json, metrics.txt)\n";
+                << "/ (report.html, viewer.html, demonstrations.h5, train.csv, best.ckpt, metrics.json, metrics.txt)\n";
       return 0;
     }
     if (view->parsed()) {

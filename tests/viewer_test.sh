@@ -31,6 +31,21 @@ title=$(run_page "$work/runs/v/viewer.html")
 echo "$title" | grep -q "SELFTEST PASS" || fail "viewer self-test: $title $(grep -i 'console\|uncaught' chromium.log | head -5)"
 if grep -q "Uncaught" chromium.log; then fail "console errors: $(grep Uncaught chromium.log | head -3)"; fi
 
+# The run report: tables and plots, in the same browser; a training run's report has its curves.
+[ -s runs/v/report.html ] || fail "eval wrote no report.html"
+grep -q "<a href=\"viewer.html\">" runs/v/report.html || fail "the report does not link the viewer"
+report_title() {
+  timeout 120 "$chromium" --headless --no-sandbox --enable-logging=stderr --v=0 --window-size=1200,900 \
+    --host-resolver-rules="MAP * ~NOTFOUND" --user-data-dir="$work/profile" --dump-dom "file://$1#selftest" \
+    2> report.log | grep -o "<title>[^<]*</title>" || true
+}
+title=$(report_title "$work/runs/v/report.html")
+echo "$title" | grep -q "REPORT PASS charts=1 drawn=1 errors=0" || fail "eval report: $title"
+printf 'experiment: t\nreferences: {path: runs/v/refs.h5}\nenv: {worlds: 2}\nlearner: {options: {hidden: "16", minibatch: 16, mini_epochs: 1, threads: 1}}\ntrain: {split: S0, iterations: 3, horizon: 4, validation_split: S2, validation_count: 1, eval_every: 1}\n' > t.yaml
+"$dextrack" train t.yaml > t.log 2>&1 || fail "train: $(cat t.log)"
+title=$(report_title "$work/runs/t/report.html")
+echo "$title" | grep -q "REPORT PASS charts=3 drawn=3 errors=0" || fail "training report: $title"
+
 # The same run, viewed with one named sequence and side-by-side choices, still passes.
 name=$("$dextrack" view runs/v --max 1 | sed -n 's/^wrote \(.*\) (.*/\1/p')
 [ "$name" = "runs/v/viewer.html" ] || fail "view --max: $name"

@@ -1,0 +1,157 @@
+#include "core/report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace dt {
+namespace fs = std::filesystem;
+namespace {
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  try {
+    return nlohmann::json::parse(read_text(path));
+  } catch (const nlohmann::json::exception& error) {
+    throw InputError(path.string() + ": not valid JSON (" + error.what() + ")");
+  }
+}
+
+std::string escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+std::string number(const nlohmann::json& v, int precision) {
+  if (!v.is_number()) return "-";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << v.get<double>();
+  return s.str();
+}
+
+// train.csv -> columns by name (NaN where a cell is empty or nan).
+nlohmann::json training_curves(const fs::path& path) {
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::stringstream hs(header);
+  for (std::string name; std::getline(hs, name, ',');) names.push_back(name);
+  nlohmann::json columns;
+  std::string line;
+  std::size_t row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    std::stringstream ls(line);
+    std::size_t k = 0;
+    for (std::string cell; std::getline(ls, cell, ',') && k < names.size(); ++k) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str()) throw InputError(path.string() + ":" + std::to_string(row) + ": '" + cell + "' in column " + names[k] + " is not a number");
+      columns[names[k]].push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json());
+    }
+    if (k != names.size()) throw InputError(path.string() + ":" + std::to_string(row) + ": expected " + std::to_string(names.size()) + " columns");
+  }
+  return columns;
+}
+
+}  // namespace
+
+std::string report_bundle_path() {
+  if (const char* env = std::getenv("DEXTRACK_REPORT_JS")) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return (exe.parent_path() / ".." / "share" / "dextrack" / "report.js").lexically_normal().string();
+}
+
+std::string write_report(const std::string& run_dir) {
+  const fs::path dir(run_dir);
+  const std::string bundle_path = report_bundle_path();
+  if (!fs::exists(bundle_path)) throw Error(bundle_path + ": the report bundle is missing (built by the CMake target viewer_bundle)");
+  nlohmann::json data;
+  std::ostringstream body;
+  body << "<h1>" << escape(dir.filename().string()) << "</h1>\n<p class=\"links\">";
+  for (const char* f : {"viewer.html", "metrics.json", "metrics.txt", "train.csv", "robustness.txt", "config.yaml"})
+    if (fs::exists(dir / f)) body << "<a href=\"" << f << "\">" << f << "</a> ";
+  if (fs::exists(dir / "frames")) body << "<a href=\"frames/\">rendered frames</a> ";
+  body << "</p>\n";
+
+  if (fs::exists(dir / "metrics.json")) {
+    const nlohmann::json m = read_json(dir / "metrics.json");
+    body << "<h2>Metrics: " << escape(m.value("controller", std::string("?"))) << " on " << escape(m.value("physics", std::string("?")))
+         << ", " << escape(m.value("hand", std::string("?"))) << "</h2>\n<p>medians per split; success in %; references "
+         << escape(m.value("references", std::string("?"))) << "</p>\n<table><tr><th>split</th><th>sequences</th><th>R_err (rad)</th>"
+         << "<th>T_err (cm)</th><th>E_wrist</th><th>E_finger</th>";
+    const nlohmann::json thresholds = m.value("success_thresholds", nlohmann::json::array());
+    for (const auto& t : thresholds) body << "<th>success " << escape(t.get<std::string>()) << "</th>";
+    body << "</tr>\n";
+    data["thresholds"] = thresholds;
+    data["splits"] = nlohmann::json::array();
+    if (m.contains("splits"))
+      for (const auto& [split, s] : m["splits"].items()) {
+        body << "<tr><td>" << escape(split) << "</td><td>" << number(s.value("sequences", nlohmann::json()), 0) << "</td><td>"
+             << number(s.value("R_err_rad", nlohmann::json()), 4) << "</td><td>" << number(s.value("T_err_cm", nlohmann::json()), 2)
+             << "</td><td>" << number(s.value("E_wrist", nlohmann::json()), 4) << "</td><td>"
+             << number(s.value("E_finger", nlohmann::json()), 4) << "</td>";
+        nlohmann::json rates = s.value("success_percent", nlohmann::json::array());
+        for (const auto& r : rates) body << "<td>" << number(r, 2) << "</td>";
+        body << "</tr>\n";
+        data["splits"].push_back({{"split", split}, {"success", rates}});
+      }
+    body << "</table>\n";
+  }
+  if (fs::exists(dir / "robustness.txt"))
+    body << "<h2>Robustness</h2>\n<pre>" << escape(read_text(dir / "robustness.txt")) << "</pre>\n";
+  if (fs::exists(dir / "train.csv")) {
+    const nlohmann::json t = training_curves(dir / "train.csv");
+    for (const char* key : {"transitions", "mean_reward", "episode_success", "val_success", "policy_loss", "value_loss",
+                            "imitation_loss"})
+      if (!t.contains(key)) throw InputError((dir / "train.csv").string() + ": no column '" + key + "'");
+    data["training"] = t;
+    body << "<h2>Training</h2>\n<p>" << t["transitions"].size() << " iterations, "
+         << number(t["transitions"].back(), 0) << " transitions</p>\n";
+  }
+  body << "<h2>Plots</h2>\n<div id=\"plots\"></div>\n";
+  if (fs::exists(dir / "config.yaml"))
+    body << "<h2>Config</h2>\n<pre>" << escape(read_text(dir / "config.yaml")) << "</pre>\n";
+
+  std::string json = data.dump();
+  for (std::size_t p = 0; (p = json.find("</", p)) != std::string::npos; p += 3) json.replace(p, 2, "<\\/");
+  std::string script = read_text(bundle_path);
+  for (std::size_t p = 0; (p = script.find("</script", p)) != std::string::npos; p += 9) script.replace(p, 8, "<\\/script");
+  std::ostringstream html;
+  html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dextrack report: " << escape(dir.filename().string())
+       << "</title><style>\nbody{font:14px system-ui,sans-serif;margin:20px;color:#222;max-width:1200px}\n"
+          "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}\n"
+          "pre{background:#f4f4f0;padding:8px;overflow:auto;max-height:400px}figure{display:inline-block;margin:6px}\n"
+          ".links a{margin-right:12px}\n</style></head><body>\n"
+       << body.str() << "<script type=\"application/json\" id=\"dextrack-report\">" << json << "</script>\n<script>\n"
+       << script << "\n</script>\n</body></html>\n";
+  const std::string out = (dir / "report.html").string();
+  write_file_atomic(out, html.str());
+  return out;
+}
+
+}  // namespace dt
