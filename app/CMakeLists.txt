@@ -1,4 +1,10 @@
-add_executable(dextrack main.cpp)
-target_link_libraries(dextrack PRIVATE dextrack_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(dextrack main.cpp render.cpp)
+# render.cpp draws with MuJoCo on OSMesa: this binary's one GL backend (MuJoCo looks up
+# OSMesaGetProcAddress in the process).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+target_link_libraries(dextrack PRIVATE dextrack_core CLI11::CLI11 nlohmann_json::nlohmann_json mujoco::mujoco
+                      PkgConfig::OSMESA PkgConfig::PNG)
 dextrack_warnings(dextrack)
 install(TARGETS dextrack RUNTIME DESTINATION bin)

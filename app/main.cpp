@@ -24,6 +24,7 @@
 #include "core/human_source.hpp"
 #include "core/viewer.hpp"
 #include "core/report.hpp"
+#include "render.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
 #include "core/sim2sim.hpp"
@@ -246,6 +247,15 @@ int main(int argc, char** argv) {
   view->add_option("run_dir", view_dir, "a run directory written by `dextrack eval`")->required();
   view->add_option("--sequences", view_sequences, "sequences to include, by name (default: the first --max)");
   view->add_option("--max", view_max, "how many sequences when --sequences is not given");
+  auto* render = app.add_subcommand("render", "PNG frames, a contact sheet and an MP4 of a run's rollout or of a reference file");
+  std::string render_path, render_sequence_name;
+  std::vector<std::size_t> render_frames;
+  bool render_no_video = false;
+  render->add_option("path", render_path, "a run directory of `dextrack eval`, or a reference file (HDF5)")->required();
+  render->add_option("--sequence", render_sequence_name, "which sequence (default: the first)");
+  render->add_option("--frames", render_frames, "frames for the PNGs and the contact sheet (default: 6 evenly spaced)")
+      ->delimiter(',');
+  render->add_flag("--no-video", render_no_video, "skip the MP4");
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
@@ -458,6 +468,46 @@ int main(int argc, char** argv) {
       dt::write_report(run_dir.string());
       std::cout << table.str() << "results in " << run_dir.string()
                 << "/ (report.html, viewer.html, demonstrations.h5, train.csv, best.ckpt, metrics.json, metrics.txt)\n";
+      return 0;
+    }
+    if (render->parsed()) {
+      // A run directory: its rollout, the reference ghosted; a reference file: the reference alone.
+      const bool run = fs::is_directory(render_path);
+      dt::ExperimentConfig config;
+      if (run) {
+        const fs::path c = fs::path(render_path) / "config.yaml";
+        if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + render_path + " a run directory of `dextrack eval`?");
+        config = dt::load_config(c.string());
+      } else {
+        if (!fs::exists(render_path)) throw dt::InputError(render_path + ": no such run directory or reference file");
+        config.plugins.hand = dt::read_references(render_path, dt::ReadOptions{}).hand;
+      }
+      config.plugins.physics = dt::kRenderEngine;  // drawn by MuJoCo, whichever engine ran
+      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
+      for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
+      host.load_from(path);
+      const dt::Experiment e = dt::prepare_experiment(config, host);
+      dt::ReadOptions options;
+      options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
+      options.expected_hand = e.hand.plugin_name;
+      const auto read = [&](const std::string& file) {
+        if (!fs::exists(file)) throw dt::InputError(file + ": missing (written by `dextrack eval`)");
+        return dt::read_references(file, options);
+      };
+      const dt::ReferenceSet shown = read(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path);
+      const dt::ReferenceSet ghosts = run ? read((fs::path(render_path) / "references.h5").string()) : dt::ReferenceSet{};
+      if (shown.sequences.empty()) throw dt::InputError(render_path + ": holds no sequence");
+      const dt::Reference* s = render_sequence_name.empty() ? &shown.sequences.front() : shown.find(render_sequence_name);
+      if (!s) throw dt::InputError(render_path + ": no sequence '" + render_sequence_name + "'");
+      dt::RenderOptions ro;
+      ro.out_dir = run ? (fs::path(render_path) / "frames").string() : (fs::path(render_path).parent_path() / (fs::path(render_path).stem().string() + "_frames")).string();
+      ro.frames = render_frames;
+      ro.video = !render_no_video;
+      ro.fps = static_cast<int>(std::lround(options.fps));
+      const dt::RenderOutput out = dt::render_sequence(e, shown, *s, run ? ghosts.find(s->name) : nullptr, ro);
+      std::cout << "rendered '" << s->name << "': " << out.frames.size() << " frames in " << ro.out_dir << "/" << s->name
+                << "/, contact sheet " << out.contact_sheet << (out.video.empty() ? "" : ", video " + out.video) << "\n";
+      if (run) dt::write_report(render_path);  // links the frames
       return 0;
     }
     if (view->parsed()) {

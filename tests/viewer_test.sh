@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The replay viewer as a user gets it: eval records a run, `dextrack view` writes one HTML file,
+# Seeing a run, as a user gets it: eval records a run and writes its report, `dextrack view` writes one HTML file,
 # headless Chromium opens it (no network) and its self-test (viewer.html#selftest) checks that the
 # page raises no error, the timeline moves the hand and the picture is not blank and changes
-# between two frames. Broken run directories are refused naming the file.
+# between two frames; the report's plots draw; `dextrack render` writes PNG frames, a contact sheet
+# and an MP4 of any engine's rollout. Broken run directories are refused naming the file.
 # Usage: viewer_test.sh DEXTRACK_BINARY
 set -euo pipefail
 dextrack="$1"
@@ -45,6 +46,28 @@ printf 'experiment: t\nreferences: {path: runs/v/refs.h5}\nenv: {worlds: 2}\nlea
 "$dextrack" train t.yaml > t.log 2>&1 || fail "train: $(cat t.log)"
 title=$(report_title "$work/runs/t/report.html")
 echo "$title" | grep -q "REPORT PASS charts=3 drawn=3 errors=0" || fail "training report: $title"
+
+# Offscreen rendering (MuJoCo on OSMesa) of the recorded rollout, of a rollout made in another
+# engine (ODE: only the recorded states are drawn), and of a reference file.
+"$dextrack" render runs/v --frames 0,45,89 > r.log 2>&1 || fail "render: $(cat r.log)"
+seq=$(sed -n "s/^rendered '\([^']*\)'.*/\1/p" r.log)
+for f in frame_0000 frame_0045 frame_0089; do
+  head -c 8 "runs/v/frames/$seq/$f.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || fail "$f.png is not a PNG"
+done
+cmp -s "runs/v/frames/$seq/frame_0000.png" "runs/v/frames/$seq/frame_0089.png" && fail "frames 0 and 89 are the same picture"
+/usr/bin/python3 - "runs/v/frames/${seq}_contact_sheet.png" <<'PY' || fail "contact sheet size"
+import struct, sys
+data = open(sys.argv[1], "rb").read(24)
+w, h = struct.unpack(">II", data[16:24])
+sys.exit(0 if (w, h) == (3 * 480, 360) else 1)
+PY
+if command -v ffmpeg > /dev/null; then [ -s "runs/v/frames/$seq.mp4" ] || fail "no MP4 with ffmpeg present"; fi
+grep -q 'href="frames/"' runs/v/report.html || fail "the report does not link the rendered frames"
+printf 'experiment: vo\nplugins: {physics: dextrack.physics.ode}\nreferences: {path: runs/v/refs.h5}\nenv: {worlds: 3}\neval: {splits: [S2]}\n' > vo.yaml
+"$dextrack" eval vo.yaml > eo.log 2>&1 || fail "eval in ODE: $(cat eo.log)"
+"$dextrack" render runs/vo --frames 0,89 --no-video > ro.log 2>&1 || fail "render of an ODE rollout: $(cat ro.log)"
+"$dextrack" render runs/v/refs.h5 --frames 0,30 --no-video > rr.log 2>&1 || fail "render of a reference file: $(cat rr.log)"
+ls runs/v/refs_frames/*_contact_sheet.png > /dev/null || fail "no contact sheet of the reference file"
 
 # The same run, viewed with one named sequence and side-by-side choices, still passes.
 name=$("$dextrack" view runs/v --max 1 | sed -n 's/^wrote \(.*\) (.*/\1/p')
