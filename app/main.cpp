@@ -241,10 +241,12 @@ int main(int argc, char** argv) {
   auto* features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
   features->add_option("config", config_path, "experiment YAML")->required();
   auto* view = app.add_subcommand("view", "write RUN_DIR/viewer.html: a self-contained browser replay of an eval run");
-  std::string view_dir;
+  std::vector<std::string> view_dirs;
   std::vector<std::string> view_sequences;
   std::size_t view_max = 12;
-  view->add_option("run_dir", view_dir, "a run directory written by `dextrack eval`")->required();
+  std::string view_out;
+  view->add_option("run_dirs", view_dirs, "run directories of `dextrack eval` (several: methods side by side)")->required();
+  view->add_option("--out", view_out, "where to write the page (default: <first run_dir>/viewer.html)");
   view->add_option("--sequences", view_sequences, "sequences to include, by name (default: the first --max)");
   view->add_option("--max", view_max, "how many sequences when --sequences is not given");
   auto* render = app.add_subcommand("render", "PNG frames, a contact sheet and an MP4 of a run's rollout or of a reference file");
@@ -511,14 +513,25 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (view->parsed()) {
-      const fs::path config_path_of_run = fs::path(view_dir) / "config.yaml";
-      if (!fs::exists(config_path_of_run))
-        throw dt::InputError(config_path_of_run.string() + ": missing; is " + view_dir + " a run directory of `dextrack eval`?");
-      const dt::Experiment e = load_experiment(config_path_of_run.string(), host, plugin_paths);
+      std::vector<dt::ExperimentConfig> configs;
+      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
+      for (const std::string& dir : view_dirs) {
+        const fs::path c = fs::path(dir) / "config.yaml";
+        if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + dir + " a run directory of `dextrack eval`?");
+        configs.push_back(dt::load_config(c.string()));
+      }
+      for (const auto& p : dt::plugin_search_path(configs.front())) path.push_back(p);
+      host.load_from(path);
+      std::vector<dt::Experiment> experiments;
+      experiments.reserve(configs.size());
+      for (const dt::ExperimentConfig& c : configs) experiments.push_back(dt::prepare_experiment(c, host));
+      std::vector<dt::ViewedRun> runs;
+      for (std::size_t i = 0; i < view_dirs.size(); ++i) runs.push_back({&experiments[i], view_dirs[i]});
       dt::ViewOptions options;
       options.sequences = view_sequences;
       options.max_sequences = view_max;
-      const std::string out = dt::write_viewer(e, view_dir, options);
+      const std::string out =
+          dt::write_viewer(runs, options, view_out.empty() ? (fs::path(view_dirs.front()) / "viewer.html").string() : view_out);
       std::cout << "wrote " << out << " (" << fs::file_size(out) / 1024 << " KiB, self-contained: open it in a browser)\n";
       return 0;
     }

@@ -134,6 +134,8 @@ std::string write_report(const std::string& run_dir) {
          << number(t["transitions"].back(), 0) << " transitions</p>\n";
   }
   body << "<h2>Plots</h2>\n<div id=\"plots\"></div>\n";
+  for (const char* f : {"plots/training.svg", "plots/splits.svg", "plots/training.png", "plots/splits.png"})
+    if (fs::exists(dir / f)) body << "<p><img src=\"" << f << "\" style=\"max-width:100%\"></p>\n";  // tools/plot_run.py
   if (fs::exists(dir / "config.yaml"))
     body << "<h2>Config</h2>\n<pre>" << escape(read_text(dir / "config.yaml")) << "</pre>\n";
 

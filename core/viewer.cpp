@@ -98,7 +98,11 @@ std::string viewer_bundle_path() {
   return (exe.parent_path() / ".." / "share" / "dextrack" / "viewer.js").lexically_normal().string();
 }
 
-std::string write_viewer(const Experiment& e, const std::string& run_dir, const ViewOptions& options) {
+namespace {
+
+// One run's part of the page: its hand and its chosen sequences (appended to `sequences`).
+nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const ViewOptions& options, int run_index,
+                        nlohmann::json& sequences) {
   const fs::path dir(run_dir);
   const ReferenceSet refs = read_run_file((dir / "references.h5").string(), e);
   const ReferenceSet rollouts = read_run_file((dir / "rollouts.h5").string(), e);
@@ -112,12 +116,6 @@ std::string write_viewer(const Experiment& e, const std::string& run_dir, const 
       throw InputError(metrics_path.string() + ": not valid JSON (" + error.what() + ")");
     }
   }
-  const std::string bundle_path = viewer_bundle_path();
-  std::ifstream bundle_in(bundle_path);
-  if (!bundle_in) throw Error(bundle_path + ": the viewer bundle is missing (built by the CMake target viewer_bundle)");
-  std::stringstream bundle;
-  bundle << bundle_in.rdbuf();
-
   // Which sequences, in the file's order.
   std::vector<const Reference*> chosen;
   for (const std::string& name : options.sequences) {
@@ -136,11 +134,9 @@ std::string write_viewer(const Experiment& e, const std::string& run_dir, const 
         success[s["name"].get<std::string>()] = s["success"][0].get<bool>();
 
   nlohmann::json j;
-  j["run"] = run_dir;
+  j["dir"] = run_dir;
   j["controller"] = metrics.value("controller", std::string("unknown controller"));
   j["hand"] = e.hand.plugin_name;
-  j["fps"] = 1.0 / (e.scene.timestep_s * e.scene.substeps);
-  j["table_height"] = e.config.scene.table.height;
   std::vector<int> hand_bodies;
   for (std::size_t b = 0; b < e.scene.bodies.size(); ++b)
     if (e.scene.bodies[b].role == DT_BODY_HAND) hand_bodies.push_back(static_cast<int>(b));
@@ -160,6 +156,7 @@ std::string write_viewer(const Experiment& e, const std::string& run_dir, const 
     const ObjectSdf sdf(object);
     const std::size_t T = std::min(a->frames(), r->frames());
     nlohmann::json s;
+    s["run"] = run_index;
     s["name"] = a->name;
     s["split"] = a->split;
     s["success"] = success.count(a->name) ? success[a->name] : false;
@@ -192,8 +189,28 @@ std::string write_viewer(const Experiment& e, const std::string& run_dir, const 
     s["reference"] = {{"bodies", bodies_r}, {"object", object_r}};
     s["errors"] = {{"object_cm", object_cm}, {"rotation_deg", rotation_deg}, {"fingertips_mm", tips_mm}};
     s["contacts"] = contacts;
-    j["sequences"].push_back(s);
+    sequences.push_back(s);
   }
+  return j;
+}
+
+}  // namespace
+
+std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& options, const std::string& out) {
+  if (runs.empty()) throw Error("view: no run to show");
+  const std::string bundle_path = viewer_bundle_path();
+  std::ifstream bundle_in(bundle_path);
+  if (!bundle_in) throw Error(bundle_path + ": the viewer bundle is missing (built by the CMake target viewer_bundle)");
+  std::stringstream bundle;
+  bundle << bundle_in.rdbuf();
+  const Experiment& first = *runs.front().experiment;
+  nlohmann::json j;
+  j["fps"] = 1.0 / (first.scene.timestep_s * first.scene.substeps);
+  j["table_height"] = first.config.scene.table.height;
+  j["runs"] = nlohmann::json::array();
+  j["sequences"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    j["runs"].push_back(run_json(*runs[i].experiment, runs[i].dir, options, static_cast<int>(i), j["sequences"]));
 
   // Nothing in the data may close the script elements it sits in.
   std::string json = j.dump();
@@ -217,9 +234,12 @@ std::string write_viewer(const Experiment& e, const std::string& run_dir, const 
           "the reference. contacts: fingertips within 5 mm of the object's surface.</p>\n"
        << "<script type=\"application/json\" id=\"dextrack-data\">" << json << "</script>\n"
        << "<script>\n" << script << "\n</script>\n</body></html>\n";
-  const std::string out = (dir / "viewer.html").string();
   write_file_atomic(out, html.str());
   return out;
+}
+
+std::string write_viewer(const Experiment& e, const std::string& run_dir, const ViewOptions& options) {
+  return write_viewer({ViewedRun{&e, run_dir}}, options, (fs::path(run_dir) / "viewer.html").string());
 }
 
 }  // namespace dt

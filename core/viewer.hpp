@@ -5,8 +5,8 @@
 // recorded data and the hand plugin's geometry are read, so a run from any engine or machine
 // views the same.
 //
-// The embedded JSON: {run, controller, hand, fps, table_height, fingertips: [names],
-//   hand_bodies: [[geom]...], sequences: [{name, split, success, frames, object_geoms: [geom],
+// The embedded JSON: {fps, table_height, runs: [{dir, controller, hand, fingertips: [names],
+//   hand_bodies: [[geom]...]}], sequences: [{run, name, split, success, frames, object_geoms: [geom],
 //   achieved: {bodies: T x B x 7, object: T x 7}, reference: {...}, contacts: T,
 //   errors: {object_cm: T, rotation_deg: T, fingertips_mm: T x F}}]}
 // with geom = {type, size: [3], pos: [3], quat: [w, x, y, z], mesh: [N x 3]} and poses
@@ -34,6 +34,13 @@ struct ViewOptions {
 
 // Writes <run_dir>/viewer.html; returns its path. Throws InputError naming a missing or corrupt file.
 std::string write_viewer(const Experiment& experiment, const std::string& run_dir, const ViewOptions& options = {});
+
+// Several runs (methods) in one page at `out`: each run's sequences are selectable, side by side.
+struct ViewedRun {
+  const Experiment* experiment;
+  std::string dir;
+};
+std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& options, const std::string& out);
 
 // Where the bundled viewer script is: <executable>/../share/dextrack/viewer.js, or $DEXTRACK_VIEWER_JS.
 std::string viewer_bundle_path();

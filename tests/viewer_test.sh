@@ -7,6 +7,7 @@
 # Usage: viewer_test.sh DEXTRACK_BINARY
 set -euo pipefail
 dextrack="$1"
+tools="$(cd "$(dirname "$0")/../tools" && pwd)"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
@@ -68,6 +69,19 @@ printf 'experiment: vo\nplugins: {physics: dextrack.physics.ode}\nreferences: {p
 "$dextrack" render runs/vo --frames 0,89 --no-video > ro.log 2>&1 || fail "render of an ODE rollout: $(cat ro.log)"
 "$dextrack" render runs/v/refs.h5 --frames 0,30 --no-video > rr.log 2>&1 || fail "render of a reference file: $(cat rr.log)"
 ls runs/v/refs_frames/*_contact_sheet.png > /dev/null || fail "no contact sheet of the reference file"
+# Plots as files (Debian's matplotlib): training curves and per-split bars of two runs.
+/usr/bin/python3 "$tools/plot_run.py" runs/t runs/v --out plots > p.log 2>&1 || fail "plot_run: $(cat p.log)"
+for f in plots/training.svg plots/splits.svg; do grep -q "<svg" "$f" || fail "$f is not an SVG"; done
+cp -r runs/t runs/tbad && sed -i '3s/.*/3,x/' runs/tbad/train.csv
+set +e
+msg=$(/usr/bin/python3 "$tools/plot_run.py" runs/tbad 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "runs/tbad/train.csv:3: " || fail "broken train.csv: $msg"
+# Two runs (methods: MuJoCo and ODE here) in one page, side by side.
+"$dextrack" view runs/v runs/vo --out both.html > vb.log 2>&1 || fail "view of two runs: $(cat vb.log)"
+title=$(run_page "$work/both.html")
+echo "$title" | grep -q "SELFTEST PASS" || fail "two-run viewer self-test: $title"
+grep -q '"dir":"runs/vo"' both.html || fail "the two-run page lacks the second run"
 
 # The same run, viewed with one named sequence and side-by-side choices, still passes.
 name=$("$dextrack" view runs/v --max 1 | sed -n 's/^wrote \(.*\) (.*/\1/p')

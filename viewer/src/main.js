@@ -1,7 +1,8 @@
 // The dextrack replay viewer: the hand and object of recorded rollouts, the reference as a
-// translucent ghost, a timeline, play/pause and speed, per-frame errors; a second sequence can be
-// shown beside the first. Reads the JSON that `dextrack view` embeds (core/viewer.cpp documents
-// it); bundled with three.js at build time, so the page needs no network.
+// translucent ghost, a timeline, play/pause and speed, per-frame errors; a second sequence (of the
+// same run or of another run: another method) can be shown beside the first. Reads the JSON that
+// `dextrack view` embeds (core/viewer.cpp documents it); bundled with three.js at build time, so
+// the page needs no network.
 import * as THREE from 'three';
 import { ConvexGeometry } from 'three/examples/jsm/geometries/ConvexGeometry.js';
 
@@ -77,8 +78,9 @@ class Shown {
     this.s = sequence;
     this.root = new THREE.Group();
     this.root.position.x = offset;
-    this.hand = data.hand_bodies.map((geoms) => makeBody(geoms, 0x3b5b92, false));
-    this.ghost = data.hand_bodies.map((geoms) => makeBody(geoms, 0x2e9b5f, true));
+    this.run = data.runs[sequence.run];
+    this.hand = this.run.hand_bodies.map((geoms) => makeBody(geoms, 0x3b5b92, false));
+    this.ghost = this.run.hand_bodies.map((geoms) => makeBody(geoms, 0x2e9b5f, true));
     this.object = makeBody(sequence.object_geoms, 0xd9822b, false);
     this.objectGhost = makeBody(sequence.object_geoms, 0x2e9b5f, true);
     for (const b of [...this.hand, ...this.ghost, this.object, this.objectGhost]) this.root.add(b);
@@ -92,7 +94,7 @@ class Shown {
       body.position.set(poses[7 * i], poses[7 * i + 1], poses[7 * i + 2]);
       body.quaternion.set(poses[7 * i + 4], poses[7 * i + 5], poses[7 * i + 6], poses[7 * i + 3]);
     };
-    const B = data.hand_bodies.length;
+    const B = this.run.hand_bodies.length;
     for (let b = 0; b < B; ++b) {
       place(this.hand[b], this.s.achieved.bodies, t * B + b);
       place(this.ghost[b], this.s.reference.bodies, t * B + b);
@@ -105,7 +107,8 @@ class Shown {
 // --- UI ----------------------------------------------------------------------------------------
 const first = $('sequence'), second = $('beside');
 data.sequences.forEach((s, i) => {
-  const label = `${s.name} (${s.split}${s.success ? ', success' : ''})`;
+  const run = data.runs.length > 1 ? `${data.runs[s.run].controller}: ` : '';
+  const label = `${run}${s.name} (${s.split}${s.success ? ', success' : ''})`;
   first.add(new Option(label, i));
   second.add(new Option(label, i));
 });
@@ -129,12 +132,12 @@ function setFrame(t) {
   frame = t;
   $('timeline').value = t;
   for (const s of shown) s.show(t);
-  const s = shown[0].s, i = Math.min(t, s.frames - 1);
-  const tips = s.errors.fingertips_mm.slice(i * data.fingertips.length, (i + 1) * data.fingertips.length);
+  const s = shown[0].s, i = Math.min(t, s.frames - 1), names = shown[0].run.fingertips;
+  const tips = s.errors.fingertips_mm.slice(i * names.length, (i + 1) * names.length);
   $('readout').textContent =
     `frame ${t} / ${s.frames - 1}  (${(t / data.fps).toFixed(2)} s)   object ${s.errors.object_cm[i].toFixed(1)} cm, ` +
     `${s.errors.rotation_deg[i].toFixed(1)} deg   fingertips ` +
-    tips.map((v, k) => `${data.fingertips[k]} ${v.toFixed(0)} mm`).join(', ') + `   contacts ${s.contacts[i]}`;
+    tips.map((v, k) => `${names[k]} ${v.toFixed(0)} mm`).join(', ') + `   contacts ${s.contacts[i]}`;
   renderer.render(scene, camera);
 }
 
@@ -150,7 +153,7 @@ first.onchange = second.onchange = select;
 $('timeline').oninput = (e) => setFrame(+e.target.value);
 $('play').onclick = () => { playing = !playing; $('play').textContent = playing ? 'pause' : 'play'; };
 window.addEventListener('resize', resize);
-$('title').textContent = `${data.run} — ${data.controller}, ${data.hand}`;
+$('title').textContent = data.runs.map((r) => `${r.dir} — ${r.controller}, ${r.hand}`).join('; ');
 select();
 resize();
 
