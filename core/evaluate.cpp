@@ -68,7 +68,8 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
     for (std::size_t w = 0; w < B; ++w) {
       if (!busy[w] || !env.done(w)) continue;
       result.sequences.push_back(env.metrics(w));
-      if (record) result.trajectories[env.reference(w)->name] = {env.recorded_object(w), env.recorded_qpos(w)};
+      if (record) result.trajectories[env.reference(w)->name] = {env.recorded_object(w), env.recorded_qpos(w),
+                                                                    env.recorded_contacts(w)};
       ++finished;
       report(static_cast<long>(finished));
       busy[w] = next < sequences.size();

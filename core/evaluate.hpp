@@ -34,6 +34,7 @@ class ReplayController : public Controller {
 struct Trajectory {
   std::vector<double> object;  // frames x 7: position, quaternion w, x, y, z
   std::vector<double> qpos;    // frames x dofs
+  std::vector<double> contacts;  // frames: hand-object contacts the engine reported
 };
 
 struct EvalResult {

@@ -75,6 +75,7 @@ void write_references(const std::string& path, const ReferenceSet& set) {
     check("object_pos", r.object_pos.size(), 3);
     check("object_quat", r.object_quat.size(), 4);
     if (!r.mano.empty()) check("mano_keypoints", r.mano.size(), 63);
+    if (!r.contacts.empty()) check("contacts", r.contacts.size(), 1);
   }
   write_atomically(path, [&](hid_t file) {
     write_attr(file, "schema", std::string(kSchema));
@@ -111,6 +112,7 @@ void write_references(const std::string& path, const ReferenceSet& set) {
       write_dataset(g.get(), "object_pos", r.object_pos, {T, 3});
       write_dataset(g.get(), "object_quat", r.object_quat, {T, 4});
       if (!r.mano.empty()) write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3});
+      if (!r.contacts.empty()) write_dataset(g.get(), "contacts", r.contacts, {T});
     }
   });
 }
@@ -196,7 +198,9 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     r.mano = rd.dataset(g.get(), "mano_keypoints", {21, 3}, t4, where, human);
     if (human) T = t4;
     if (T < 2) rd.fail(where, "needs at least 2 frames");
-    if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T))
+    hsize_t t5 = 0;
+    r.contacts = rd.dataset(g.get(), "contacts", {}, t5, where, false);
+    if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T) || (!r.contacts.empty() && t5 != T))
       rd.fail(where, "datasets disagree on the number of frames (hand_qpos has " + std::to_string(T) + ")");
     for (hsize_t t = 0; t < T; ++t) {
       double* q = r.object_quat.data() + 4 * t;

@@ -22,6 +22,7 @@ struct Reference {
   std::vector<double> object_pos;   // frames x 3
   std::vector<double> object_quat;  // frames x 4 (w, x, y, z)
   std::vector<double> mano;         // frames x 21 x 3, or empty
+  std::vector<double> contacts;     // frames: hand-object contacts (recorded rollouts), or empty
 
   std::size_t frames() const { return dofs ? hand_qpos.size() / dofs : mano.size() / 63; }
   const double* qpos(std::size_t t) const { return hand_qpos.data() + t * dofs; }

@@ -28,7 +28,7 @@ struct TrackingEnv::Slot {
   Eigen::Vector3d palm = Eigen::Vector3d::Zero();
   MetricsAccumulator metrics;
   double episode_reward = 0;
-  std::vector<double> recorded_object, recorded_qpos;
+  std::vector<double> recorded_object, recorded_qpos, recorded_contacts;
   std::chrono::steady_clock::duration physics_time{}, step_time{};
 };
 
@@ -94,6 +94,7 @@ TrackingEnv::Timing TrackingEnv::timing() const {
 
 const std::vector<double>& TrackingEnv::recorded_object(std::size_t world) const { return slots_[world].recorded_object; }
 const std::vector<double>& TrackingEnv::recorded_qpos(std::size_t world) const { return slots_[world].recorded_qpos; }
+const std::vector<double>& TrackingEnv::recorded_contacts(std::size_t world) const { return slots_[world].recorded_contacts; }
 
 std::shared_ptr<PhysicsModel> TrackingEnv::model_for(const std::string& object_id) {
   auto it = models_.find(object_id);
@@ -129,9 +130,11 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   s.world->reset(s.reset_qpos, object);
   s.recorded_object.clear();
   s.recorded_qpos.clear();
+  s.recorded_contacts.clear();
   if (recording_) {
     s.recorded_object.reserve(7 * ref.frames());
     s.recorded_qpos.reserve(dofs_ * ref.frames());
+    s.recorded_contacts.reserve(ref.frames());
   }
   s.world->read(s.state, false);
   update_tips(s, true);
@@ -171,7 +174,7 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
   std::copy(action, action + dofs_, s.previous_action.begin());
   s.world->set_targets(s.target.data(), dofs_);
   s.world->step(substeps_);
-  s.world->read(s.state, false);
+  s.world->read(s.state, recording_);  // contacts only for the recording
   s.physics_time += std::chrono::steady_clock::now() - started;
   update_tips(s, false);
 
@@ -185,6 +188,10 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
   if (recording_) {
     s.recorded_object.insert(s.recorded_object.end(), s.state.object_pose, s.state.object_pose + 7);
     s.recorded_qpos.insert(s.recorded_qpos.end(), s.state.hand_qpos.begin(), s.state.hand_qpos.end());
+    const std::size_t held = std::min(s.state.contact_count, s.state.contacts.size());
+    int touching = 0;
+    for (std::size_t c = 0; c < held; ++c) touching += s.state.contacts[c].other_body == experiment_.scene.object_body;
+    s.recorded_contacts.push_back(touching);
   }
   s.t = next;
   s.done = s.t + 1 >= ref.frames() || (config_.early_termination && r.object_error >= config_.early_termination_distance);

@@ -91,6 +91,7 @@ class TrackingEnv {
   void set_recording(bool on) { recording_ = on; }
   const std::vector<double>& recorded_object(std::size_t world) const;
   const std::vector<double>& recorded_qpos(std::size_t world) const;
+  const std::vector<double>& recorded_contacts(std::size_t world) const;  // hand-object contacts per frame
 
  private:
   struct Slot;

@@ -83,6 +83,9 @@ void write_run_recording(const std::string& run_dir, const EvalResult& result, c
       a.object_quat.insert(a.object_quat.end(), o + 3, o + 7);
     }
     a.mano.clear();
+    a.contacts.assign(1, 0.0);  // the reset frame, before any step
+    a.contacts.insert(a.contacts.end(), tr.contacts.begin(), tr.contacts.end());
+    if (a.contacts.size() != T) a.contacts.clear();  // not recorded
     achieved.sequences.push_back(std::move(a));
   }
   achieved.objects = tracked.objects;
@@ -183,12 +186,14 @@ nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const V
         tips_mm.push_back(round4(1000 * (ta - tr).norm()));
         touching += sdf(Eigen::Vector3d(oa.rotation.conjugate() * (ta - oa.position))) < kTouching;
       }
-      contacts.push_back(touching);
+      contacts.push_back(a->contacts.empty() ? touching : static_cast<int>(a->contacts[t]));
     }
     s["achieved"] = {{"bodies", bodies_a}, {"object", object_a}};
     s["reference"] = {{"bodies", bodies_r}, {"object", object_r}};
     s["errors"] = {{"object_cm", object_cm}, {"rotation_deg", rotation_deg}, {"fingertips_mm", tips_mm}};
     s["contacts"] = contacts;
+    s["contacts_source"] = a->contacts.empty() ? "fingertips within 5 mm of the object's surface"
+                                               : "hand-object contact points reported by the engine";
     sequences.push_back(s);
   }
   return j;
@@ -231,7 +236,7 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
           "<input id=\"timeline\" type=\"range\" min=\"0\" max=\"0\" value=\"0\"></div>\n"
           "<div id=\"readout\"></div><div id=\"status\"></div><div id=\"view\"></div>\n"
           "<p style=\"padding:0 10px;color:#666\">blue: the hand as tracked, orange: the object; green and translucent: "
-          "the reference. contacts: fingertips within 5 mm of the object's surface.</p>\n"
+          "the reference. contacts: <span id=\"contacts-source\"></span>.</p>\n"
        << "<script type=\"application/json\" id=\"dextrack-data\">" << json << "</script>\n"
        << "<script>\n" << script << "\n</script>\n</body></html>\n";
   write_file_atomic(out, html.str());

@@ -10,8 +10,9 @@
 //   achieved: {bodies: T x B x 7, object: T x 7}, reference: {...}, contacts: T,
 //   errors: {object_cm: T, rotation_deg: T, fingertips_mm: T x F}}]}
 // with geom = {type, size: [3], pos: [3], quat: [w, x, y, z], mesh: [N x 3]} and poses
-// position + quaternion (w, x, y, z). `contacts` counts fingertips within 5 mm of the object's
-// surface (from the recorded states, not an engine's contact list).
+// position + quaternion (w, x, y, z). `contacts` counts the hand-object contact points the engine
+// reported (recorded by eval), or, for rollouts recorded without them, the fingertips within 5 mm
+// of the object's surface; `contacts_source` says which.
 #pragma once
 
 #include <string>

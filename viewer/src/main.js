@@ -138,6 +138,7 @@ function setFrame(t) {
     `frame ${t} / ${s.frames - 1}  (${(t / data.fps).toFixed(2)} s)   object ${s.errors.object_cm[i].toFixed(1)} cm, ` +
     `${s.errors.rotation_deg[i].toFixed(1)} deg   fingertips ` +
     tips.map((v, k) => `${names[k]} ${v.toFixed(0)} mm`).join(', ') + `   contacts ${s.contacts[i]}`;
+  $('contacts-source').textContent = s.contacts_source;
   renderer.render(scene, camera);
 }
 
