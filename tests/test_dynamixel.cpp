@@ -83,3 +83,60 @@ TEST_CASE("Dynamixel ticks: the LEAP hand's sim-to-motor offset puts sim 0 at 20
   CHECK(dx::radians_from_ticks(1024, pi) == Approx(-pi / 2));
   for (double a : {-1.0, 0.3, 1.9}) CHECK(dx::radians_from_ticks(dx::ticks_from_radians(a, pi), pi) == Approx(a).margin(1e-3));
 }
+
+// --- a hand's motors on a simulated bus (a pseudo-terminal served like the LEAP hand's 16 motors) --
+
+#include "plugins/robots/leap_dynamixel/dynamixel_bus.hpp"
+
+namespace {
+
+std::vector<std::uint8_t> leap_ids() {
+  std::vector<std::uint8_t> ids;
+  for (std::uint8_t i = 0; i < 16; ++i) ids.push_back(i);
+  return ids;
+}
+
+}  // namespace
+
+TEST_CASE("Dynamixel bus: ping, torque, goals and positions through a pseudo-terminal", "[dynamixel]") {
+  dx::SimulatedBus sim(leap_ids());
+  dx::MotorBus bus(sim.path(), 4000000, leap_ids(), std::chrono::milliseconds(100));
+  bus.ping_all();
+  bus.torque(true);
+  std::vector<std::int32_t> goals;
+  for (int i = 0; i < 16; ++i) goals.push_back(2048 + 10 * i);
+  bus.write_goals(goals);
+  const std::vector<std::int32_t> read = bus.read_positions();  // ideal motors: at their goals
+  CHECK(read == goals);
+  CHECK(sim.torque(15));
+  // What went over the wire: 16 pings, the torque and goal sync writes, the sync read, byte for byte.
+  const std::vector<dx::Bytes> wire = sim.written();
+  REQUIRE(wire.size() == 16 + 3);
+  CHECK(wire[0] == dx::ping(0));
+  CHECK(wire[16] == dx::sync_write(dx::kTorqueEnable, 1, leap_ids(), std::vector<std::int32_t>(16, 1)));
+  CHECK(wire[17] == dx::sync_write(dx::kGoalPosition, 4, leap_ids(), goals));
+  CHECK(wire[18] == dx::sync_read(dx::kPresentPosition, 4, leap_ids()));
+}
+
+TEST_CASE("Dynamixel bus: a missing motor, a timeout, a corrupt answer and a vanished device are errors", "[dynamixel]") {
+  const auto timeout = std::chrono::milliseconds(30);
+  {
+    dx::SimulatedBus sim({0, 1, 2});
+    dx::MotorBus bus(sim.path(), 4000000, {0, 1, 7}, timeout);
+    CHECK_THROWS_WITH(bus.ping_all(), Catch::Contains("motor 7 does not answer a ping"));
+  }
+  dx::SimulatedBus sim(leap_ids());
+  dx::MotorBus bus(sim.path(), 4000000, leap_ids(), timeout);
+  bus.read_positions();
+  sim.inject(dx::SimulatedBus::Fault::silent);
+  const auto start = std::chrono::steady_clock::now();
+  CHECK_THROWS_WITH(bus.read_positions(), Catch::Contains("no answer within 30 ms"));
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::milliseconds(500));
+  sim.inject(dx::SimulatedBus::Fault::corrupt);
+  CHECK_THROWS_WITH(bus.read_positions(), Catch::Contains("CRC mismatch"));
+  sim.inject(dx::SimulatedBus::Fault::none);
+  CHECK(bus.read_positions().size() == 16);  // recovers once the line is clean
+  sim.vanish();
+  CHECK_THROWS_WITH(bus.read_positions(), Catch::Contains("the device is gone"));
+  CHECK_THROWS_AS(dx::MotorBus("/nonexistent/ttyUSB9", 4000000, leap_ids(), timeout), dx::BusError);
+}
