@@ -71,9 +71,17 @@ void SerialPort::write(const Bytes& bytes) {
   }
 }
 
-void SerialPort::discard_input() {
+void SerialPort::discard_input(std::chrono::milliseconds quiet) {
+  // Late answers to an earlier, failed request may still be arriving: drop bytes until the line has
+  // been quiet for `quiet`, so they cannot pass for answers to the next one.
   pending_.clear();
-  tcflush(fd_, TCIFLUSH);
+  for (;;) {
+    pollfd p{fd_, POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(quiet.count()));
+    if (ready <= 0 || (p.revents & (POLLHUP | POLLERR | POLLNVAL))) return;
+    std::uint8_t buffer[512];
+    if (::read(fd_, buffer, sizeof(buffer)) <= 0) return;
+  }
 }
 
 Packet SerialPort::read_packet(std::chrono::milliseconds timeout) {
@@ -134,7 +142,8 @@ void MotorBus::torque(bool on) {
 }
 
 std::vector<std::int32_t> MotorBus::read_positions() {
-  port_.discard_input();
+  if (failed_) port_.discard_input(std::chrono::milliseconds(20));
+  failed_ = true;  // until this transaction completes
   port_.write(sync_read(kPresentPosition, kPositionBytes, ids_));
   std::vector<std::int32_t> ticks(ids_.size());
   for (std::size_t i = 0; i < ids_.size(); ++i) {
@@ -146,6 +155,7 @@ std::vector<std::int32_t> MotorBus::read_positions() {
       throw BusError("motor " + std::to_string(p.id) + ": " + std::to_string(p.parameters.size()) + " bytes of position");
     ticks[i] = le32(p.parameters, 0);
   }
+  failed_ = false;
   return ticks;
 }
 

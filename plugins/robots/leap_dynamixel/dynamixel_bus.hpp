@@ -30,7 +30,7 @@ class SerialPort {
   void write(const Bytes& bytes);
   // One packet, or BusError after `timeout`.
   Packet read_packet(std::chrono::milliseconds timeout);
-  void discard_input();
+  void discard_input(std::chrono::milliseconds quiet);
   const std::string& path() const { return path_; }
 
  private:
@@ -53,6 +53,7 @@ class MotorBus {
   SerialPort port_;
   std::vector<std::uint8_t> ids_;
   std::chrono::milliseconds timeout_;
+  bool failed_ = false;  // the last read failed: drain late answers before the next
 };
 
 // A simulated bus: a pseudo-terminal whose far end a thread serves like Dynamixel X-series motors
