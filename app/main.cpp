@@ -59,6 +59,19 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
 long g_seed_override = -1;
 std::string g_controller_override;  // eval --controller
 
+// Loads the plugins a config asks for (its search path and --plugin-path), then the experiment.
+void load_plugins(const dt::ExperimentConfig& config, dt::PluginHost& host, const std::vector<std::string>& extra_paths) {
+  std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
+  for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
+  host.load_from(path);
+}
+
+dt::Experiment prepare_with_plugins(const dt::ExperimentConfig& config, dt::PluginHost& host,
+                                    const std::vector<std::string>& extra_paths) {
+  load_plugins(config, host, extra_paths);
+  return dt::prepare_experiment(config, host);
+}
+
 dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& host,
                                const std::vector<std::string>& extra_paths) {
   dt::ExperimentConfig config = dt::load_config(config_path);
@@ -70,10 +83,7 @@ dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& h
     config.eval.controller = g_controller_override;
     config.run_dir += "_" + g_controller_override;  // keeps the configured controller's results
   }
-  std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
-  for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
-  host.load_from(path);
-  return dt::prepare_experiment(config, host);
+  return prepare_with_plugins(config, host, extra_paths);
 }
 
 // The eval stage's controller: replay, or a trained policy from its checkpoint.
@@ -371,9 +381,7 @@ int main(int argc, char** argv) {
     }
     if (sim2sim->parsed()) {
       const dt::ExperimentConfig config = dt::load_config(config_path);
-      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
-      for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
-      host.load_from(path);
+      load_plugins(config, host, plugin_paths);
       const dt::Sim2SimResult result = dt::run_sim2sim(config, host);
       std::ostringstream table;
       dt::print_sim2sim(result, table);
@@ -485,19 +493,11 @@ int main(int argc, char** argv) {
         config.plugins.hand = dt::read_references(render_path, dt::ReadOptions{}).hand;
       }
       config.plugins.physics = dt::kRenderEngine;  // drawn by MuJoCo, whichever engine ran
-      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
-      for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
-      host.load_from(path);
-      const dt::Experiment e = dt::prepare_experiment(config, host);
-      dt::ReadOptions options;
-      options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
-      options.expected_hand = e.hand.plugin_name;
-      const auto read = [&](const std::string& file) {
-        if (!fs::exists(file)) throw dt::InputError(file + ": missing (written by `dextrack eval`)");
-        return dt::read_references(file, options);
-      };
-      const dt::ReferenceSet shown = read(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path);
-      const dt::ReferenceSet ghosts = run ? read((fs::path(render_path) / "references.h5").string()) : dt::ReferenceSet{};
+      const dt::Experiment e = prepare_with_plugins(config, host, plugin_paths);
+      const dt::ReferenceSet shown =
+          dt::read_run_references(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path, e);
+      const dt::ReferenceSet ghosts =
+          run ? dt::read_run_references((fs::path(render_path) / "references.h5").string(), e) : dt::ReferenceSet{};
       if (shown.sequences.empty()) throw dt::InputError(render_path + ": holds no sequence");
       const dt::Reference* s = render_sequence_name.empty() ? &shown.sequences.front() : shown.find(render_sequence_name);
       if (!s) throw dt::InputError(render_path + ": no sequence '" + render_sequence_name + "'");
@@ -505,7 +505,7 @@ int main(int argc, char** argv) {
       ro.out_dir = run ? (fs::path(render_path) / "frames").string() : (fs::path(render_path).parent_path() / (fs::path(render_path).stem().string() + "_frames")).string();
       ro.frames = render_frames;
       ro.video = !render_no_video;
-      ro.fps = static_cast<int>(std::lround(options.fps));
+      ro.fps = static_cast<int>(std::lround(1.0 / (e.scene.timestep_s * e.scene.substeps)));
       const dt::RenderOutput out = dt::render_sequence(e, shown, *s, run ? ghosts.find(s->name) : nullptr, ro);
       std::cout << "rendered '" << s->name << "': " << out.frames.size() << " frames in " << ro.out_dir << "/" << s->name
                 << "/, contact sheet " << out.contact_sheet << (out.video.empty() ? "" : ", video " + out.video) << "\n";
@@ -514,14 +514,12 @@ int main(int argc, char** argv) {
     }
     if (view->parsed()) {
       std::vector<dt::ExperimentConfig> configs;
-      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
       for (const std::string& dir : view_dirs) {
         const fs::path c = fs::path(dir) / "config.yaml";
         if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + dir + " a run directory of `dextrack eval`?");
         configs.push_back(dt::load_config(c.string()));
       }
-      for (const auto& p : dt::plugin_search_path(configs.front())) path.push_back(p);
-      host.load_from(path);
+      load_plugins(configs.front(), host, plugin_paths);
       std::vector<dt::Experiment> experiments;
       experiments.reserve(configs.size());
       for (const dt::ExperimentConfig& c : configs) experiments.push_back(dt::prepare_experiment(c, host));

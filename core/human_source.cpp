@@ -111,12 +111,6 @@ double closure_of(const Reference& r, std::size_t t) {
   return total > 1e-12 ? std::clamp(done / total, 0.0, 1.0) : 1.0;
 }
 
-Pose object_pose(const Reference& r, std::size_t t) {
-  const double* p = r.object_pos.data() + 3 * t;
-  const double* q = r.object_quat.data() + 4 * t;
-  return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
-}
-
 }  // namespace
 
 std::vector<double> human_hand_keypoints(const double closure[5]) {
@@ -172,7 +166,7 @@ ReferenceSet human_references(const Experiment& e, const ReferenceSet& robot) {
       }
     const ObjectSdf sdf(robot.object(r.object_id));
     const WristFrame wg = placement.at(r.qpos(grasp));
-    const Pose object = object_pose(r, grasp);
+    const Pose object = r.object_pose(grasp);
     double curl[5];
     for (int k = 0; k < 5; ++k) {
       curl[k] = kUntouchedClosure;

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/page.hpp"
 
 namespace dt {
 namespace fs = std::filesystem;
@@ -20,14 +21,6 @@ std::string read_text(const fs::path& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  try {
-    return nlohmann::json::parse(read_text(path));
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(path.string() + ": not valid JSON (" + error.what() + ")");
-  }
 }
 
 std::string escape(const std::string& text) {
@@ -79,17 +72,9 @@ nlohmann::json training_curves(const fs::path& path) {
 
 }  // namespace
 
-std::string report_bundle_path() {
-  if (const char* env = std::getenv("DEXTRACK_REPORT_JS")) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return (exe.parent_path() / ".." / "share" / "dextrack" / "report.js").lexically_normal().string();
-}
-
 std::string write_report(const std::string& run_dir) {
   const fs::path dir(run_dir);
-  const std::string bundle_path = report_bundle_path();
-  if (!fs::exists(bundle_path)) throw Error(bundle_path + ": the report bundle is missing (built by the CMake target viewer_bundle)");
+  const std::string script = bundled_script("report.js", "DEXTRACK_REPORT_JS");
   nlohmann::json data;
   std::ostringstream body;
   body << "<h1>" << escape(dir.filename().string()) << "</h1>\n<p class=\"links\">";
@@ -99,7 +84,7 @@ std::string write_report(const std::string& run_dir) {
   body << "</p>\n";
 
   if (fs::exists(dir / "metrics.json")) {
-    const nlohmann::json m = read_json(dir / "metrics.json");
+    const nlohmann::json m = read_json_file((dir / "metrics.json").string());
     body << "<h2>Metrics: " << escape(m.value("controller", std::string("?"))) << " on " << escape(m.value("physics", std::string("?")))
          << ", " << escape(m.value("hand", std::string("?"))) << "</h2>\n<p>medians per split; success in %; references "
          << escape(m.value("references", std::string("?"))) << "</p>\n<table><tr><th>split</th><th>sequences</th><th>R_err (rad)</th>"
@@ -139,17 +124,13 @@ std::string write_report(const std::string& run_dir) {
   if (fs::exists(dir / "config.yaml"))
     body << "<h2>Config</h2>\n<pre>" << escape(read_text(dir / "config.yaml")) << "</pre>\n";
 
-  std::string json = data.dump();
-  for (std::size_t p = 0; (p = json.find("</", p)) != std::string::npos; p += 3) json.replace(p, 2, "<\\/");
-  std::string script = read_text(bundle_path);
-  for (std::size_t p = 0; (p = script.find("</script", p)) != std::string::npos; p += 9) script.replace(p, 8, "<\\/script");
   std::ostringstream html;
   html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dextrack report: " << escape(dir.filename().string())
        << "</title><style>\nbody{font:14px system-ui,sans-serif;margin:20px;color:#222;max-width:1200px}\n"
           "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}\n"
           "pre{background:#f4f4f0;padding:8px;overflow:auto;max-height:400px}figure{display:inline-block;margin:6px}\n"
           ".links a{margin-right:12px}\n</style></head><body>\n"
-       << body.str() << "<script type=\"application/json\" id=\"dextrack-report\">" << json << "</script>\n<script>\n"
+       << body.str() << "<script type=\"application/json\" id=\"dextrack-report\">" << inline_json(data) << "</script>\n<script>\n"
        << script << "\n</script>\n</body></html>\n";
   const std::string out = (dir / "report.html").string();
   write_file_atomic(out, html.str());

@@ -12,7 +12,4 @@ namespace dt {
 // Writes <run_dir>/report.html; returns its path. Throws InputError naming a corrupt input file.
 std::string write_report(const std::string& run_dir);
 
-// <executable>/../share/dextrack/report.js, or $DEXTRACK_REPORT_JS.
-std::string report_bundle_path();
-
 }  // namespace dt

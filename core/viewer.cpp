@@ -4,13 +4,13 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "core/object_sdf.hpp"
+#include "core/page.hpp"
 #include "core/scene_builder.hpp"
 
 namespace dt {
@@ -42,13 +42,9 @@ void push_pose(std::vector<double>& out, const Pose& p) {
   for (double v : {p.position.x(), p.position.y(), p.position.z(), q.w(), q.x(), q.y(), q.z()}) out.push_back(round4(v));
 }
 
-Pose object_at(const Reference& r, std::size_t t) {
-  const double* p = r.object_pos.data() + 3 * t;
-  const double* q = r.object_quat.data() + 4 * t;
-  return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
-}
+}  // namespace
 
-ReferenceSet read_run_file(const std::string& path, const Experiment& e) {
+ReferenceSet read_run_references(const std::string& path, const Experiment& e) {
   if (!fs::exists(path))
     throw InputError(path + ": missing (written by `dextrack eval`; run it on this run directory's config first)");
   ReadOptions options;
@@ -56,8 +52,6 @@ ReferenceSet read_run_file(const std::string& path, const Experiment& e) {
   options.expected_hand = e.hand.plugin_name;
   return read_references(path, options);
 }
-
-}  // namespace
 
 void write_run_recording(const std::string& run_dir, const EvalResult& result, const ReferenceSet& refs,
                          const std::vector<const Reference*>& sequences) {
@@ -94,12 +88,6 @@ void write_run_recording(const std::string& run_dir, const EvalResult& result, c
   write_references((fs::path(run_dir) / "rollouts.h5").string(), achieved);
 }
 
-std::string viewer_bundle_path() {
-  if (const char* env = std::getenv("DEXTRACK_VIEWER_JS")) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return (exe.parent_path() / ".." / "share" / "dextrack" / "viewer.js").lexically_normal().string();
-}
 
 namespace {
 
@@ -107,18 +95,10 @@ namespace {
 nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const ViewOptions& options, int run_index,
                         nlohmann::json& sequences) {
   const fs::path dir(run_dir);
-  const ReferenceSet refs = read_run_file((dir / "references.h5").string(), e);
-  const ReferenceSet rollouts = read_run_file((dir / "rollouts.h5").string(), e);
-  nlohmann::json metrics;
+  const ReferenceSet refs = read_run_references((dir / "references.h5").string(), e);
+  const ReferenceSet rollouts = read_run_references((dir / "rollouts.h5").string(), e);
   const fs::path metrics_path = dir / "metrics.json";
-  if (fs::exists(metrics_path)) {
-    std::ifstream in(metrics_path);
-    try {
-      in >> metrics;
-    } catch (const nlohmann::json::exception& error) {
-      throw InputError(metrics_path.string() + ": not valid JSON (" + error.what() + ")");
-    }
-  }
+  const nlohmann::json metrics = fs::exists(metrics_path) ? read_json_file(metrics_path.string()) : nlohmann::json();
   // Which sequences, in the file's order.
   std::vector<const Reference*> chosen;
   for (const std::string& name : options.sequences) {
@@ -169,7 +149,7 @@ nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const V
     std::vector<double> bodies_a, bodies_r, object_a, object_r, object_cm, rotation_deg, tips_mm;
     std::vector<int> contacts;
     for (std::size_t t = 0; t < T; ++t) {
-      const Pose oa = object_at(*a, t), orf = object_at(*r, t);
+      const Pose oa = a->object_pose(t), orf = r->object_pose(t);
       const std::vector<double> qa(a->qpos(t), a->qpos(t) + a->dofs), qr(r->qpos(t), r->qpos(t) + r->dofs);
       const std::vector<Pose> pa = forward_kinematics(scene, qa, &oa), pr = forward_kinematics(scene, qr, &orf);
       for (int b : hand_bodies) {
@@ -203,11 +183,6 @@ nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const V
 
 std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& options, const std::string& out) {
   if (runs.empty()) throw Error("view: no run to show");
-  const std::string bundle_path = viewer_bundle_path();
-  std::ifstream bundle_in(bundle_path);
-  if (!bundle_in) throw Error(bundle_path + ": the viewer bundle is missing (built by the CMake target viewer_bundle)");
-  std::stringstream bundle;
-  bundle << bundle_in.rdbuf();
   const Experiment& first = *runs.front().experiment;
   nlohmann::json j;
   j["fps"] = 1.0 / (first.scene.timestep_s * first.scene.substeps);
@@ -217,11 +192,6 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
   for (std::size_t i = 0; i < runs.size(); ++i)
     j["runs"].push_back(run_json(*runs[i].experiment, runs[i].dir, options, static_cast<int>(i), j["sequences"]));
 
-  // Nothing in the data may close the script elements it sits in.
-  std::string json = j.dump();
-  for (std::size_t p = 0; (p = json.find("</", p)) != std::string::npos; p += 3) json.replace(p, 2, "<\\/");
-  std::string script = bundle.str();
-  for (std::size_t p = 0; (p = script.find("</script", p)) != std::string::npos; p += 9) script.replace(p, 8, "<\\/script");
   std::ostringstream html;
   html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dextrack viewer</title><style>\n"
           "html,body{height:100%;overflow:hidden}body{margin:0;font:13px system-ui,sans-serif;background:#fafaf7;color:#222}\n"
@@ -237,8 +207,8 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
           "<div id=\"readout\"></div><div id=\"status\"></div><div id=\"view\"></div>\n"
           "<p style=\"padding:0 10px;color:#666\">blue: the hand as tracked, orange: the object; green and translucent: "
           "the reference. contacts: <span id=\"contacts-source\"></span>.</p>\n"
-       << "<script type=\"application/json\" id=\"dextrack-data\">" << json << "</script>\n"
-       << "<script>\n" << script << "\n</script>\n</body></html>\n";
+       << "<script type=\"application/json\" id=\"dextrack-data\">" << inline_json(j) << "</script>\n"
+       << "<script>\n" << bundled_script("viewer.js", "DEXTRACK_VIEWER_JS") << "\n</script>\n</body></html>\n";
   write_file_atomic(out, html.str());
   return out;
 }

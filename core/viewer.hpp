@@ -43,7 +43,8 @@ struct ViewedRun {
 };
 std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& options, const std::string& out);
 
-// Where the bundled viewer script is: <executable>/../share/dextrack/viewer.js, or $DEXTRACK_VIEWER_JS.
-std::string viewer_bundle_path();
+// A run directory's rollouts.h5 or references.h5, for the experiment's hand; InputError naming a
+// missing or corrupt file.
+ReferenceSet read_run_references(const std::string& path, const Experiment& experiment);
 
 }  // namespace dt

@@ -23,7 +23,7 @@ for f in rollouts.h5 references.h5 metrics.json config.yaml; do [ -s "runs/v/$f"
 grep -q "wrote runs/v/viewer.html" view.log || fail "view output: $(cat view.log)"
 grep -Eq '<(script|link|img)[^>]* (src|href)=' runs/v/viewer.html && fail "the viewer loads a resource from outside the file"
 
-run_page() {  # prints the page's title after its self-test
+run_page() {  # prints a page's title after its self-test (the viewer's or the report's)
   timeout 120 "$chromium" --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
     --enable-logging=stderr --v=0 --window-size=960,640 --host-resolver-rules="MAP * ~NOTFOUND" --virtual-time-budget=10000 \
     --user-data-dir="$work/profile" --dump-dom "file://$1#selftest" 2> chromium.log |
@@ -36,16 +36,11 @@ if grep -q "Uncaught" chromium.log; then fail "console errors: $(grep Uncaught c
 # The run report: tables and plots, in the same browser; a training run's report has its curves.
 [ -s runs/v/report.html ] || fail "eval wrote no report.html"
 grep -q "<a href=\"viewer.html\">" runs/v/report.html || fail "the report does not link the viewer"
-report_title() {
-  timeout 120 "$chromium" --headless --no-sandbox --enable-logging=stderr --v=0 --window-size=1200,900 \
-    --host-resolver-rules="MAP * ~NOTFOUND" --user-data-dir="$work/profile" --dump-dom "file://$1#selftest" \
-    2> report.log | grep -o "<title>[^<]*</title>" || true
-}
-title=$(report_title "$work/runs/v/report.html")
+title=$(run_page "$work/runs/v/report.html")
 echo "$title" | grep -q "REPORT PASS charts=1 drawn=1 errors=0" || fail "eval report: $title"
 printf 'experiment: t\nreferences: {path: runs/v/refs.h5}\nenv: {worlds: 2}\nlearner: {options: {hidden: "16", minibatch: 16, mini_epochs: 1, threads: 1}}\ntrain: {split: S0, iterations: 3, horizon: 4, validation_split: S2, validation_count: 1, eval_every: 1}\n' > t.yaml
 "$dextrack" train t.yaml > t.log 2>&1 || fail "train: $(cat t.log)"
-title=$(report_title "$work/runs/t/report.html")
+title=$(run_page "$work/runs/t/report.html")
 echo "$title" | grep -q "REPORT PASS charts=3 drawn=3 errors=0" || fail "training report: $title"
 
 # Offscreen rendering (MuJoCo on OSMesa) of the recorded rollout, of a rollout made in another

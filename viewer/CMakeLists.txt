@@ -15,20 +15,18 @@ add_custom_command(
   WORKING_DIRECTORY ${DEXTRACK_VIEWER_WORK}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
   COMMENT "viewer: npm ci (three.js, esbuild)")
-add_custom_command(
-  OUTPUT ${DEXTRACK_VIEWER_JS}
-  COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${DEXTRACK_VIEWER_WORK}/node_modules
-          ${DEXTRACK_VIEWER_WORK}/node_modules/.bin/esbuild ${CMAKE_CURRENT_SOURCE_DIR}/src/main.js --bundle
-          --format=iife --minify --log-level=warning --outfile=${DEXTRACK_VIEWER_JS}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.js ${DEXTRACK_VIEWER_WORK}/node_modules/.package-lock.json
-  COMMENT "viewer: bundling viewer.js")
-add_custom_command(
-  OUTPUT ${DEXTRACK_REPORT_JS}
-  COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${DEXTRACK_VIEWER_WORK}/node_modules
-          ${DEXTRACK_VIEWER_WORK}/node_modules/.bin/esbuild ${CMAKE_CURRENT_SOURCE_DIR}/src/report.js --bundle
-          --format=iife --minify --log-level=warning --outfile=${DEXTRACK_REPORT_JS}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/report.js ${DEXTRACK_VIEWER_WORK}/node_modules/.package-lock.json
-  COMMENT "viewer: bundling report.js")
+# One self-contained script per page: an entry in src/ bundled with what it imports.
+function(dextrack_bundle entry output)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${DEXTRACK_VIEWER_WORK}/node_modules
+            ${DEXTRACK_VIEWER_WORK}/node_modules/.bin/esbuild ${CMAKE_CURRENT_SOURCE_DIR}/src/${entry} --bundle
+            --format=iife --minify --log-level=warning --outfile=${output}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${entry} ${DEXTRACK_VIEWER_WORK}/node_modules/.package-lock.json
+    COMMENT "viewer: bundling ${entry}")
+endfunction()
+dextrack_bundle(main.js ${DEXTRACK_VIEWER_JS})
+dextrack_bundle(report.js ${DEXTRACK_REPORT_JS})
 add_custom_target(viewer_bundle ALL DEPENDS ${DEXTRACK_VIEWER_JS} ${DEXTRACK_REPORT_JS})
 install(FILES ${DEXTRACK_VIEWER_JS} ${DEXTRACK_REPORT_JS} DESTINATION share/dextrack)
 add_dependencies(dextrack viewer_bundle)  # `dextrack view` and every report inline these
