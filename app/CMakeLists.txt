@@ -1,4 +1,4 @@
-add_executable(dextrack main.cpp render.cpp)
+add_executable(dextrack main.cpp render.cpp deploy_cli.cpp)
 # render.cpp draws with MuJoCo on OSMesa: this binary's one GL backend (MuJoCo looks up
 # OSMesaGetProcAddress in the process).
 find_package(PkgConfig REQUIRED)

@@ -24,6 +24,7 @@
 #include "core/human_source.hpp"
 #include "core/viewer.hpp"
 #include "core/report.hpp"
+#include "deploy_cli.hpp"
 #include "render.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
@@ -268,6 +269,11 @@ int main(int argc, char** argv) {
   render->add_option("--frames", render_frames, "frames for the PNGs and the contact sheet (default: 6 evenly spaced)")
       ->delimiter(',');
   render->add_flag("--no-video", render_no_video, "skip the MP4");
+  auto* deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: simulated bus and perception");
+  deploy->add_option("config", config_path, "experiment YAML")->required();
+  bool dry_run = false;
+  deploy->add_flag("--dry-run", dry_run, "run against a simulated Dynamixel bus, the simulated arm and simulated perception");
+  deploy->add_option("--seed", seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
@@ -378,6 +384,12 @@ int main(int argc, char** argv) {
       std::cout << table.str() << "results in " << run_dir.string()
                 << "/ (report.html, viewer.html, metrics.json, metrics.txt, rollouts.h5, references.h5, config.yaml)\n";
       return 0;
+    }
+    if (deploy->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::ReferenceSet refs = dt::load_experiment_references(e);
+      ControllerChoice choice = make_controller(e, refs);
+      return dt::cli::deploy_command(e, *choice.controller, host, dry_run);
     }
     if (sim2sim->parsed()) {
       const dt::ExperimentConfig config = dt::load_config(config_path);

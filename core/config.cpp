@@ -281,6 +281,42 @@ void visit(V& v, FlywheelConfig& c) {
 }
 
 template <class V>
+void visit(V& v, DeployPluginConfig& c) {
+  v.key("plugin", c.plugin, "the plugin's name");
+  v.key("options", c.options, "options passed to the plugin as text");
+}
+
+template <class V>
+void visit(V& v, DeployConfig& c) {
+  v.section("robot", c.robot, "the robot plugin that drives the hand, e.g. {plugin: dextrack.robot.leap_dynamixel, "
+                              "options: {port: /dev/ttyUSB0}}");
+  v.section("arm", c.arm, "the robot plugin that carries the hand (the 6 wrist DoF); plugin '' = none");
+  v.key("wrist", c.wrist, "arm: the controller's wrist targets go to the arm (or a robot with wrist DoF) | "
+                          "fixed: the hand is mounted fixed, wrist targets are dropped",
+        Choices{{"arm", "fixed"}});
+  v.section("perception", c.perception, "the object pose source, e.g. dextrack.perception.udp {port: 5005}");
+  v.key("target", c.target, "what the real hand follows: sim_state: the sim-in-the-loop hand's state (DexTrack) | "
+                            "command: the controller's PD targets",
+        Choices{{"sim_state", "command"}});
+  v.key("rate_hz", c.rate_hz, "control rate", Range{1, 1000});
+  v.key("finger_max_velocity", c.finger_max_velocity, "host-enforced finger rate limit (rad/s)", Range{0, 100});
+  v.key("wrist_max_speed", c.wrist_max_speed, "host-enforced wrist translation rate limit (m/s)", Range{0, 100});
+  v.key("wrist_max_angular_speed", c.wrist_max_angular_speed, "host-enforced wrist rotation rate limit (rad/s)",
+        Range{0, 100});
+  v.key("watchdog_s", c.watchdog_s, "a cycle longer than this sends the robot to its safe state (s)", Range{1e-4, 10});
+  v.key("hold_after_s", c.hold_after_s, "no valid object pose for this long: hold the hand (s)", Range{0, 100});
+  v.key("abort_after_s", c.abort_after_s, "no valid object pose for this long: stop the sequence (s)", Range{0, 1000});
+  v.key("approach_s", c.approach_s, "time allowed to reach the first frame at the rate limits (s)", Range{0, 1000});
+  v.key("realtime", c.realtime, "pace the loop at rate_hz; false: a dry run as fast as it goes");
+  v.key("sequences", c.sequences, "references to deploy, by name; [] = the first `count` of eval.splits");
+  v.key("count", c.count, "how many", Range{1, 100000});
+  v.key("seed", c.seed, "seed of the simulated perception's noise", Range{0, 4e9});
+  v.key("sweep_position_noise", c.sweep_position_noise, "dry run robustness: perception position noise levels (m)");
+  v.key("sweep_latency", c.sweep_latency, "dry run robustness: perception latency levels (s)");
+  v.key("sweep_dropout", c.sweep_dropout, "dry run robustness: perception dropout probabilities");
+}
+
+template <class V>
 void visit(V& v, Sim2SimConfig& c) {
   v.key("engines", c.engines, "physics plugins that replay the same references (the first is the baseline)");
 }
@@ -303,6 +339,7 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("train", c.train, "the `train` stage: PPO (+ imitation) in the batched environment");
   v.section("flywheel", c.flywheel, "the `flywheel` stage 1: sample, mine demonstrations, train");
   v.section("features", c.features, "the `features` stage: object geometry features (PointNet autoencoder)");
+  v.section("deploy", c.deploy, "the `deploy` stage: the 60 Hz loop on a real (or, --dry-run, simulated) hand");
 }
 
 // ============================================================================================

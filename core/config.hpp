@@ -190,6 +190,32 @@ struct Sim2SimConfig {
   std::vector<std::string> engines{"dextrack.physics.mujoco", "dextrack.physics.bullet", "dextrack.physics.ode"};
 };
 
+struct DeployPluginConfig {
+  std::string plugin;
+  std::map<std::string, std::string> options;
+};
+
+struct DeployConfig {
+  DeployPluginConfig robot{"dextrack.robot.leap_dynamixel", {}};
+  DeployPluginConfig arm{"", {}};  // the robot that carries the hand (6 wrist DoF); '' = none
+  std::string wrist = "arm";         // arm: the wrist DoF go to the arm (or the robot) | fixed: dropped
+  DeployPluginConfig perception{"dextrack.perception.simulated", {}};
+  std::string target = "sim_state";  // sim_state: the sim-in-the-loop hand's state | command: the PD targets
+  double rate_hz = 60;
+  double finger_max_velocity = 8.0;  // rad/s, host-enforced
+  double wrist_max_speed = 1.0;      // m/s, host-enforced
+  double wrist_max_angular_speed = 4.0;  // rad/s, host-enforced
+  double watchdog_s = 0.05;     // a cycle longer than this sends the robot to its safe state
+  double hold_after_s = 0.25;   // no valid object pose for this long: hold the hand
+  double abort_after_s = 2.0;   // ... for this long: give up the sequence
+  double approach_s = 3.0;      // time allowed to move to the first frame at the rate limits
+  bool realtime = true;         // pace the loop at rate_hz (dry runs may run as fast as they can)
+  std::vector<std::string> sequences;  // by name; [] = the first `count` of eval.splits
+  unsigned count = 4;
+  unsigned seed = 1;                   // of the simulated perception's noise
+  std::vector<double> sweep_position_noise, sweep_latency, sweep_dropout;  // robustness levels (dry run)
+};
+
 struct ExperimentConfig {
   std::string experiment = "experiment";
   std::string run_dir;  // default runs/<experiment>
@@ -207,6 +233,7 @@ struct ExperimentConfig {
   TrainConfig train;
   FlywheelConfig flywheel;
   FeaturesConfig features;
+  DeployConfig deploy;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

@@ -4,7 +4,9 @@
 #include <dextrack/dt_encoder.h>
 #include <dextrack/dt_hand.h>
 #include <dextrack/dt_learner.h>
+#include <dextrack/dt_perception.h>
 #include <dextrack/dt_physics.h>
+#include <dextrack/dt_robot.h>
 
 #include <algorithm>
 #include <boost/dll/runtime_symbol_info.hpp>
@@ -63,8 +65,20 @@ const std::vector<RequiredFunction>& required_functions(dt_plugin_kind kind) {
       DT_REQUIRED(dt_encoder_vtable, destroy),    DT_REQUIRED(dt_encoder_vtable, train),
       DT_REQUIRED(dt_encoder_vtable, encode),     DT_REQUIRED(dt_encoder_vtable, reconstruct),
       DT_REQUIRED(dt_encoder_vtable, save),       DT_REQUIRED(dt_encoder_vtable, load)};
+  static const std::vector<RequiredFunction> perception = {
+      DT_REQUIRED(dt_perception_vtable, last_error), DT_REQUIRED(dt_perception_vtable, create),
+      DT_REQUIRED(dt_perception_vtable, destroy), DT_REQUIRED(dt_perception_vtable, poll)};
+  static const std::vector<RequiredFunction> robot = {
+      DT_REQUIRED(dt_robot_vtable, last_error), DT_REQUIRED(dt_robot_vtable, create),
+      DT_REQUIRED(dt_robot_vtable, destroy),    DT_REQUIRED(dt_robot_vtable, info),
+      DT_REQUIRED(dt_robot_vtable, configure),  DT_REQUIRED(dt_robot_vtable, activate),
+      DT_REQUIRED(dt_robot_vtable, deactivate), DT_REQUIRED(dt_robot_vtable, cleanup),
+      DT_REQUIRED(dt_robot_vtable, safe_stop),  DT_REQUIRED(dt_robot_vtable, read),
+      DT_REQUIRED(dt_robot_vtable, write)};
   static const std::vector<RequiredFunction> none;
   switch (kind) {
+    case DT_KIND_PERCEPTION: return perception;
+    case DT_KIND_ROBOT: return robot;
     case DT_KIND_ENCODER: return encoder;
     case DT_KIND_PHYSICS: return physics;
     case DT_KIND_HAND: return hand;
@@ -86,8 +100,10 @@ const std::vector<CapabilityFunction>& capability_functions(dt_plugin_kind kind)
       {DT_PHYSICS_CAP_SAVE_RESTORE, "save_state", offsetof(dt_physics_vtable, save_state)},
       {DT_PHYSICS_CAP_SAVE_RESTORE, "restore_state", offsetof(dt_physics_vtable, restore_state)},
       {DT_PHYSICS_CAP_EXPORT_NATIVE, "export_native", offsetof(dt_physics_vtable, export_native)}};
+  static const std::vector<CapabilityFunction> perception = {
+      {DT_PERCEPTION_CAP_NEEDS_TRUTH, "feed_truth", offsetof(dt_perception_vtable, feed_truth)}};
   static const std::vector<CapabilityFunction> none;
-  return kind == DT_KIND_PHYSICS ? physics : none;
+  return kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : none;
 }
 
 // A function pointer inside a vtable whose struct_size says how much of it the plugin filled.
@@ -115,6 +131,8 @@ const char* kind_name(dt_plugin_kind kind) {
     case DT_KIND_HAND: return "hand";
     case DT_KIND_LEARNER: return "learner";
     case DT_KIND_ENCODER: return "encoder";
+    case DT_KIND_PERCEPTION: return "perception";
+    case DT_KIND_ROBOT: return "robot";
     default: return "unknown";
   }
 }
@@ -129,8 +147,12 @@ std::string capability_names(dt_plugin_kind kind, uint64_t caps) {
       {DT_PHYSICS_CAP_BITWISE_RESTORE, "bitwise_restore"}};
   std::string out;
   uint64_t known = 0;
-  if (kind == DT_KIND_PHYSICS) {
-    for (const auto& [bit, name] : physics) {
+  static const std::vector<std::pair<uint64_t, const char*>> perception = {
+      {DT_PERCEPTION_CAP_NEEDS_TRUTH, "needs_truth"}};
+  static const std::vector<std::pair<uint64_t, const char*>> none;
+  const auto& names = kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : none;
+  {
+    for (const auto& [bit, name] : names) {
       known |= bit;
       if (caps & bit) out += (out.empty() ? "" : ",") + std::string(name);
     }
@@ -259,7 +281,7 @@ void PluginHost::load_library(const fs::path& path) {
       continue;
     }
     if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER &&
-        d.kind != DT_KIND_ENCODER) {
+        d.kind != DT_KIND_ENCODER && d.kind != DT_KIND_PERCEPTION && d.kind != DT_KIND_ROBOT) {
       refuse(path, name, "unknown plugin kind " + std::to_string(d.kind));
       continue;
     }

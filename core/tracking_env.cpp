@@ -29,6 +29,8 @@ struct TrackingEnv::Slot {
   MetricsAccumulator metrics;
   double episode_reward = 0;
   std::vector<double> recorded_object, recorded_qpos, recorded_contacts;
+  bool object_observed = false;  // observe_object(): the observation's object comes from outside
+  double observed_pose[7] = {0, 0, 0, 1, 0, 0, 0}, observed_velocity[6] = {0, 0, 0, 0, 0, 0};
   std::chrono::steady_clock::duration physics_time{}, step_time{};
 };
 
@@ -121,6 +123,7 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   s.t = frame;
   s.done = false;
   s.episode_reward = 0;
+  s.object_observed = false;
   s.metrics = MetricsAccumulator{};
   std::fill(s.cum.begin(), s.cum.end(), 0.0);
   std::fill(s.previous_action.begin(), s.previous_action.end(), 0.0);
@@ -230,11 +233,13 @@ void TrackingEnv::observe(Slot& s, double* o) const {
   put3(s.palm);
   for (int k = 3; k < 6; ++k) put(st.hand_qpos[static_cast<std::size_t>(k)]);
   for (std::size_t d = 0; d < dofs_; ++d) put(s.previous_action[d]);
-  const Pose object = pose_from7(st.object_pose);
+  const double* object_pose = s.object_observed ? s.observed_pose : st.object_pose;
+  const double* object_velocity = s.object_observed ? s.observed_velocity : st.object_velocity;
+  const Pose object = pose_from7(object_pose);
   put3(object.position);
   put4(object.rotation);
-  put3(Eigen::Vector3d(st.object_velocity[0], st.object_velocity[1], st.object_velocity[2]));
-  put3(0.2 * Eigen::Vector3d(st.object_velocity[3], st.object_velocity[4], st.object_velocity[5]));
+  put3(Eigen::Vector3d(object_velocity[0], object_velocity[1], object_velocity[2]));
+  put3(0.2 * Eigen::Vector3d(object_velocity[3], object_velocity[4], object_velocity[5]));
   put3(ref.object_pose(next).position - object.position);
   put3(Eigen::Vector3d(ref_next[0] - st.hand_qpos[0], ref_next[1] - st.hand_qpos[1], ref_next[2] - st.hand_qpos[2]));
   put4(quat_from_wrist_euler(ref_next[3], ref_next[4], ref_next[5]) *
@@ -243,6 +248,14 @@ void TrackingEnv::observe(Slot& s, double* o) const {
   for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d]);
   for (std::size_t d = 0; d < dofs_; ++d) put(s.cum[d]);
   for (std::size_t k = 0; k < feature_dim_; ++k) put(s.feature[k]);
+}
+
+void TrackingEnv::observe_object(std::size_t world, const double* pose7, const double* velocity6) {
+  Slot& s = slots_.at(world);
+  s.object_observed = true;
+  std::copy(pose7, pose7 + 7, s.observed_pose);
+  std::copy(velocity6, velocity6 + 6, s.observed_velocity);
+  if (s.reference) observe(s, observations_.data() + world * obs_dim_);
 }
 
 SequenceMetrics TrackingEnv::metrics(std::size_t world) const {

@@ -79,6 +79,9 @@ class TrackingEnv {
   const double* cumulative_residual(std::size_t world) const;
   const double* baseline(std::size_t world) const;  // frames x dofs
   const double* targets(std::size_t world) const;   // the PD targets of the last step
+  // Deployment: world i's observation shows this object state (a perception estimate: pose 7,
+  // velocity 6) instead of its simulated object's, until reset. Rewrites the current observation.
+  void observe_object(std::size_t world, const double* pose7, const double* velocity6);
 
   // CPU seconds spent in every world's physics and in the whole of its steps, since construction.
   struct Timing {

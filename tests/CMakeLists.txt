@@ -21,16 +21,14 @@ file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not
 
 add_executable(unit_tests
   test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
-  test_sdk_helper.cpp test_tracking.cpp test_dynamixel.cpp
-  ${PROJECT_SOURCE_DIR}/plugins/robots/leap_dynamixel/dynamixel_protocol.cpp
-  ${PROJECT_SOURCE_DIR}/plugins/robots/leap_dynamixel/dynamixel_bus.cpp)
-target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
+  test_sdk_helper.cpp test_tracking.cpp test_dynamixel.cpp test_deploy.cpp)
+target_link_libraries(unit_tests PRIVATE dextrack_core dextrack_dynamixel Catch2::Catch2 ${urdfdom_LIBRARIES})
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
   DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dextrack_warnings(unit_tests)
 add_dependencies(unit_tests dextrack_learner_ppo_il dextrack_encoder_pointnet_ae dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
-  fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
+  dextrack_robot_leap_dynamixel dextrack_robot_simulated_arm dextrack_perception fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
   fixture_good_hand fixture_bad_name)
 catch_discover_tests(unit_tests)
 

@@ -197,6 +197,11 @@ std::vector<Bytes> SimulatedBus::written() const {
   return written_;
 }
 
+void SimulatedBus::set_present(const std::vector<std::int32_t>& ticks) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (std::size_t i = 0; i < ids_.size() && i < ticks.size(); ++i) position_[ids_[i]] = ticks[i];
+}
+
 std::map<std::uint8_t, std::int32_t> SimulatedBus::goals() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return goal_;
@@ -244,7 +249,7 @@ void SimulatedBus::answer(const Packet& p) {
       if (address == kTorqueEnable) torque_[id] = v != 0;
       if (address == kGoalPosition) {
         goal_[id] = static_cast<std::int32_t>(v);
-        if (torque_[id]) position_[id] = goal_[id];  // ideal motors: there at once
+        if (torque_[id] && follow_goals_) position_[id] = goal_[id];  // ideal motors: there at once
       }
     }
   }

@@ -71,6 +71,11 @@ class SimulatedBus {
   void inject(Fault fault) { fault_ = fault; }
   void vanish();  // closes the device: the next read or write fails
 
+  // Ideal motors (the default) are at their goal at once; a dry run's simulated hand instead sets
+  // the present positions itself each cycle.
+  void follow_goals(bool on) { follow_goals_ = on; }
+  void set_present(const std::vector<std::int32_t>& ticks);  // one per id, in id order
+
   std::vector<Bytes> written() const;               // every instruction packet received, in order
   std::map<std::uint8_t, std::int32_t> goals() const;  // last goal position per id
   bool torque(std::uint8_t id) const;
@@ -85,6 +90,7 @@ class SimulatedBus {
   int master_ = -1;
   std::atomic<bool> stop_{false};
   std::atomic<Fault> fault_{Fault::none};
+  std::atomic<bool> follow_goals_{true};
   mutable std::mutex mutex_;
   std::vector<Bytes> written_;
   std::map<std::uint8_t, std::int32_t> position_, goal_;

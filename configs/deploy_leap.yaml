@@ -1,0 +1,50 @@
+# Deployment rehearsal on the LEAP hand: generate a small LEAP benchmark, train a generalist with
+# PPO (no features: perception gives a pose, not a point cloud), then `dextrack deploy --dry-run`
+# runs the 60 Hz loop against a simulated Dynamixel bus and simulated perception.
+experiment: deploy_leap
+plugins:
+  physics: dextrack.physics.mujoco
+  hand: dextrack.hand.leap
+references:
+  path: runs/deploy_leap/benchmark.h5
+generate:
+  seed: 21
+  train: 60
+  s0: 6
+  s1: 6
+  s2: 6
+  s3: 6
+  instances_seen: 2
+  instances_novel: 1
+env:
+  worlds: 32
+  threads: 2
+  reward:
+    object_rotation_weight: 1.0
+learner:
+  seed: 1
+  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0, minibatch: 1024}
+train:
+  mode: generalist
+  split: train
+  iterations: 800
+  horizon: 32
+  validation_split: train
+  validation_count: 16
+  eval_every: 25
+eval:
+  controller: policy
+  splits: [S0, S1, S2, S3]
+deploy:
+  robot:
+    plugin: dextrack.robot.leap_dynamixel
+    options: {port: /dev/ttyUSB0, baud: '4000000'}
+  arm:
+    plugin: dextrack.robot.simulated_arm   # the LEAP hand alone has no wrist DoF; a Franka plugin goes here
+  wrist: arm
+  perception:
+    plugin: dextrack.perception.udp        # FoundationPose (or any estimator) publishing datagrams
+    options: {port: '5005'}
+  target: sim_state
+  rate_hz: 60
+  count: 4

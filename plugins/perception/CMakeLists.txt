@@ -1,0 +1,1 @@
+dextrack_add_plugin(dextrack_perception perception_plugins.cpp)

@@ -1,0 +1,1 @@
+dextrack_add_plugin(dextrack_robot_simulated_arm simulated_arm_plugin.cpp)

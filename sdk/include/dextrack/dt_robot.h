@@ -1,0 +1,84 @@
+/* Robot plugin kind: a real (or simulated) hand, optionally on an arm, behind the lifecycle of
+ * ros2_control's hardware components:
+ *
+ *   unconfigured --configure--> inactive --activate--> active
+ *        ^  <--cleanup--  inactive  <--deactivate--  active
+ *   any --shutdown--> finalized;  a failed call in any state --> the host calls safe_stop
+ *
+ * configure opens the device and checks it (state readable from here on); activate enables the
+ * actuators (commands accepted only now); deactivate disables commanding and holds; safe_stop puts
+ * the hardware into its safe state (hold where it is, or torque off) after an error — it must be
+ * callable in any state and after a failed call. The host owns the state machine: it never calls
+ * write unless the robot is active, and it clamps every command to the joint limits and rate
+ * limits before write — a plugin need not trust nor re-check them, but may refuse out-of-range
+ * values with DT_ERROR_INVALID_ARGUMENT.
+ *
+ * Joints: the hand's finger joints in the hand plugin's DoF order, in the simulated hand's
+ * radians (the plugin converts to motor units with its offsets), then, when wrist_dof is 6, the
+ * floating base the controller drives (x, y, z in m, roll, pitch, yaw in rad, world frame) —
+ * the arm that carries the hand.
+ * Threading: one robot is used from one thread at a time.
+ */
+#ifndef DEXTRACK_DT_ROBOT_H
+#define DEXTRACK_DT_ROBOT_H
+
+#include "dt_abi.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct dt_robot dt_robot; /* opaque, owned by the plugin */
+
+#define DT_ROBOT_SPEC_VERSION 1u
+typedef struct dt_robot_spec {
+  uint32_t struct_size;
+  uint32_t struct_version;
+  /* The hand's hardware facts, from the hand plugin (dt_hand_description): */
+  uint32_t joint_count;        /* finger joints */
+  uint32_t reserved;
+  const int32_t* motor_ids;    /* joint_count ids, DoF order; null when the hand has none */
+  double motor_angle_offset_rad;
+  uint32_t option_count;
+  uint32_t reserved2;
+  const dt_option* options;    /* refused by name when unknown */
+} dt_robot_spec;
+
+#define DT_ROBOT_INFO_VERSION 1u
+typedef struct dt_robot_info {
+  uint32_t struct_size;
+  uint32_t struct_version;
+  uint32_t joint_count; /* finger joints it drives */
+  uint32_t wrist_dof;   /* 0: no arm (the wrist is fixed) | 6: it also drives the floating base */
+} dt_robot_info;
+
+#define DT_ROBOT_VTABLE_VERSION 1u
+typedef struct dt_robot_vtable {
+  uint32_t struct_size;
+  uint32_t struct_version;
+  /* REQUIRED. Message of the last failed call on this thread; never null. */
+  const char* (*last_error)(void);
+  /* REQUIRED. Checks the spec and options; touches no hardware. */
+  dt_status (*create)(const dt_robot_spec* spec, dt_robot** out);
+  /* REQUIRED. Releases the device (after safe_stop when it was active). */
+  void (*destroy)(dt_robot* robot);
+  /* REQUIRED. */
+  dt_status (*info)(dt_robot* robot, dt_robot_info* out);
+  /* REQUIRED. The lifecycle transitions (see above). */
+  dt_status (*configure)(dt_robot* robot);
+  dt_status (*activate)(dt_robot* robot);
+  dt_status (*deactivate)(dt_robot* robot);
+  dt_status (*cleanup)(dt_robot* robot);
+  /* REQUIRED. Best effort, any state; a plugin that cannot reach its device returns an error. */
+  dt_status (*safe_stop)(dt_robot* robot);
+  /* REQUIRED. Present positions: joint_count + wrist_dof values. Inactive or active. */
+  dt_status (*read)(dt_robot* robot, double* positions, uint32_t count);
+  /* REQUIRED. Position targets: joint_count + wrist_dof values. Active only. */
+  dt_status (*write)(dt_robot* robot, const double* targets, uint32_t count);
+} dt_robot_vtable;
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* DEXTRACK_DT_ROBOT_H */
