@@ -9,6 +9,7 @@
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/deploy.hpp"
+#include "core/progress.hpp"
 #include "core/report.hpp"
 #include "core/viewer.hpp"
 
@@ -126,6 +127,9 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
       {"position_noise", &c.sweep_position_noise}, {"latency", &c.sweep_latency}, {"dropout", &c.sweep_dropout}};
   bool swept = false;
   std::ostringstream robust;
+  long levels_total = 0, levels_done = 0;
+  for (const auto& sweep : sweeps) levels_total += dry_run ? static_cast<long>(sweep.second->size()) : 0;
+  Progress progress("robustness sweep", levels_total, "levels");
   for (const auto& [kind, levels] : sweeps) {
     if (!dry_run || levels->empty()) continue;
     if (!swept) {
@@ -149,12 +153,14 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
              << s.sequences << std::setw(11) << number(100 * s.translation_error, 2) << std::setw(8)
              << number(s.rotation_error, 3) << std::setw(8) << number(s.success_rate[0], 1) << std::setw(8)
              << number(s.success_rate[1], 1) << std::setw(8) << number(held_percent, 1) << std::setw(9) << stopped << "\n";
+      progress.update(++levels_done);
       json["robustness"].push_back({{"perception", kind}, {"level", level}, {"sequences", s.sequences},
                                     {"T_err_cm", 100 * s.translation_error}, {"R_err_rad", s.rotation_error},
                                     {"success_percent", s.success_rate}, {"held_percent", held_percent},
                                     {"stopped", stopped}});
     }
   }
+  if (levels_total > 0) progress.finish();
   table << robust.str();
 
   write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));

@@ -42,10 +42,10 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
   for (const auto& p : host.searched())
     out << "  " << p.string() << (fs::exists(p) ? "" : "  (does not exist)") << "\n";
   out << "\nLoaded plugins (" << host.plugins().size() << "):\n";
-  out << std::left << "  " << std::setw(30) << "NAME" << std::setw(9) << "KIND" << std::setw(9) << "VERSION"
+  out << std::left << "  " << std::setw(30) << "NAME" << std::setw(11) << "KIND" << std::setw(9) << "VERSION"
       << std::setw(6) << "ABI" << "CAPABILITIES\n";
   for (const auto& p : host.plugins()) {
-    out << "  " << std::setw(30) << p->name << std::setw(9) << dt::kind_name(p->kind) << std::setw(9) << p->version
+    out << "  " << std::setw(30) << p->name << std::setw(11) << dt::kind_name(p->kind) << std::setw(9) << p->version
         << std::setw(6) << dt::abi_text(p->abi_version) << dt::capability_names(p->kind, p->capabilities) << "\n"
         << "  " << std::setw(30) << "" << p->description << "  [" << p->path.filename().string() << "]\n";
   }

@@ -136,14 +136,24 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
                    std::to_string(control_dt) + " s: it sees another time step than in training");
 
   // --- the plugins (and, in a dry run, what stands in for the hardware) ---
-  std::unique_ptr<dx::SimulatedBus> bus;
+  std::string perception_plugin = c.perception.plugin;
+  std::map<std::string, std::string> perception_options = c.perception.options;
+  if (opt.dry_run && perception_plugin != kSimulatedPerception) perception_plugin = kSimulatedPerception, perception_options = {};
+  for (const auto& [k, v] : opt.perception_options) perception_options[k] = v;
+  Perception perception(host.get(perception_plugin, DT_KIND_PERCEPTION), perception_options, c.seed);
+  if (perception.needs_truth() && !opt.dry_run)
+    throw ConfigError(e.config.where("deploy.perception") + ": " + perception_plugin +
+                      " needs the true object pose, which only a dry run has (--dry-run)");
+  std::shared_ptr<dx::SimulatedBus> bus;
   std::map<std::string, std::string> robot_options = c.robot.options;
   if (opt.dry_run) {
     if (e.hand.motor_ids.empty())
       throw ConfigError(e.config.where("deploy.robot") + ": the dry run's simulated Dynamixel bus needs the hand's motor ids; " +
                         e.hand.plugin_name + " has none");
-    bus = std::make_unique<dx::SimulatedBus>(motor_ids(e.hand));
+    bus = opt.simulated_bus ? opt.simulated_bus : std::make_shared<dx::SimulatedBus>(motor_ids(e.hand));
     robot_options["port"] = bus->path();
+    // The simulated motors answer from a thread that shares the CPU with the loop: give them time.
+    if (!robot_options.count("timeout_ms")) robot_options["timeout_ms"] = "100";
   }
   Robot robot(host.get(c.robot.plugin, DT_KIND_ROBOT), e.hand, robot_options);
   std::unique_ptr<Robot> arm;
@@ -164,14 +174,6 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
   if (wrist_fixed)
     log::write(log::Level::warning, "deploy",
                "deploy.wrist is fixed: the controller's wrist targets are dropped (the hand stays where it is mounted)");
-  std::string perception_plugin = c.perception.plugin;
-  std::map<std::string, std::string> perception_options = c.perception.options;
-  if (opt.dry_run && perception_plugin != kSimulatedPerception) perception_plugin = kSimulatedPerception, perception_options = {};
-  for (const auto& [k, v] : opt.perception_options) perception_options[k] = v;
-  Perception perception(host.get(perception_plugin, DT_KIND_PERCEPTION), perception_options, c.seed);
-  if (perception.needs_truth() && !opt.dry_run)
-    throw ConfigError(e.config.where("deploy.perception") + ": " + perception_plugin +
-                      " needs the true object pose, which only a dry run has (--dry-run)");
 
   TrackingEnv filter(e, refs, 1);  // the sim-in-the-loop hand, with the training settings
   StandIn stand_in(e, refs);
@@ -301,7 +303,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     while (t + 1 < T) {
       const auto cycle_start = std::chrono::steady_clock::now();
       const double now = clock_s();
-      if (opt.before_cycle) opt.before_cycle(out.cycles, bus.get());
+      if (opt.before_cycle) opt.before_cycle(out.cycles);
       if (!read_all()) {
         out.stopped = "robot in its safe state: " + (robot.fault().empty() ? arm->fault() : robot.fault());
         out.fault_cycle = static_cast<long>(out.cycles);
@@ -328,9 +330,18 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
       }
       const bool hold = age > c.hold_after_s;
       if (!hold) {
-        filter.observe_object(0, tracker.pose(), tracker.velocity());
-        controller.act(filter.observations(), 1, filter.observation_dim(), action.data(), D);
-        filter.step(action.data());
+        try {
+          filter.observe_object(0, tracker.pose(), tracker.velocity());
+          controller.act(filter.observations(), 1, filter.observation_dim(), action.data(), D);
+          for (double a : action)
+            if (!std::isfinite(a)) throw Error("a non-finite action");
+          filter.step(action.data());
+        } catch (const std::exception& error) {  // a diverged simulation, a failing learner
+          safe_stop_all(std::string("the controller failed: ") + error.what());
+          out.stopped = robot.fault();
+          out.fault_cycle = static_cast<long>(out.cycles);
+          break;
+        }
         const double* wanted = c.target == "sim_state" ? filter.state(0).hand_qpos.data() : filter.targets(0);
         std::copy(wanted, wanted + D, want.begin());
         if (wrist_fixed) std::copy(limiter.last().begin(), limiter.last().begin() + 6, want.begin());
@@ -372,7 +383,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         trajectory.object.insert(trajectory.object.end(), object_now, object_now + 7);
         trajectory.qpos.insert(trajectory.qpos.end(), hand_now, hand_now + D);
         trajectory.contacts.push_back(bus ? stand_in.object_contacts() : 0);
-        progress.update(++frames_done);
+        if (opt.show_progress) progress.update(++frames_done);
       }
       const double cycle_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - cycle_start).count();
       const double row[13] = {static_cast<double>(cycle), now, static_cast<double>(t), hold ? 1.0 : 0.0,
@@ -423,7 +434,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     result.sequences.push_back(std::move(out));
     if (!result.sequences.back().stopped.empty() && robot.state() != RobotState::active) break;
   }
-  progress.finish();
+  if (opt.show_progress) progress.finish();
   result.robot_fault = !robot.fault().empty() ? robot.fault() : arm ? arm->fault() : "";
   if (robot.state() == RobotState::active) {
     robot.deactivate();

@@ -20,7 +20,9 @@
 // a fresh simulation and scored with the paper's metrics.
 #pragma once
 
+#include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,12 +33,19 @@
 
 namespace dt {
 
+namespace dynamixel {
+class SimulatedBus;
+}
+
 struct DeployOptions {
   bool dry_run = false;
   std::map<std::string, std::string> perception_options;  // override deploy.perception.options
   bool show_progress = true;
-  // Tests: called before every cycle with its index; may inject faults into the simulated bus.
-  std::function<void(std::size_t cycle, void* simulated_bus)> before_cycle;
+  // A dry run's bus (the hand's motor ids); null: the dry run makes its own. Tests keep it to
+  // inject faults and read what went over the wire.
+  std::shared_ptr<dynamixel::SimulatedBus> simulated_bus;
+  // Tests: called before every cycle of a sequence with its index.
+  std::function<void(std::size_t cycle)> before_cycle;
 };
 
 struct DeployedSequence {

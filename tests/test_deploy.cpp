@@ -1,1 +1,480 @@
+// Deployment: the host-enforced limits and lifecycle, the LEAP robot plugin over a simulated
+// Dynamixel bus (with faults), the perception sources, and the deploy loop's safety behaviour.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "core/deploy.hpp"
+#include "core/error.hpp"
+#include "core/perception.hpp"
+#include "core/reference_generator.hpp"
+#include "core/robot.hpp"
+#include "plugins/robots/leap_dynamixel/dynamixel_bus.hpp"
+#include "test_support.hpp"
+
+using Catch::Contains;
+namespace dx = dt::dynamixel;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string temp(const std::string& name) { return (fs::temp_directory_path() / name).string(); }
+
+dt::Experiment leap_experiment(const std::string& deploy = "", bool with_arm = true) {
+  const dt::ExperimentConfig c = dt::parse_config(
+      "experiment: deploy_test\n"
+      "plugins: {hand: dextrack.hand.leap}\n"
+      "generate: {seed: 5, train: 0, s0: 2, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
+      " frames_min: 100, frames_max: 110}\n"
+      "env: {worlds: 1, threads: 1}\n"
+      // Generous timeouts: the simulated bus answers from a thread of a possibly busy test machine.
+      "deploy: {realtime: false, count: 1, watchdog_s: 2.0,"
+      " robot: {plugin: dextrack.robot.leap_dynamixel, options: {timeout_ms: '200'}}" + std::string(with_arm ? ", arm: {plugin: dextrack.robot.simulated_arm}" : "") +
+          (deploy.empty() ? "" : ", " + deploy) + "}\n",
+      temp("deploy_test.yaml"));
+  return dt::prepare_experiment(c, dt::test::host());
+}
+
+const dt::ReferenceSet& leap_references() {
+  static const dt::ReferenceSet set = dt::generate_benchmark(leap_experiment());
+  return set;
+}
+
+std::vector<std::uint8_t> leap_ids() {
+  std::vector<std::uint8_t> ids;
+  for (std::uint8_t i = 0; i < 16; ++i) ids.push_back(i);
+  return ids;
+}
+
+std::map<std::string, std::string> port(const dx::SimulatedBus& bus) { return {{"port", bus.path()}, {"timeout_ms", "20"}}; }
+
+// Everything on the wire, once the bus's thread has taken what was sent (it reads the
+// pseudo-terminal on its own thread).
+std::vector<dx::Bytes> settled(const dx::SimulatedBus& bus) {
+  std::size_t seen = bus.written().size();
+  for (int quiet = 0; quiet < 3;) {
+    usleep(10000);
+    const std::size_t now = bus.written().size();
+    quiet = now == seen ? quiet + 1 : 0;
+    seen = now;
+  }
+  return bus.written();
+}
+
+// The goal-position sync writes on the wire, decoded: one vector of 16 ticks per packet.
+std::vector<std::vector<std::int32_t>> goal_writes(const dx::SimulatedBus& bus) {
+  std::vector<std::vector<std::int32_t>> out;
+  for (const dx::Bytes& b : settled(bus)) {
+    dx::Packet p;
+    dx::parse(b.data(), b.size(), p);
+    if (p.instruction != dx::kSyncWrite || (p.parameters[0] | (p.parameters[1] << 8)) != dx::kGoalPosition) continue;
+    std::vector<std::int32_t> ticks;
+    for (std::size_t at = 4; at + 5 <= p.parameters.size(); at += 5) {
+      std::uint32_t v = 0;
+      for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(p.parameters[at + 1 + static_cast<std::size_t>(k)]) << (8 * k);
+      ticks.push_back(static_cast<std::int32_t>(v));
+    }
+    out.push_back(ticks);
+  }
+  return out;
+}
+
+// A controller that throws the hand around: full-scale random actions, then NaN from `nan_from`.
+class WildController : public dt::Controller {
+ public:
+  explicit WildController(long nan_from = -1) : nan_from_(nan_from) {}
+  std::string name() const override { return "wild"; }
+  void act(const double*, std::size_t worlds, std::size_t, double* actions, std::size_t dofs) override {
+    std::uniform_int_distribution<int> sign(0, 1);
+    for (std::size_t i = 0; i < worlds * dofs; ++i)
+      actions[i] = (nan_from_ >= 0 && calls_ >= nan_from_) ? std::nan("") : (sign(rng_) ? 1.0 : -1.0);
+    ++calls_;
+  }
+
+ private:
+  std::mt19937 rng_{4};
+  long nan_from_, calls_ = 0;
+};
+
+std::vector<std::vector<double>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("command limits: every command stays inside the joint limits and the rate limit; NaN holds", "[deploy]") {
+  dt::CommandLimiter limiter({{-1, 0, -0.5}, {1, 2, 0.5}, {0.1, 0.05, 0.2}});
+  const double start[3] = {0, 1, 0};
+  limiter.reset(start);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> wild(-100, 100);
+  std::vector<double> previous(start, start + 3), out(3);
+  for (int k = 0; k < 2000; ++k) {
+    const double wanted[3] = {wild(rng), wild(rng), k % 7 == 0 ? 1e300 : wild(rng)};
+    REQUIRE(limiter.limit(wanted, out.data()));
+    for (std::size_t i = 0; i < 3; ++i) {
+      REQUIRE(out[i] >= limiter.limits().lower[i]);
+      REQUIRE(out[i] <= limiter.limits().upper[i]);
+      REQUIRE(std::abs(out[i] - previous[i]) <= limiter.limits().max_step[i] + 1e-12);
+    }
+    previous = out;
+  }
+  const double bad[3] = {0, std::nan(""), 0};
+  CHECK_FALSE(limiter.limit(bad, out.data()));
+  CHECK(out == previous);  // hold the last command
+  // Starting outside the limits, it walks back in at the rate limit rather than jumping.
+  const double outside[3] = {1.5, 1, 0};
+  limiter.reset(outside);
+  const double zero[3] = {0, 1, 0};
+  limiter.limit(zero, out.data());
+  CHECK(out[0] == Approx(1.4));
+}
+
+TEST_CASE("robot lifecycle: nothing reaches the bus before activate; the host refuses writes when inactive",
+          "[deploy][dynamixel]") {
+  const dt::Experiment e = leap_experiment();
+  dx::SimulatedBus bus(leap_ids());
+  dt::Robot robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, port(bus));
+  CHECK(robot.joint_count() == 16);
+  CHECK(robot.wrist_dof() == 0);
+  std::vector<double> q(16, 0.0);
+  CHECK_FALSE(robot.read(q.data()));  // unconfigured: nothing to read from
+  CHECK_THROWS_WITH(robot.write(q.data()), Contains("only sent to an active robot"));
+  CHECK_THROWS_WITH(robot.activate(), Contains("cannot activate when unconfigured"));
+  robot.configure();
+  REQUIRE(robot.read(q.data()));
+  for (double v : q) CHECK(v == Approx(0.0).margin(1e-5));  // 2048 ticks = sim 0 (offset 3.14159, not quite pi)
+  CHECK_THROWS_WITH(robot.write(q.data()), Contains("write when inactive"));
+  CHECK(goal_writes(bus).empty());
+  CHECK_FALSE(bus.torque(0));
+  robot.activate();
+  settled(bus);
+  CHECK(bus.torque(0));
+  q[1] = 0.5;
+  REQUIRE(robot.write(q.data()));
+  // The packet for that command, against bytes computed by hand: goal 2048 for every motor but
+  // motor 1 at 2048 + round(0.5 * 4096 / 2pi) = 2374 = 0x0946.
+  const dx::Bytes expected_params = [] {
+    dx::Bytes p{0x74, 0x00, 0x04, 0x00};
+    for (std::uint8_t id = 0; id < 16; ++id) {
+      const std::uint32_t v = id == 1 ? 0x0946 : 0x0800;
+      p.insert(p.end(), {id, static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8), 0, 0});
+    }
+    return p;
+  }();
+  CHECK(settled(bus).back() == dx::instruction_packet(dx::kBroadcastId, dx::kSyncWrite, expected_params));
+  CHECK(bus.goals().at(1) == 2374);
+  robot.deactivate();
+  CHECK_THROWS(robot.write(q.data()));
+  CHECK(goal_writes(bus).size() == 2);  // activate's hold, then the one command
+}
+
+TEST_CASE("robot faults: a timeout, a CRC error or a vanished device send it to its safe state at once",
+          "[deploy][dynamixel]") {
+  const dt::Experiment e = leap_experiment();
+  for (const auto fault : {dx::SimulatedBus::Fault::silent, dx::SimulatedBus::Fault::corrupt}) {
+    dx::SimulatedBus bus(leap_ids());
+    dt::Robot robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, port(bus));
+    robot.configure();
+    robot.activate();
+    std::vector<double> q(16, 0.1);
+    REQUIRE(robot.write(q.data()));
+    std::vector<double> read(16);
+    REQUIRE(robot.read(read.data()));
+    bus.inject(fault);
+    const std::size_t goals_before = goal_writes(bus).size();
+    CHECK_FALSE(robot.read(read.data()));
+    CHECK(robot.state() == dt::RobotState::fault);
+    CHECK_THAT(robot.fault(), Contains(fault == dx::SimulatedBus::Fault::silent ? "no answer" : "CRC mismatch"));
+    // The safe state holds the last position read (one goal write), then nothing more is sent.
+    const auto goals = goal_writes(bus);
+    REQUIRE(goals.size() == goals_before + 1);
+    CHECK(goals.back() == std::vector<std::int32_t>(16, dx::ticks_from_radians(0.1, e.hand.motor_angle_offset_rad)));
+    CHECK_THROWS(robot.write(q.data()));
+    CHECK(goal_writes(bus).size() == goals_before + 1);
+  }
+  dx::SimulatedBus bus(leap_ids());
+  dt::Robot robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, port(bus));
+  robot.configure();
+  robot.activate();
+  bus.vanish();
+  std::vector<double> q(16, 0.0);
+  CHECK_FALSE(robot.read(q.data()));  // every cycle starts with a read: the loss shows there
+  CHECK(robot.state() == dt::RobotState::fault);
+  CHECK_THAT(robot.fault(), Contains("the device is gone"));
+  CHECK_THROWS(robot.write(q.data()));
+  // Wrong options are refused by name before any hardware is touched.
+  CHECK_THROWS_WITH(dt::Robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand,
+                              {{"port", "/dev/null"}, {"speed", "1"}}),
+                    Contains("unknown option 'speed'"));
+  CHECK_THROWS_WITH(dt::Robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, {}),
+                    Contains("option port is required"));
+}
+
+TEST_CASE("simulated perception: latency, noise, dropouts, outliers and blackout as configured", "[deploy][perception]") {
+  const auto plugin = dt::test::host().get("dextrack.perception.simulated", DT_KIND_PERCEPTION);
+  const auto run = [&](const std::map<std::string, std::string>& options, int cycles,
+                       const std::function<void(double now, const double* truth, const dt_pose_estimate&)>& check) {
+    dt::Perception p(plugin, options, 7);
+    REQUIRE(p.needs_truth());
+    for (int k = 0; k < cycles; ++k) {
+      const double now = k / 60.0;
+      const double truth[7] = {now, 0, 0.1, 1, 0, 0, 0};  // moves 1 m/s along x
+      p.feed_truth(now, truth);
+      check(now, truth, p.poll(now));
+    }
+  };
+  int valid = 0;
+  run({{"latency", "0.05"}}, 60, [&](double now, const double*, const dt_pose_estimate& e) {
+    if (!e.valid) return;
+    ++valid;
+    CHECK(e.stamp_s == Approx(std::floor((now - 0.05) * 60 + 1e-6) / 60).margin(1e-9));  // 3 cycles old
+    CHECK(e.pose[0] == Approx(e.stamp_s).margin(1e-12));
+  });
+  CHECK(valid == 57);  // nothing in the first 3 cycles
+  double sum = 0, sum2 = 0;
+  int n = 0, outliers = 0;
+  run({{"position_noise", "0.01"}, {"outliers", "0.1"}, {"outlier_distance", "0.2"}}, 3000,
+      [&](double, const double* truth, const dt_pose_estimate& e) {
+        REQUIRE(e.valid);
+        const double dy = e.pose[1] - truth[1];
+        if (std::abs(e.pose[0] - truth[0]) > 0.1 || std::abs(dy) > 0.1 || std::abs(e.pose[2] - truth[2]) > 0.1) {
+          ++outliers;
+          return;
+        }
+        sum += dy, sum2 += dy * dy, ++n;
+      });
+  CHECK(std::sqrt(sum2 / n) == Approx(0.01).epsilon(0.1));
+  CHECK(outliers == Approx(300).margin(60));
+  int dropped = 0;
+  run({{"dropout", "0.3"}}, 3000, [&](double, const double*, const dt_pose_estimate& e) { dropped += !e.valid; });
+  CHECK(dropped == Approx(900).margin(100));
+  run({{"blackout_after", "0.5"}}, 60, [&](double now, const double*, const dt_pose_estimate& e) {
+    CHECK(e.valid == (now < 0.5));
+  });
+  CHECK_THROWS_WITH(dt::Perception(plugin, {{"noise", "1"}}, 1), Contains("unknown option 'noise'"));
+  CHECK_THROWS_WITH(dt::Perception(plugin, {{"dropout", "2"}}, 1), Contains("option dropout: expected a number in [0"));
+}
+
+TEST_CASE("UDP pose stream: datagrams in the documented format; the newest wins, malformed and stale are dropped",
+          "[deploy][perception]") {
+  // A free port: bind to 0, read it back, close, hand it to the plugin.
+  int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0);
+  socklen_t len = sizeof(a);
+  ::getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len);
+  const int port_number = ntohs(a.sin_port);
+  ::close(probe);
+  dt::Perception p(dt::test::host().get("dextrack.perception.udp", DT_KIND_PERCEPTION),
+                   {{"port", std::to_string(port_number)}}, 1);
+  CHECK_FALSE(p.needs_truth());
+  int sender = ::socket(AF_INET, SOCK_DGRAM, 0);
+  const auto send = [&](std::uint64_t sequence, double x, double age, std::uint16_t flags = 1, std::size_t size = 88,
+                        const char* magic = "DTPO") {
+    unsigned char d[96] = {};
+    std::memcpy(d, magic, 4);
+    const std::uint16_t version = 1;
+    std::memcpy(d + 4, &version, 2);
+    std::memcpy(d + 6, &flags, 2);
+    std::memcpy(d + 8, &sequence, 8);
+    const double values[9] = {age, x, 0.2, 0.3, 0, 0, 0, 2, 0.9};  // quaternion (0,0,0,2): normalised
+    std::memcpy(d + 16, values, sizeof(values));
+    REQUIRE(::sendto(sender, d, size, 0, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == static_cast<ssize_t>(size));
+  };
+  CHECK_FALSE(p.poll(0.0).valid);
+  send(1, 0.10, 0.03);
+  send(2, 0.11, 0.03);
+  send(9, 0.5, 0.0, 1, 80);            // too short
+  send(9, 0.5, 0.0, 1, 88, "XXXX");    // wrong magic
+  usleep(20000);
+  dt_pose_estimate e = p.poll(1.0);
+  REQUIRE(e.valid);
+  CHECK(e.sequence == 2);
+  CHECK(e.pose[0] == 0.11);
+  CHECK(e.stamp_s == Approx(0.97));
+  CHECK(e.pose[3] == 0.0);
+  CHECK(e.pose[6] == 1.0);
+  CHECK(e.confidence == 0.9);
+  send(1, 0.3, 0.0);  // older than what was seen: ignored
+  send(3, 0.4, 0.0, 0);  // the estimator lost the object
+  usleep(20000);
+  e = p.poll(1.1);
+  CHECK(e.sequence == 3);
+  CHECK_FALSE(e.valid);
+  ::close(sender);
+
+  // Velocities by finite differences between successive valid estimates.
+  dt::ObjectTracker tracker;
+  const double start[7] = {0, 0, 0, 1, 0, 0, 0};
+  tracker.reset(start, 0.0);
+  dt_pose_estimate m{};
+  m.valid = 1;
+  m.sequence = 1;
+  m.stamp_s = 0.1;
+  const double half = std::sqrt(0.5);
+  const double moved[7] = {0.02, 0, 0, half, 0, 0, half};  // 2 cm and 90 degrees about z in 0.1 s
+  std::copy(moved, moved + 7, m.pose);
+  REQUIRE(tracker.update(m));
+  CHECK(tracker.velocity()[0] == Approx(0.2));
+  CHECK(tracker.velocity()[5] == Approx(M_PI / 2 / 0.1));
+  CHECK_FALSE(tracker.update(m));  // a repeat
+  CHECK(tracker.age(0.35) == Approx(0.25));
+}
+
+TEST_CASE("deploy dry run: bus commands stay within joint and rate limits, even for a wild controller",
+          "[deploy]") {
+  const dt::Experiment e = leap_experiment("target: command, finger_max_velocity: 3.0");
+  const auto& refs = leap_references();
+  WildController wild;
+  dt::DeployOptions o;
+  o.dry_run = true;
+  o.show_progress = false;
+  o.simulated_bus = std::make_shared<dx::SimulatedBus>(leap_ids());
+  const dt::DeployResult r =
+      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), wild, dt::test::host(), temp("deploy_wild"), o);
+  const auto goals = goal_writes(*o.simulated_bus);  // everything on the wire: approach and sequence
+  REQUIRE(r.sequences.size() == 1);
+  const dt::DeployedSequence& s = r.sequences[0];
+  CHECK(s.stopped.empty());
+  CHECK(r.robot_fault.empty());
+  CHECK(s.cycles == refs.sequences[0].frames() - 1);
+  REQUIRE(goals.size() > 20);
+  const auto lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
+  const double tick = 1.0 / dx::kTicksPerRadian, step = 3.0 / 60.0;
+  double max_step = 0;
+  for (std::size_t k = 0; k < goals.size(); ++k)
+    for (std::size_t j = 0; j < 16; ++j) {
+      const double q = dx::radians_from_ticks(goals[k][j], e.hand.motor_angle_offset_rad);
+      REQUIRE(q >= lower[6 + j] - tick);
+      REQUIRE(q <= upper[6 + j] + tick);
+      if (k > 0) {
+        const double dq = std::abs(q - dx::radians_from_ticks(goals[k - 1][j], e.hand.motor_angle_offset_rad));
+        max_step = std::max(max_step, dq);
+        REQUIRE(dq <= step + 2 * tick);
+      }
+    }
+  CHECK(max_step > 0.5 * step);  // the controller did push against the limit
+  CHECK(s.max_command_excess <= 0.0);
+}
+
+TEST_CASE("deploy dry run: a bus fault mid-sequence stops commanding within the cycle and is reported", "[deploy]") {
+  const dt::Experiment e = leap_experiment();
+  const auto& refs = leap_references();
+  dt::ReplayController replay;
+  for (const auto fault : {dx::SimulatedBus::Fault::silent, dx::SimulatedBus::Fault::corrupt}) {
+    dt::DeployOptions o;
+    o.dry_run = true;
+    o.show_progress = false;
+    std::size_t goals_at_fault = 0;
+    const auto bus = o.simulated_bus = std::make_shared<dx::SimulatedBus>(leap_ids());
+    o.before_cycle = [&](std::size_t cycle) {
+      if (cycle == 20) {
+        bus->inject(fault);
+        goals_at_fault = goal_writes(*bus).size();
+      }
+    };
+    const dt::DeployResult r =
+        dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), replay, dt::test::host(), temp("deploy_fault"), o);
+    REQUIRE(r.sequences.size() == 1);
+    CHECK(r.sequences[0].fault_cycle == 20);
+    CHECK_THAT(r.sequences[0].stopped, Contains("safe state"));
+    CHECK_THAT(r.robot_fault, Contains(fault == dx::SimulatedBus::Fault::silent ? "no answer" : "CRC mismatch"));
+    CHECK(goal_writes(*bus).size() == goals_at_fault + 1);  // only the safe state's hold
+  }
+  // A controller that produces NaN: the safe state too, before anything non-finite is sent.
+  WildController nan_from_10(10);
+  dt::DeployOptions o;
+  o.dry_run = true;
+  o.show_progress = false;
+  const dt::DeployResult r = dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), nan_from_10,
+                                        dt::test::host(), temp("deploy_nan"), o);
+  CHECK(r.sequences[0].fault_cycle == 10);
+  CHECK_THAT(r.robot_fault, Contains("the controller"));
+}
+
+TEST_CASE("deploy dry run: losing perception holds the hand, then gives the sequence up", "[deploy]") {
+  const dt::Experiment e = leap_experiment("hold_after_s: 0.1, abort_after_s: 0.4");
+  const auto& refs = leap_references();
+  dt::ReplayController replay;
+  dt::DeployOptions o;
+  o.dry_run = true;
+  o.show_progress = false;
+  o.perception_options = {{"blackout_after", "0.5"}};  // seconds of the loop's clock, approach included
+  const dt::DeployResult r =
+      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), replay, dt::test::host(), temp("deploy_lost"), o);
+  const dt::DeployedSequence& s = r.sequences.at(0);
+  CHECK_THAT(s.stopped, Contains("no object pose for"));
+  CHECK(r.robot_fault.empty());  // holding is not a fault
+  CHECK(s.held_cycles >= 17);     // 0.1 s .. 0.4 s of lost perception at 60 Hz
+  CHECK(s.held_cycles <= 19);
+  // The log: while held, the command does not change.
+  const auto rows = read_csv(s.csv);
+  REQUIRE(rows.size() == s.cycles);
+  std::size_t held = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    if (rows[k][3] != 1.0) continue;
+    ++held;
+    for (std::size_t d = 0; d < 22; ++d) REQUIRE(rows[k][13 + d] == rows[k - 1][13 + d]);
+  }
+  CHECK(held == s.held_cycles);
+}
+
+TEST_CASE("deploy dry run: clean perception reproduces eval; the log replays to the same score; wrist config",
+          "[deploy]") {
+  const dt::Experiment e = leap_experiment("target: command, finger_max_velocity: 100, wrist_max_speed: 100, wrist_max_angular_speed: 100");
+  const auto& refs = leap_references();
+  dt::ReplayController replay;
+  dt::DeployOptions o;
+  o.dry_run = true;
+  o.show_progress = false;
+  const auto sequences = dt::select_deploy_sequences(refs, e.config);
+  const dt::DeployResult r = dt::deploy(e, refs, sequences, replay, dt::test::host(), temp("deploy_clean"), o);
+  const dt::EvalResult ev = dt::evaluate(e, refs, sequences, replay, false, false);
+  const dt::DeployedSequence& s = r.sequences.at(0);
+  CHECK(s.stopped.empty());
+  CHECK(s.replayed.translation_error == s.metrics.translation_error);  // the log is complete
+  CHECK(s.replayed.finger_error == s.metrics.finger_error);
+  // The same PD targets as eval up to the motors' resolution (0.088 degrees a tick), which is all
+  // that differs here; contact makes that visible in the object, not in the hand.
+  CHECK(s.metrics.translation_error == Approx(ev.sequences[0].translation_error).margin(0.04));
+  CHECK(s.metrics.finger_error == Approx(ev.sequences[0].finger_error).margin(0.01));
+  CHECK(s.metrics.wrist_error == Approx(ev.sequences[0].wrist_error).margin(0.002));
+  // A fixed wrist drops the wrist targets (the log's wrist commands never move); an 'arm' wrist
+  // without an arm is refused naming the key.
+  const dt::Experiment fixed = leap_experiment("wrist: fixed");
+  const dt::DeployResult f = dt::deploy(fixed, refs, sequences, replay, dt::test::host(), temp("deploy_fixed"), o);
+  const auto rows = read_csv(f.sequences.at(0).csv);
+  for (const auto& row : rows)
+    for (std::size_t d = 0; d < 6; ++d) REQUIRE(row[13 + d] == rows[0][13 + d]);
+  const dt::Experiment no_arm = leap_experiment("", false);
+  CHECK_THROWS_WITH(dt::deploy(no_arm, refs, sequences, replay, dt::test::host(), temp("deploy_noarm"), o),
+                    Contains("deploy.wrist") && Contains("has no wrist DoF"));
+  // Outside a dry run the simulated perception (it needs the truth) is refused.
+  dt::DeployOptions real;
+  real.show_progress = false;
+  CHECK_THROWS_WITH(dt::deploy(e, refs, sequences, replay, dt::test::host(), temp("deploy_real"), real),
+                    Contains("only a dry run has"));
+}

@@ -4,6 +4,8 @@
 #include <dextrack/dt_encoder.h>
 #include <dextrack/dt_hand.h>
 #include <dextrack/dt_learner.h>
+#include <dextrack/dt_perception.h>
+#include <dextrack/dt_robot.h>
 #include <dextrack/dt_physics.h>
 #include <dextrack/dt_scene.h>
 
@@ -29,6 +31,12 @@ SIZE_PREFIXED(dt_link_point);
 SIZE_PREFIXED(dt_mano_correspondence);
 SIZE_PREFIXED(dt_hand_description);
 SIZE_PREFIXED(dt_hand_vtable);
+SIZE_PREFIXED(dt_perception_spec);
+SIZE_PREFIXED(dt_pose_estimate);
+SIZE_PREFIXED(dt_perception_vtable);
+SIZE_PREFIXED(dt_robot_spec);
+SIZE_PREFIXED(dt_robot_info);
+SIZE_PREFIXED(dt_robot_vtable);
 
 #if defined(__x86_64__) || defined(__aarch64__)
 /* LP64 layouts of ABI 1.1. */
@@ -54,6 +62,12 @@ _Static_assert(sizeof(dt_learner_stats) == 72, "dt_learner_stats layout");
 _Static_assert(sizeof(dt_learner_vtable) == 64, "dt_learner_vtable layout");
 _Static_assert(sizeof(dt_encoder_spec) == 40, "dt_encoder_spec layout");
 _Static_assert(sizeof(dt_encoder_vtable) == 72, "dt_encoder_vtable layout");
+_Static_assert(sizeof(dt_perception_spec) == 32, "dt_perception_spec layout");
+_Static_assert(sizeof(dt_pose_estimate) == 112, "dt_pose_estimate layout");
+_Static_assert(sizeof(dt_perception_vtable) == 48, "dt_perception_vtable layout");
+_Static_assert(sizeof(dt_robot_spec) == 48, "dt_robot_spec layout");
+_Static_assert(sizeof(dt_robot_info) == 16, "dt_robot_info layout");
+_Static_assert(sizeof(dt_robot_vtable) == 96, "dt_robot_vtable layout");
 #endif
 
 int main(void) {
