@@ -47,4 +47,5 @@ deploy:
     options: {port: '5005'}
   target: sim_state
   rate_hz: 60
-  count: 4
+  # The four test sequences this controller tracks in `dextrack eval` (success at 10cm-40deg-1.2).
+  sequences: [S2_0000_cylinder_stir, S2_0003_cylinder_stir, S2_0004_rod_pour, S3_0000_shovel_stir]

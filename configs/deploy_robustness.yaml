@@ -47,6 +47,7 @@ deploy:
     plugin: dextrack.perception.simulated
   target: sim_state
   realtime: false
+  watchdog_s: 1.0          # as fast as it goes: a hiccup of this busy machine is not the loop missing a 60 Hz deadline
   count: 24
   sweep_position_noise: [0, 0.005, 0.01, 0.02, 0.04]
   sweep_latency: [0, 0.033, 0.067, 0.1, 0.2]

@@ -51,7 +51,8 @@ void ObjectTracker::reset(const double* pose7, double now_s) {
 }
 
 bool ObjectTracker::update(const dt_pose_estimate& e) {
-  if (!e.valid || (sequence_ != 0 && e.sequence <= sequence_)) return false;
+  // Not a repeat, and not older than what is known (an image from before the object was placed).
+  if (!e.valid || (sequence_ != 0 && e.sequence <= sequence_) || e.stamp_s < stamp_) return false;
   const double dt = e.stamp_s - stamp_;
   if (dt > 1e-6) {
     for (int k = 0; k < 3; ++k) velocity_[k] = (e.pose[k] - pose_[k]) / dt;

@@ -35,7 +35,7 @@ class ObjectTracker {
  public:
   // Starts from a known pose (the reference's first frame: the object is placed there) at rest.
   void reset(const double* pose7, double now_s);
-  // Takes a valid estimate newer than the last one; returns whether it did.
+  // Takes a valid estimate newer than the last one (in sequence and in time); returns whether it did.
   bool update(const dt_pose_estimate& estimate);
   const double* pose() const { return pose_; }          // position, quaternion w x y z
   const double* velocity() const { return velocity_; }  // linear (m/s), angular (rad/s), world frame

@@ -196,4 +196,21 @@ grep -q "frames/s on one core" sr.log || fail "retarget summary: $(cat sr.log)"
 head -1 runs/synth/retarget_residuals.csv | grep -q "^sequence,frame,wrist_mm,.*,penetration_mm$" || fail "residuals csv"
 [ "$(wc -l < runs/synth/retarget_residuals.csv)" -eq 181 ] || fail "residuals csv rows: $(wc -l < runs/synth/retarget_residuals.csv)"
 "$dextrack" eval synth.yaml > se.log 2>&1 || fail "eval of the retargeted synthetic human: $(cat se.log)"
+# Deployment: a dry run of the replay controller on a tiny LEAP benchmark, in real time at 60 Hz.
+printf 'experiment: dep\nplugins: {hand: dextrack.hand.leap}\nreferences: {path: runs/dep/refs.h5}\ngenerate: {seed: 4, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 90, frames_max: 90}\nenv: {worlds: 1}\neval: {controller: replay}\ndeploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}\n' > dep.yaml
+"$dextrack" generate dep.yaml > dg.log 2>&1 || fail "generate LEAP: $(cat dg.log)"
+"$dextrack" deploy dep.yaml --dry-run > dd.log 2>&1 || fail "deploy --dry-run: $(cat dd.log)"
+grep -q "deploy log replayed in simulation" dd.log || fail "deploy output: $(cat dd.log)"
+[ "$(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)" -eq 90 ] || fail "deploy cycle log rows: $(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)"
+for f in deploy.json deploy.txt rollouts.h5 viewer.html report.html; do [ -s "runs/dep_deploy/$f" ] || fail "deploy wrote no $f"; done
+# Without a dry run: simulated perception is refused, and the configured device must exist.
+"$dextrack" deploy dep.yaml > dr.log 2>&1 && fail "deploy with simulated perception succeeded"
+grep -q "dep.yaml: deploy.perception: dextrack.perception.simulated needs the true object pose" dr.log || fail "deploy perception: $(cat dr.log)"
+sed "s#deploy: {#deploy: {robot: {plugin: dextrack.robot.leap_dynamixel, options: {port: $work/ttyUSB7}}, perception: {plugin: dextrack.perception.udp, options: {port: '47999'}}, #" dep.yaml > hw.yaml
+"$dextrack" deploy hw.yaml > dh.log 2>&1 && fail "deploy on a missing serial port succeeded"
+grep -q "dextrack.robot.leap_dynamixel: configure: $work/ttyUSB7: cannot open" dh.log || fail "deploy without hardware: $(cat dh.log)"
+# An 'arm' wrist needs an arm.
+sed 's/deploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}/deploy: {count: 1}/' dep.yaml > noarm.yaml
+"$dextrack" deploy noarm.yaml --dry-run > dn.log 2>&1 && fail "deploy without an arm succeeded"
+grep -q "noarm.yaml: deploy.wrist: 'arm', but dextrack.robot.leap_dynamixel has no wrist DoF" dn.log || fail "no-arm error: $(cat dn.log)"
 echo "cli: all checks passed"

@@ -37,7 +37,7 @@ dt::Experiment leap_experiment(const std::string& deploy = "", bool with_arm = t
       " frames_min: 100, frames_max: 110}\n"
       "env: {worlds: 1, threads: 1}\n"
       // Generous timeouts: the simulated bus answers from a thread of a possibly busy test machine.
-      "deploy: {realtime: false, count: 1, watchdog_s: 2.0,"
+      "deploy: {realtime: false, count: 1" + std::string(deploy.find("watchdog_s") == std::string::npos ? ", watchdog_s: 2.0" : "") + ","
       " robot: {plugin: dextrack.robot.leap_dynamixel, options: {timeout_ms: '200'}}" + std::string(with_arm ? ", arm: {plugin: dextrack.robot.simulated_arm}" : "") +
           (deploy.empty() ? "" : ", " + deploy) + "}\n",
       temp("deploy_test.yaml"));
@@ -325,6 +325,18 @@ TEST_CASE("UDP pose stream: datagrams in the documented format; the newest wins,
   CHECK(e.sequence == 3);
   CHECK_FALSE(e.valid);
   ::close(sender);
+  // tools/send_poses.py speaks the same format.
+  const std::string command = "/usr/bin/python3 " DEXTRACK_SOURCE_DIR "/tools/send_poses.py --port " +
+                              std::to_string(port_number) + " --pose 0.1,0.2,0.3,0,0,0,1 --rate 0 --first-sequence 10"
+                              " --age 0.05 > /dev/null";
+  REQUIRE(std::system(command.c_str()) == 0);
+  usleep(20000);
+  e = p.poll(2.0);
+  REQUIRE(e.valid);
+  CHECK(e.sequence == 10);
+  CHECK(e.pose[2] == 0.3);
+  CHECK(e.pose[6] == 1.0);
+  CHECK(e.stamp_s == Approx(1.95));
 
   // Velocities by finite differences between successive valid estimates.
   dt::ObjectTracker tracker;
@@ -341,6 +353,9 @@ TEST_CASE("UDP pose stream: datagrams in the documented format; the newest wins,
   CHECK(tracker.velocity()[0] == Approx(0.2));
   CHECK(tracker.velocity()[5] == Approx(M_PI / 2 / 0.1));
   CHECK_FALSE(tracker.update(m));  // a repeat
+  m.sequence = 2;
+  m.stamp_s = 0.05;
+  CHECK_FALSE(tracker.update(m));  // newer in sequence, older in time: stale
   CHECK(tracker.age(0.35) == Approx(0.25));
 }
 
@@ -413,6 +428,30 @@ TEST_CASE("deploy dry run: a bus fault mid-sequence stops commanding within the 
                                         dt::test::host(), temp("deploy_nan"), o);
   CHECK(r.sequences[0].fault_cycle == 10);
   CHECK_THAT(r.robot_fault, Contains("the controller"));
+}
+
+TEST_CASE("deploy dry run: a cycle longer than the watchdog sends the robot to its safe state", "[deploy]") {
+  const dt::Experiment e = leap_experiment("watchdog_s: 0.1");
+  const auto& refs = leap_references();
+  // A controller that stalls once for 0.3 s, as a hung estimator or learner would.
+  class Stalling : public dt::ReplayController {
+   public:
+    void act(const double* o, std::size_t w, std::size_t n, double* a, std::size_t d) override {
+      if (++calls_ == 15) usleep(300000);
+      dt::ReplayController::act(o, w, n, a, d);
+    }
+    int calls_ = 0;
+  } stalling;
+  dt::DeployOptions o;
+  o.dry_run = true;
+  o.show_progress = false;
+  o.simulated_bus = std::make_shared<dx::SimulatedBus>(leap_ids());
+  const dt::DeployResult r =
+      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), stalling, dt::test::host(), temp("deploy_dog"), o);
+  CHECK(r.sequences.at(0).fault_cycle == 14);
+  CHECK_THAT(r.robot_fault, Contains("watchdog: a cycle took"));
+  CHECK(r.sequences.at(0).cycles == 15);  // no cycle after the one that overran
+  CHECK(o.simulated_bus->torque(0));  // the safe state holds (torque stays on), it does not drop
 }
 
 TEST_CASE("deploy dry run: losing perception holds the hand, then gives the sequence up", "[deploy]") {

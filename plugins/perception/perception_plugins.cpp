@@ -29,6 +29,7 @@
 #include <deque>
 #include <memory>
 #include <random>
+#include <sstream>
 
 namespace {
 
@@ -38,8 +39,11 @@ double parse_double(const std::string& key, const std::string& value, double lo,
   char* end = nullptr;
   const double v = std::strtod(value.c_str(), &end);
   if (end == value.c_str() || *end != '\0' || !(v >= lo && v <= hi))
-    throw Error(DT_ERROR_INVALID_ARGUMENT, "option " + key + ": expected a number in [" + std::to_string(lo) + ", " +
-                                               std::to_string(hi) + "], got '" + value + "'");
+  {
+    std::ostringstream m;
+    m << "option " << key << ": expected a number in [" << lo << ", " << hi << "], got '" << value << "'";
+    throw Error(DT_ERROR_INVALID_ARGUMENT, m.str());
+  }
   return v;
 }
 
