@@ -25,6 +25,9 @@
 #include "core/viewer.hpp"
 #include "core/report.hpp"
 #include "deploy_cli.hpp"
+#include "mine_cli.hpp"
+#include "mpi_ranks.hpp"
+#include "core/mining.hpp"
 #include "render.hpp"
 #include "core/sampling_tracker.hpp"
 #include "core/scene_builder.hpp"
@@ -170,24 +173,6 @@ std::string errors_text(const dt::SequenceMetrics& m) {
   return s.str();
 }
 
-// Per-trajectory tracking of each chosen reference with one tracker; one demonstration each.
-std::vector<dt::Demonstration> mine(const dt::Experiment& e, const dt::ReferenceSet& refs,
-                                    const std::vector<const dt::Reference*>& chosen, const std::string& tracker,
-                                    const fs::path& run_dir) {
-  std::vector<dt::Demonstration> demos;
-  dt::Progress progress("mine (" + tracker + " tracker)", static_cast<long>(chosen.size()), "refs");
-  for (const dt::Reference* r : chosen) {
-    if (tracker == "rl") {
-      demos.push_back(dt::track_rl(e, refs, *r, (run_dir / "rl").string()));
-    } else {
-      demos.push_back(dt::track_sampling(e, refs, *r).demonstration);
-    }
-    progress.update(static_cast<long>(demos.size()));
-  }
-  progress.finish();
-  return demos;
-}
-
 void print_training(const dt::TrainResult& r, std::ostream& out) {
   const double env_share = r.env_s / r.wall_s, learner_share = r.learner_s / r.wall_s;
   const double physics_share = r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0;
@@ -202,6 +187,7 @@ void print_training(const dt::TrainResult& r, std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const dt::cli::Ranks ranks(&argc, &argv);  // MPI, when started by mpirun
   CLI::App app{"dextrack: learn a neural tracking controller for dexterous hands from human references"};
   app.require_subcommand(1);
   long seed = -1;
@@ -274,6 +260,8 @@ int main(int argc, char** argv) {
   bool dry_run = false;
   deploy->add_flag("--dry-run", dry_run, "run against a simulated Dynamixel bus, the simulated arm and simulated perception");
   deploy->add_option("--seed", seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
+  auto* mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
+  mine_cmd->add_option("config", config_path, "experiment YAML")->required();
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
@@ -452,7 +440,9 @@ int main(int argc, char** argv) {
         fs::create_directories(run_dir);
         fs::copy_file(demonstrations_from, demo_path, fs::copy_options::overwrite_existing);
       } else if (!(resume && fs::exists(demo_path))) {
-        const auto demos = mine(e, refs, sampled, e.config.track.tracker, run_dir);
+        dt::cli::Prior prior = dt::cli::load_prior(e, refs);
+        const auto demos = dt::cli::mine_all(e, refs, sampled, e.config.track.tracker, prior.controller.get(),
+                                             (run_dir / "rl").string());
         dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos);
       }
       const dt::DemonstrationSet demos = dt::read_demonstrations(demo_path);
@@ -559,40 +549,39 @@ int main(int argc, char** argv) {
     if (track->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      std::vector<const dt::Reference*> chosen;
+      const std::vector<const dt::Reference*> chosen = dt::select_track_references(e, refs);
       const dt::TrackConfig& tc = e.config.track;
-      for (const std::string& name : tc.sequences) {
-        const auto it = std::find_if(refs.sequences.begin(), refs.sequences.end(),
-                                     [&](const dt::Reference& r) { return r.name == name; });
-        if (it == refs.sequences.end())
-          throw dt::ConfigError(e.config.where("track.sequences") + ": no sequence '" + name + "' in " +
-                                e.config.references.path);
-        chosen.push_back(&*it);
-      }
-      if (chosen.empty())
-        for (const dt::Reference* r : refs.split(tc.split))
-          if (chosen.size() < tc.count) chosen.push_back(r);
-      if (chosen.empty())
-        throw dt::ConfigError(e.config.where("track.split") + ": no sequence in split '" + tc.split + "'");
       dt::ReplayController replay;
       const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
       const fs::path run_dir(e.config.run_dir);
-      const std::vector<std::string> trackers =
-          tc.tracker == "both" ? std::vector<std::string>{"sampling", "rl"} : std::vector<std::string>{tc.tracker};
-      std::map<std::string, std::vector<dt::Demonstration>> demos;
-      for (const std::string& t : trackers) demos[t] = mine(e, refs, chosen, t, run_dir);
+      dt::cli::Prior prior = dt::cli::load_prior(e, refs);
+      // Each tracker from the plain reference and, with track.prior, on the prior's rollout.
+      struct Variant {
+        std::string tracker, label;
+        bool prior;
+      };
+      std::vector<Variant> variants;
+      for (const std::string& t : tc.tracker == "both" ? std::vector<std::string>{"sampling", "rl"}
+                                                         : std::vector<std::string>{tc.tracker}) {
+        variants.push_back({t, t, false});
+        if (prior) variants.push_back({t, t + "+prior", true});
+      }
+      std::vector<std::vector<dt::Demonstration>> demos;
+      for (const Variant& v : variants)
+        demos.push_back(dt::cli::mine_all(e, refs, chosen, v.tracker, v.prior ? prior.controller.get() : nullptr,
+                                          (run_dir / (v.prior ? "rl_prior" : "rl")).string()));
       std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "replay T/R err"
                 << std::setw(5) << "ok";
-      for (const std::string& t : trackers)
-        std::cout << std::setw(18) << (t + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
+      for (const Variant& v : variants)
+        std::cout << std::setw(20) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
       std::cout << "\n" << std::fixed;
       for (std::size_t i = 0; i < chosen.size(); ++i) {
         const dt::SequenceMetrics& b = before.sequences[i];
         std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(b)
                   << std::setw(5) << (b.success[0] ? "yes" : "no");
-        for (const std::string& t : trackers) {
-          const dt::Demonstration& d = demos[t][i];
-          std::cout << std::setw(18) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
+        for (std::size_t k = 0; k < variants.size(); ++k) {
+          const dt::Demonstration& d = demos[k][i];
+          std::cout << std::setw(20) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
                     << std::setw(9) << std::setprecision(1) << d.wall_s;
         }
         std::cout << "\n";
@@ -602,23 +591,33 @@ int main(int argc, char** argv) {
                 << std::count_if(before.sequences.begin(), before.sequences.end(),
                                  [](const dt::SequenceMetrics& m) { return m.success[0]; })
                 << " of " << chosen.size() << "\n";
-      for (const std::string& t : trackers) {
+      for (std::size_t k = 0; k < variants.size(); ++k) {
         const fs::path file(tc.demonstrations);
-        const std::string name =
-            trackers.size() == 1 ? file.string() : (file.stem().string() + "_" + t + file.extension().string());
+        const std::string name = variants.size() == 1 ? file.string()
+                                                      : (file.stem().string() + "_" + variants[k].label + file.extension().string());
         const std::string demo_path = (run_dir / name).string();
-        dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[t]);
-        double wall = 0;
+        dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[k]);
+        double wall = 0, reward = 0;
+        std::vector<double> t_err;
         std::size_t kept = 0;
-        for (const auto& d : demos[t]) {
+        for (const auto& d : demos[k]) {
           kept += d.success ? 1 : 0;
           wall += d.wall_s;
+          reward += d.episode_reward;
+          t_err.push_back(d.metrics.translation_error);
         }
-        std::cout << std::setprecision(1) << t << " tracker: succeeded on " << kept << " of " << chosen.size() << ", "
-                  << wall / static_cast<double>(chosen.size()) << " s per reference; demonstrations in " << demo_path
-                  << "\n";
+        std::sort(t_err.begin(), t_err.end());
+        const double n = static_cast<double>(chosen.size());
+        std::cout << std::setprecision(1) << std::left << std::setw(15) << (variants[k].label + ":") << std::right
+                  << " succeeded on " << kept << " of " << chosen.size() << ", mean episode reward " << reward / n
+                  << ", median T_err " << 100 * t_err[t_err.size() / 2] << " cm, " << wall / n
+                  << " s per reference; demonstrations in " << demo_path << "\n";
       }
       return 0;
+    }
+    if (mine_cmd->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      return dt::cli::mine_command(e, ranks);
     }
   } catch (const dt::Error& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -221,6 +221,9 @@ void visit(V& v, TrackConfig& c) {
   v.key("seed", c.seed, "the same seed gives the same demonstrations", Range{0, 4e9});
   v.key("threads", c.threads, "threads rolling out candidates", Range{1, 256});
   v.key("demonstrations", c.demonstrations, "demonstration file, inside run_dir");
+  v.key("prior", c.prior,
+        "tracking prior: a generalist checkpoint whose rollout of each reference is the baseline the tracker "
+        "optimises on ('' = the plain reference; `track` then shows both side by side)");
 }
 
 template <class V>

@@ -134,6 +134,7 @@ struct TrackConfig {
   unsigned seed = 1;
   unsigned threads = 2;
   std::string demonstrations = "demonstrations.h5";  // inside run_dir
+  std::string prior;  // checkpoint of the generalist whose rollout is the baseline; '' = none
 };
 
 // Retargeting human references (`dextrack retarget`) into references.path.

@@ -45,7 +45,12 @@ std::vector<const Reference*> select_splits(const ReferenceSet& refs, const Expe
 }
 
 EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& sequences,
-                    Controller& controller, bool record, bool show_progress) {
+                    Controller& controller, bool record, bool show_progress, const Baselines* baselines) {
+  const auto baseline_of = [&](const Reference& r) -> const double* {
+    if (!baselines) return nullptr;
+    const auto it = baselines->find(r.name);
+    return it == baselines->end() ? nullptr : it->second.data();
+  };
   TrackingEnv env(e, refs);
   env.set_recording(record);
   const std::size_t B = env.worlds(), D = env.dofs();
@@ -55,7 +60,7 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
   std::size_t next = 0, finished = 0;
   std::vector<bool> busy(B, false);
   for (std::size_t w = 0; w < B && next < sequences.size(); ++w, ++next) {
-    env.reset(w, *sequences[next]);
+    env.reset(w, *sequences[next], 0, baseline_of(*sequences[next]));
     busy[w] = true;
   }
   Progress progress("eval " + controller.name(), static_cast<long>(sequences.size()), "sequences");
@@ -73,7 +78,10 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
       ++finished;
       report(static_cast<long>(finished));
       busy[w] = next < sequences.size();
-      if (busy[w]) env.reset(w, *sequences[next++]);
+      if (busy[w]) {
+        env.reset(w, *sequences[next], 0, baseline_of(*sequences[next]));
+        ++next;
+      }
     }
   }
   if (show_progress) progress.finish();

@@ -44,10 +44,14 @@ struct EvalResult {
   std::map<std::string, Trajectory> trajectories;  // by sequence name, when recorded
 };
 
+// PD-target baselines by reference name (frames x dofs), for references the controller's residual
+// should sit on something other than the reference itself (a tracking prior, a homotopy parent).
+using Baselines = std::map<std::string, std::vector<double>>;
+
 ReferenceSet load_experiment_references(const Experiment& experiment);
 EvalResult evaluate(const Experiment& experiment, const ReferenceSet& references,
                     const std::vector<const Reference*>& sequences, Controller& controller, bool record = false,
-                    bool show_progress = true);
+                    bool show_progress = true, const Baselines* baselines = nullptr);
 
 // The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
 std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);

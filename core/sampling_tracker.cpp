@@ -31,9 +31,9 @@ struct Rollout {
       : world(std::move(w)), state(dofs, bodies), cum(dofs, 0.0), target(dofs), action(dofs), tips(fingertips) {}
 
   // One control step from reference frame t to t + 1; returns the reward.
-  RewardTerms advance(const Reference& ref, std::size_t t, const ResidualAction& rule, const HandPoints& points,
-                      const RewardConfig& reward, unsigned substeps) {
-    rule.apply(ref.qpos(t + 1), action.data(), cum.data(), target.data());
+  RewardTerms advance(const Reference& ref, const double* baseline, std::size_t t, const ResidualAction& rule,
+                      const HandPoints& points, const RewardConfig& reward, unsigned substeps) {
+    rule.apply(baseline + (t + 1) * ref.dofs, action.data(), cum.data(), target.data());
     world->set_targets(target.data(), target.size());
     world->step(substeps);
     world->read(state, false);
@@ -46,8 +46,9 @@ struct Rollout {
 
 }  // namespace
 
-TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const Reference& ref) {
+TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline) {
   const auto start = std::chrono::steady_clock::now();
+  if (baseline == nullptr) baseline = ref.hand_qpos.data();
   const TrackConfig& c = e.config.track;
   const std::size_t D = ref.dofs, T = ref.frames();
   if (D != e.scene.dof_count()) throw Error("reference '" + ref.name + "' does not fit the hand's DoF");
@@ -92,7 +93,7 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
         for (std::size_t h = 0; h < steps; ++h) {
           for (std::size_t d = 0; d < D; ++d)
             r.action[d] = std::clamp(plan[h * D + d] + noise[(k * H + h) * D + d], -1.0, 1.0);
-          total += r.advance(ref, t + h, rule, points, reward, substeps).total();
+          total += r.advance(ref, baseline, t + h, rule, points, reward, substeps).total();
         }
         returns[k] = total;
       });
@@ -111,7 +112,7 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
     }
     // Apply the plan's first action; shift the plan.
     std::copy(plan.begin(), plan.begin() + static_cast<long>(D), main.action.begin());
-    const RewardTerms r = main.advance(ref, t, rule, points, reward, substeps);
+    const RewardTerms r = main.advance(ref, baseline, t, rule, points, reward, substeps);
     result.physics_steps += substeps;
     std::rotate(plan.begin(), plan.begin() + static_cast<long>(D), plan.end());
     std::fill(plan.end() - static_cast<long>(D), plan.end(), 0.0);

@@ -25,9 +25,12 @@ struct TrackResult {
   long physics_steps = 0;
 };
 
-// Tracks `reference` (baseline: the reference's own hand trajectory) with the experiment's
-// track.* settings. Deterministic for a seed.
-TrackResult track_sampling(const Experiment& experiment, const ReferenceSet& references, const Reference& reference);
+// Tracks `reference` with the experiment's track.* settings: the residual actions are optimised on
+// top of `baseline` (frames x dofs PD targets: a tracking prior's rollout, a homotopy parent's
+// transferred result; null = the reference's own hand trajectory). The reward is always the
+// reference's. Deterministic for a seed.
+TrackResult track_sampling(const Experiment& experiment, const ReferenceSet& references, const Reference& reference,
+                           const double* baseline = nullptr);
 
 
 }  // namespace dt

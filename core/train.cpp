@@ -29,9 +29,10 @@ const char* kCsvHeader =
 
 // Success rate (first threshold, %) and median T_err (m) of a validation.
 std::pair<double, double> validate(const Experiment& e, const ReferenceSet& refs,
-                                   const std::vector<const Reference*>& sequences, Learner& learner) {
+                                   const std::vector<const Reference*>& sequences, Learner& learner,
+                                   const Baselines* baselines) {
   PolicyController controller(learner);
-  const EvalResult r = evaluate(e, refs, sequences, controller, false, false);
+  const EvalResult r = evaluate(e, refs, sequences, controller, false, false, baselines);
   const SplitMetrics& all = r.splits.back();
   return {all.success_rate.empty() ? 0.0 : all.success_rate[0], all.translation_error};
 }
@@ -182,7 +183,12 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     const bool random_start = c.random_start && !supervised.count(&r);
     const std::size_t frame =
         random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng) : std::size_t{0};
-    env.reset(w, r, frame);
+    const double* baseline = nullptr;
+    if (run.baselines) {
+      const auto it = run.baselines->find(r.name);
+      if (it != run.baselines->end()) baseline = it->second.data();
+    }
+    env.reset(w, r, frame, baseline);
   };
   for (std::size_t w = 0; w < B; ++w) reset_world(w);
 
@@ -194,7 +200,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   // The untrained policy (a near-zero residual: replay) is the first candidate for best.ckpt, so
   // training can only improve on it in validation.
   if (start == 0 && !run.validation.empty()) {
-    std::tie(result.best_success, result.best_translation_error) = validate(e, refs, run.validation, *learner);
+    std::tie(result.best_success, result.best_translation_error) = validate(e, refs, run.validation, *learner, run.baselines);
     write_checkpoint(best_path, *learner, meta_now(0));
   }
   Progress progress(run.label, iterations, "it");
@@ -264,7 +270,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     const bool final_iteration = done_iterations == iterations;
     double val_success = std::nan(""), val_t_err = std::nan("");
     if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
-      std::tie(val_success, val_t_err) = validate(e, refs, run.validation, *learner);
+      std::tie(val_success, val_t_err) = validate(e, refs, run.validation, *learner, run.baselines);
       if (better(val_success, val_t_err, result.best_success, result.best_translation_error)) {
         result.best_success = val_success;
         result.best_translation_error = val_t_err;
@@ -308,10 +314,12 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
 }
 
 Demonstration rollout_demonstration(const Experiment& e, const ReferenceSet& refs, const Reference& ref,
-                                    Controller& controller) {
+                                    Controller& controller, const std::vector<double>* baseline) {
   TrackingEnv env(e, refs, 1);
   const std::size_t D = env.dofs();
-  env.reset(0, ref);
+  if (baseline && baseline->size() != ref.frames() * D)
+    throw Error("baseline for '" + ref.name + "': " + std::to_string(baseline->size()) + " values, expected frames x dofs");
+  env.reset(0, ref, 0, baseline ? baseline->data() : nullptr);
   Demonstration demo;
   demo.reference = ref.name;
   demo.dofs = D;
@@ -332,9 +340,13 @@ Demonstration rollout_demonstration(const Experiment& e, const ReferenceSet& ref
   return demo;
 }
 
-Demonstration track_rl(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const std::string& run_dir) {
+Demonstration track_rl(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const std::string& run_dir,
+                       const std::vector<double>* baseline) {
   const auto started = Clock::now();
+  Baselines baselines;
+  if (baseline) baselines[ref.name] = *baseline;
   TrainRun run;
+  run.baselines = baseline ? &baselines : nullptr;
   run.references = {&ref};
   run.validation = {&ref};
   run.run_dir = run_dir + "/" + ref.name;
@@ -344,7 +356,7 @@ Demonstration track_rl(const Experiment& e, const ReferenceSet& refs, const Refe
   TrackingEnv probe(e, refs, 1);
   auto learner = load_policy(e, trained.best_checkpoint, probe.observation_dim(), probe.dofs());
   PolicyController controller(*learner);
-  Demonstration demo = rollout_demonstration(e, refs, ref, controller);
+  Demonstration demo = rollout_demonstration(e, refs, ref, controller, baseline);
   demo.tracker = "rl";
   demo.wall_s = seconds_since(started);
   return demo;

@@ -37,6 +37,7 @@ struct TrainRun {
   std::vector<const Reference*> references;  // episodes sample these uniformly
   std::vector<const Reference*> validation;  // evaluated every train.eval_every iterations
   const DemonstrationSet* demonstrations = nullptr;
+  const Baselines* baselines = nullptr;  // residuals on these instead of the references (tracking prior)
   std::string run_dir;
   unsigned iterations = 0;  // 0 = train.iterations
   bool resume = false;
@@ -66,13 +67,15 @@ std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t 
 std::unique_ptr<Learner> load_policy(const Experiment& experiment, const std::string& path, std::size_t observation_dim,
                                      std::size_t dofs);
 
-// One deterministic rollout of `reference` with the controller, as a demonstration.
+// One deterministic rollout of `reference` with the controller, as a demonstration (the residuals
+// on `baseline`, frames x dofs, when given).
 Demonstration rollout_demonstration(const Experiment& experiment, const ReferenceSet& references,
-                                    const Reference& reference, Controller& controller);
+                                    const Reference& reference, Controller& controller,
+                                    const std::vector<double>* baseline = nullptr);
 
 // The RL per-trajectory tracker: PPO on the one reference for track.rl_iterations iterations
 // (run directory <run_dir>/<reference name>), then the best policy's deterministic rollout.
 Demonstration track_rl(const Experiment& experiment, const ReferenceSet& references, const Reference& reference,
-                       const std::string& run_dir);
+                       const std::string& run_dir, const std::vector<double>* baseline = nullptr);
 
 }  // namespace dt

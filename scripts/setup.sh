@@ -18,6 +18,7 @@ PACKAGES=(
   libbullet-dev libode-dev                # Bullet and ODE physics plugins
   libtorch-dev libopenblas0-openmp        # the ppo_il learner (OpenMP BLAS: 10x faster than pthreads)
   catch2                                  # tests
+  libopenmpi-dev openmpi-bin              # dextrack mine under mpirun (MPI ranks)
   python3 python3-numpy python3-h5py      # tools/ importers and their tests
   python3-torch                           # unpickling TACO's hand poses (torch tensors)
   chromium                                # the viewer's browser test (headless)

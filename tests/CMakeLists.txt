@@ -21,7 +21,7 @@ file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not
 
 add_executable(unit_tests
   test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
-  test_sdk_helper.cpp test_tracking.cpp test_dynamixel.cpp test_deploy.cpp)
+  test_sdk_helper.cpp test_tracking.cpp test_dynamixel.cpp test_deploy.cpp test_mining.cpp)
 target_link_libraries(unit_tests PRIVATE dextrack_core dextrack_dynamixel Catch2::Catch2 ${urdfdom_LIBRARIES})
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE

@@ -213,4 +213,30 @@ grep -q "dextrack.robot.leap_dynamixel: configure: $work/ttyUSB7: cannot open" d
 sed 's/deploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}/deploy: {count: 1}/' dep.yaml > noarm.yaml
 "$dextrack" deploy noarm.yaml --dry-run > dn.log 2>&1 && fail "deploy without an arm succeeded"
 grep -q "noarm.yaml: deploy.wrist: 'arm', but dextrack.robot.leap_dynamixel has no wrist DoF" dn.log || fail "no-arm error: $(cat dn.log)"
+# Mining stages: one rank, two MPI ranks (the same demonstrations), and a killed run resumed.
+printf 'experiment: mine\nreferences: {path: runs/mine/refs.h5}\ngenerate: {seed: 6, train: 6, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 100}\nenv: {worlds: 1}\ntrack: {tracker: sampling, split: train, count: 6, samples: 8, horizon: 4, threads: 1}\n' > mine.yaml
+"$dextrack" generate mine.yaml > mg.log 2>&1 || fail "generate for mining: $(cat mg.log)"
+"$dextrack" mine mine.yaml > m1.log 2>&1 || fail "mine: $(cat m1.log)"
+grep -q "stage: 6 tasks" m1.log || fail "mine output: $(cat m1.log)"
+cp runs/mine/demonstrations.h5 one_rank.h5
+rm -rf runs/mine/mine runs/mine/demonstrations.h5
+if command -v mpirun > /dev/null; then
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -n 2 "$dextrack" mine mine.yaml > m2.log 2>&1 ||
+    fail "mpirun -n 2 mine: $(cat m2.log)"
+  grep -q "rank 1/2: 3 tasks to mine" m2.log || fail "mine ranks: $(cat m2.log)"
+  /usr/bin/python3 "$src/tests/same_demonstrations.py" one_rank.h5 runs/mine/demonstrations.h5 > /dev/null ||
+    fail "two ranks mined other demonstrations than one"
+  rm -rf runs/mine/mine runs/mine/demonstrations.h5
+fi
+"$dextrack" mine mine.yaml > mk.log 2>&1 &
+pid=$!
+for _ in $(seq 1 1000); do [ -n "$(ls runs/mine/mine/tasks/*.h5 2> /dev/null)" ] && break; sleep 0.01; done
+kill -9 "$pid"; wait "$pid" 2> /dev/null || true
+finished=$(ls runs/mine/mine/tasks/*.h5 | wc -l)
+[ "$finished" -ge 1 ] && [ "$finished" -lt 6 ] || fail "the killed mining run finished $finished tasks"
+[ ! -e runs/mine/demonstrations.h5 ] || fail "a killed stage merged its demonstrations"
+"$dextrack" mine mine.yaml > mr.log 2>&1 || fail "mine resume: $(cat mr.log)"
+grep -q "rank 0/1: $((6 - finished)) tasks to mine, $finished already mined" mr.log || fail "mine resume skipped: $(cat mr.log)"
+/usr/bin/python3 "$src/tests/same_demonstrations.py" one_rank.h5 runs/mine/demonstrations.h5 > /dev/null ||
+  fail "the resumed stage mined other demonstrations"
 echo "cli: all checks passed"

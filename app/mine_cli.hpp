@@ -1,0 +1,35 @@
+// `dextrack mine` (a mining stage, resumable, spread over MPI ranks) and the tracking prior the
+// `track` and `mine` commands share.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/demonstrations.hpp"
+#include "core/experiment.hpp"
+#include "core/learner.hpp"
+#include "core/train.hpp"
+#include "mpi_ranks.hpp"
+
+namespace dt::cli {
+
+// track.prior's generalist, or empty when track.prior is ''.
+struct Prior {
+  std::unique_ptr<Learner> learner;
+  std::unique_ptr<PolicyController> controller;
+  explicit operator bool() const { return controller != nullptr; }
+};
+Prior load_prior(const Experiment& experiment, const ReferenceSet& references);
+
+// Mines each reference with one tracker, from the plain reference or on the prior's rollout.
+std::vector<Demonstration> mine_all(const Experiment& experiment, const ReferenceSet& references,
+                                    const std::vector<const Reference*>& chosen, const std::string& tracker,
+                                    Controller* prior, const std::string& work_dir);
+
+// The tasks of track.* split across the ranks (task i on rank i mod R), one file per task under
+// <run_dir>/mine/tasks (done ones skipped), then rank 0 merges them into
+// <run_dir>/<track.demonstrations>. Returns the exit code.
+int mine_command(const Experiment& experiment, const Ranks& ranks);
+
+}  // namespace dt::cli

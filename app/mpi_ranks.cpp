@@ -1,0 +1,34 @@
+#include "mpi_ranks.hpp"
+
+#define OMPI_SKIP_MPICXX 1  // the C API only: no OpenMPI C++ bindings to link
+#include <mpi.h>
+
+#include <cstdlib>
+
+namespace dt::cli {
+
+Ranks::Ranks(int* argc, char*** argv) {
+  // Only under a launcher: a lone process should not need the MPI runtime's daemons.
+  if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMIX_RANK")) return;
+  MPI_Init(argc, argv);
+  mpi_ = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+}
+
+Ranks::~Ranks() {
+  if (mpi_) MPI_Finalize();
+}
+
+void Ranks::barrier() const {
+  if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
+}
+
+bool Ranks::all(bool mine) const {
+  if (!mpi_) return mine;
+  int in = mine ? 1 : 0, out = 0;
+  MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  return out != 0;
+}
+
+}  // namespace dt::cli
