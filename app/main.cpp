@@ -262,6 +262,8 @@ int main(int argc, char** argv) {
   deploy->add_option("--seed", seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   auto* mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
   mine_cmd->add_option("config", config_path, "experiment YAML")->required();
+  auto* homotopy = app.add_subcommand("homotopy", "homotopy path search over track.* references (homotopy.*): paths, effective parents");
+  homotopy->add_option("config", config_path, "experiment YAML")->required();
   auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
   retarget->add_option("config", config_path, "experiment YAML")->required();
 
@@ -614,6 +616,10 @@ int main(int argc, char** argv) {
                   << " s per reference; demonstrations in " << demo_path << "\n";
       }
       return 0;
+    }
+    if (homotopy->parsed()) {
+      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      return dt::cli::homotopy_command(e);
     }
     if (mine_cmd->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);

@@ -4,11 +4,13 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/homotopy.hpp"
 #include "core/mining.hpp"
 #include "core/progress.hpp"
 #include "core/scene_builder.hpp"
@@ -102,6 +104,83 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   std::cout << std::setprecision(1) << "stage: " << all.size() << " tasks, " << succeeded << " succeeded, "
             << task_seconds / static_cast<double>(all.size()) << " s of mining per task; this run " << wall << " s on "
             << ranks.size() << " rank" << (ranks.size() > 1 ? "s" : "") << "; demonstrations in " << out << "\n";
+  return 0;
+}
+
+int homotopy_command(const Experiment& e) {
+  const ReferenceSet refs = load_experiment_references(e);
+  const std::vector<const Reference*> tasks = select_track_references(e, refs);
+  const auto started = std::chrono::steady_clock::now();
+  const HomotopyResult r = homotopy_search(e, refs, tasks);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const fs::path run_dir(e.config.run_dir);
+  fs::create_directories(run_dir);
+  std::ostringstream table;
+  table << std::fixed << std::left << std::setw(32) << "task" << std::right << std::setw(14) << "plain T_err" << std::setw(6)
+        << "ok" << std::setw(13) << "best T_err" << std::setw(6) << "ok" << std::setw(8) << "round" << "  path (task <- parent <- ...)\n";
+  std::size_t plain_solved = 0, path_solved = 0;
+  std::vector<std::string> only_by_path;
+  nlohmann::json json;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const std::vector<std::size_t> path = backtrace(r.parent, i);
+    std::string path_text;
+    for (std::size_t k = 0; k < path.size(); ++k) path_text += (k ? " <- " : "") + tasks[path[k]]->name;
+    const bool solved_by_path = !r.plain[i].success && r.best[i].success;
+    plain_solved += r.plain[i].success;
+    path_solved += solved_by_path;
+    if (solved_by_path) only_by_path.push_back(tasks[i]->name);
+    const unsigned round = r.solved_at[i];
+    table << std::left << std::setw(32) << tasks[i]->name.substr(0, 31) << std::right << std::setprecision(2)
+          << std::setw(11) << 100 * r.plain[i].metrics.translation_error << " cm" << std::setw(6)
+          << (r.plain[i].success ? "yes" : "no") << std::setw(10) << 100 * r.best[i].metrics.translation_error << " cm"
+          << std::setw(6) << (r.best[i].success ? "yes" : "no") << std::setw(8)
+          << (round == static_cast<unsigned>(-1) ? "-" : std::to_string(round)) << "  " << (path.size() > 1 ? path_text : "-")
+          << "\n";
+    nlohmann::json names = nlohmann::json::array();
+    for (std::size_t k : path) names.push_back(tasks[k]->name);
+    json["tasks"].push_back({{"name", tasks[i]->name},
+                             {"plain_success", r.plain[i].success},
+                             {"plain_episode_reward", r.plain[i].episode_reward},
+                             {"plain_T_err_cm", 100 * r.plain[i].metrics.translation_error},
+                             {"best_success", r.best[i].success},
+                             {"best_episode_reward", r.best[i].episode_reward},
+                             {"best_T_err_cm", 100 * r.best[i].metrics.translation_error},
+                             {"solved_at_round", round == static_cast<unsigned>(-1) ? -1 : static_cast<int>(round)},
+                             {"path", names}});
+  }
+  std::size_t searched = 0, searched_effective = 0, random = 0, random_effective = 0, first_round = 0, first_effective = 0;
+  for (const HomotopyAttempt& a : r.attempts) {
+    (a.random ? random : searched) += 1;
+    (a.random ? random_effective : searched_effective) += a.effective;
+    if (!a.random && a.iteration == 1) first_round += 1, first_effective += a.effective;
+    json["attempts"].push_back({{"child", tasks[a.child]->name}, {"parent", tasks[a.parent]->name}, {"round", a.iteration},
+                                {"random", a.random}, {"episode_reward", a.episode_reward}, {"success", a.success},
+                                {"effective", a.effective}});
+  }
+  const auto share = [](std::size_t n, std::size_t of) {
+    std::ostringstream s;
+    s << n << "/" << of << " (" << std::fixed << std::setprecision(1) << (of ? 100.0 * static_cast<double>(n) / static_cast<double>(of) : 0.0) << "%)";
+    return s.str();
+  };
+  table << "\n" << tasks.size() << " tasks: the plain sampling tracker solves " << plain_solved << "; a homotopy path solves "
+        << path_solved << " more";
+  for (std::size_t k = 0; k < only_by_path.size(); ++k) table << (k ? ", " : ": ") << only_by_path[k];
+  table << "\neffective parents: searched (nearest) " << share(searched_effective, searched) << ", of them round 1 "
+        << share(first_effective, first_round) << "; random " << share(random_effective, random) << "\n"
+        << std::setprecision(1) << "wall " << wall << " s (" << r.attempts.size() + tasks.size() << " tracker runs)\n";
+  json["plain_solved"] = plain_solved;
+  json["solved_only_by_path"] = only_by_path;
+  json["effective_share"] = {{"searched", searched ? static_cast<double>(searched_effective) / static_cast<double>(searched) : 0.0},
+                             {"searched_round_1", first_round ? static_cast<double>(first_effective) / static_cast<double>(first_round) : 0.0},
+                             {"random", random ? static_cast<double>(random_effective) / static_cast<double>(random) : 0.0}};
+  json["wall_s"] = wall;
+  write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));
+  write_file_atomic((run_dir / "homotopy.json").string(), json.dump(2) + "\n");
+  write_file_atomic((run_dir / "homotopy.txt").string(), table.str());
+  const std::string demo_path = (run_dir / e.config.track.demonstrations).string();
+  write_demonstrations(demo_path, e.hand.plugin_name, dof_names(e.hand), r.best);
+  std::cout << table.str() << "results in " << run_dir.string() << "/ (homotopy.txt, homotopy.json, "
+            << e.config.track.demonstrations << ": the best result of every task)\n";
   return 0;
 }
 

@@ -32,4 +32,9 @@ std::vector<Demonstration> mine_all(const Experiment& experiment, const Referenc
 // <run_dir>/<track.demonstrations>. Returns the exit code.
 int mine_command(const Experiment& experiment, const Ranks& ranks);
 
+// The homotopy path search over track.* references (homotopy.*): which tasks only a path solves,
+// their paths, and the share of searched vs random parents that are effective. Writes
+// <run_dir>/homotopy.json, homotopy.txt and the best results as demonstrations.
+int homotopy_command(const Experiment& experiment);
+
 }  // namespace dt::cli

@@ -320,6 +320,14 @@ void visit(V& v, DeployConfig& c) {
 }
 
 template <class V>
+void visit(V& v, HomotopyConfig& c) {
+  v.key("neighbours", c.neighbours, "nearest tasks (geometry + trajectory) tried as parents", Range{1, 1000});
+  v.key("iterations", c.iterations, "K: rounds of parent transfer", Range{1, 100});
+  v.key("random_parents", c.random_parents, "also try as many random tasks as parents (first round), for comparison");
+  v.key("seed", c.seed, "seed of the random parents", Range{0, 4e9});
+}
+
+template <class V>
 void visit(V& v, Sim2SimConfig& c) {
   v.key("engines", c.engines, "physics plugins that replay the same references (the first is the baseline)");
 }
@@ -342,6 +350,7 @@ void visit(V& v, ExperimentConfig& c) {
   v.section("train", c.train, "the `train` stage: PPO (+ imitation) in the batched environment");
   v.section("flywheel", c.flywheel, "the `flywheel` stage 1: sample, mine demonstrations, train");
   v.section("features", c.features, "the `features` stage: object geometry features (PointNet autoencoder)");
+  v.section("homotopy", c.homotopy, "the `homotopy` stage: homotopy path search over track.* references");
   v.section("deploy", c.deploy, "the `deploy` stage: the 60 Hz loop on a real (or, --dry-run, simulated) hand");
 }
 

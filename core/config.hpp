@@ -187,6 +187,13 @@ struct FlywheelConfig {
   unsigned seed = 1;
 };
 
+struct HomotopyConfig {
+  unsigned neighbours = 3;     // nearest tasks tried as parents
+  unsigned iterations = 3;     // K
+  bool random_parents = true;  // also try as many random tasks (iteration 1), for comparison
+  unsigned seed = 1;
+};
+
 struct Sim2SimConfig {
   std::vector<std::string> engines{"dextrack.physics.mujoco", "dextrack.physics.bullet", "dextrack.physics.ode"};
 };
@@ -235,6 +242,7 @@ struct ExperimentConfig {
   FlywheelConfig flywheel;
   FeaturesConfig features;
   DeployConfig deploy;
+  HomotopyConfig homotopy;
 
   std::string source_file;                        // the file it was read from
   std::map<std::string, std::string> locations;   // key path -> "file:line:column"

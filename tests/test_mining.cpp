@@ -2,8 +2,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "core/error.hpp"
+#include "core/homotopy.hpp"
 #include "core/mining.hpp"
 #include "core/reference_generator.hpp"
 #include "core/sampling_tracker.hpp"
@@ -107,4 +109,78 @@ TEST_CASE("a mining stage keeps one file per task, resumes, and merges in task o
   // A damaged task file is refused by name.
   std::ofstream(stage.task_file(tasks[1]->name)) << "not hdf5";
   CHECK_THROWS_WITH(stage.load(tasks[1]->name), Contains(stage.task_file(tasks[1]->name)));
+}
+
+TEST_CASE("homotopy: neighbours by geometry and trajectory, on hand-made tasks", "[mining][homotopy]") {
+  // Four tasks: 0 and 1 share geometry and nearly their motion; 2 shares 0's geometry but moves far;
+  // 3 moves like 0 with another shape. Each term is scaled by its median over pairs.
+  const auto task = [](std::vector<double> g, double dx) {
+    dt::TaskFeature f;
+    f.geometry = std::move(g);
+    for (std::size_t k = 0; k < dt::kTrajectorySamples; ++k) f.trajectory.insert(f.trajectory.end(), {dx * k, 0, 0, 0, 0, 0});
+    return f;
+  };
+  const dt::TaskDistance d({task({1, 1, 1}, 0.010), task({1, 1, 1}, 0.011), task({1, 1, 1}, 0.05), task({3, 3, 3}, 0.010)});
+  CHECK(d(0, 1) < d(0, 2));
+  CHECK(d(0, 1) < d(0, 3));
+  CHECK(d(0, 2) == Approx(d(2, 0)));
+  CHECK(d.neighbours(0, 2) == std::vector<std::size_t>{1, 3});
+  CHECK(d.neighbours(2, 1) == std::vector<std::size_t>{1});  // 1 moves a little more like 2 than 0 does
+  CHECK(d.neighbours(0, 10).size() == 3);
+  // Real tasks: features of the generated set are finite and a task's nearest neighbour is not itself.
+  const dt::Experiment e = mining_experiment();
+  const auto tasks = dt::select_track_references(e, references());
+  const auto features = dt::task_features(e, references(), tasks);
+  REQUIRE(features.size() == 3);
+  CHECK(features[0].geometry.size() == 3);  // no features file: the radii of gyration
+  CHECK(features[0].trajectory.size() == 6 * dt::kTrajectorySamples);
+  const dt::TaskDistance real(features);
+  CHECK(real.neighbours(1, 1).front() != 1);
+}
+
+TEST_CASE("homotopy: backtracing follows effective parents to the root and stops at a cycle", "[mining][homotopy]") {
+  //            0   1  2  3  4  5
+  std::vector<long> parent{-1, 0, 1, -1, 5, 4};
+  CHECK(dt::backtrace(parent, 2) == std::vector<std::size_t>{2, 1, 0});
+  CHECK(dt::backtrace(parent, 0) == std::vector<std::size_t>{0});
+  CHECK(dt::backtrace(parent, 3) == std::vector<std::size_t>{3});
+  CHECK(dt::backtrace(parent, 4) == std::vector<std::size_t>{4, 5});  // 4 <- 5 <- 4: stop
+}
+
+TEST_CASE("homotopy: a transferred result is the parent's residual on the child's reference", "[mining][homotopy]") {
+  const auto& refs = references();
+  const auto train = refs.split("train");
+  const dt::Reference& parent = *train[0];
+  const dt::Reference& child = *train[1];
+  dt::Demonstration result;
+  result.dofs = parent.dofs;
+  for (std::size_t t = 1; t < parent.frames(); ++t) {
+    for (std::size_t d = 0; d < parent.dofs; ++d) result.targets.push_back(parent.qpos(t)[d] + 0.01 * static_cast<double>(d));
+    result.rewards.push_back(0);
+  }
+  const std::vector<double> b = dt::transfer_result(result, parent, child);
+  REQUIRE(b.size() == child.hand_qpos.size());
+  for (std::size_t d = 0; d < child.dofs; ++d) {
+    CHECK(b[d] == Approx(child.qpos(0)[d]));  // frame 0: no residual
+    const std::size_t last = child.frames() - 1;
+    CHECK(b[last * child.dofs + d] == Approx(child.qpos(last)[d] + 0.01 * static_cast<double>(d)));
+  }
+  result.rewards.pop_back();
+  CHECK_THROWS_WITH(dt::transfer_result(result, parent, child), Contains("frames"));
+}
+
+TEST_CASE("weighted sampling follows its weights", "[mining][homotopy]") {
+  std::mt19937_64 rng(3);
+  const std::vector<double> weights{1, 2, 3, 0, 4};
+  std::vector<int> first(5, 0);
+  for (int trial = 0; trial < 20000; ++trial) ++first[dt::weighted_sample(weights, 1, rng).at(0)];
+  CHECK(first[3] == 0);  // weight 0: never
+  for (std::size_t i : {0, 1, 2, 4}) CHECK(first[i] / 20000.0 == Approx(weights[i] / 10.0).margin(0.015));
+  const auto all = dt::weighted_sample(weights, 10, rng);
+  CHECK(all.size() == 4);  // distinct, and the zero-weight one left out
+  CHECK(std::set<std::size_t>(all.begin(), all.end()).size() == 4);
+  std::vector<int> uniform(3, 0);
+  for (int trial = 0; trial < 9000; ++trial) ++uniform[dt::weighted_sample({0, 0, 0}, 1, rng).at(0)];
+  for (int c : uniform) CHECK(c == Approx(3000).margin(200));
+  CHECK_THROWS(dt::weighted_sample({1, -1}, 1, rng));
 }

@@ -1,0 +1,213 @@
+#include "core/homotopy.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "core/encoder.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "core/sampling_tracker.hpp"
+
+namespace dt {
+
+namespace {
+
+double distance(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return std::sqrt(s);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 1.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+std::vector<double> gyration_radii(const ObjectModel& object) {
+  double mass = 0;
+  Eigen::Vector3d com;
+  Eigen::Matrix3d inertia;
+  object.mass_properties(mass, com, inertia);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia);
+  std::vector<double> r;
+  for (int k = 0; k < 3; ++k) r.push_back(std::sqrt(std::max(0.0, solver.eigenvalues()[k]) / std::max(mass, 1e-12)));
+  std::sort(r.begin(), r.end());
+  return r;
+}
+
+}  // namespace
+
+std::vector<TaskFeature> task_features(const Experiment& e, const ReferenceSet& refs,
+                                       const std::vector<const Reference*>& tasks) {
+  std::map<std::string, std::vector<double>> latent;
+  if (e.config.env.object_features) latent = read_object_features(features_path(e.config)).by_object;
+  std::vector<TaskFeature> out;
+  for (const Reference* r : tasks) {
+    TaskFeature f;
+    const auto it = latent.find(r->object_id);
+    f.geometry = it != latent.end() ? it->second : gyration_radii(refs.object(r->object_id));
+    const std::size_t T = r->frames();
+    const Eigen::Vector3d object0 = r->object_pose(0).position;
+    for (std::size_t k = 0; k < kTrajectorySamples; ++k) {
+      const std::size_t t = k * (T - 1) / (kTrajectorySamples - 1);
+      const Eigen::Vector3d o = r->object_pose(t).position - object0;
+      for (int a = 0; a < 3; ++a) f.trajectory.push_back(o[a]);
+      for (int a = 0; a < 3; ++a) f.trajectory.push_back(r->qpos(t)[a] - r->qpos(0)[a]);
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+TaskDistance::TaskDistance(std::vector<TaskFeature> features) : features_(std::move(features)) {
+  std::vector<double> g, t;
+  for (std::size_t i = 0; i < features_.size(); ++i)
+    for (std::size_t j = i + 1; j < features_.size(); ++j) {
+      g.push_back(distance(features_[i].geometry, features_[j].geometry));
+      t.push_back(distance(features_[i].trajectory, features_[j].trajectory));
+    }
+  geometry_scale_ = std::max(median(g), 1e-12);
+  trajectory_scale_ = std::max(median(t), 1e-12);
+}
+
+double TaskDistance::operator()(std::size_t i, std::size_t j) const {
+  return distance(features_.at(i).geometry, features_.at(j).geometry) / geometry_scale_ +
+         distance(features_.at(i).trajectory, features_.at(j).trajectory) / trajectory_scale_;
+}
+
+std::vector<std::size_t> TaskDistance::neighbours(std::size_t i, std::size_t k) const {
+  std::vector<std::size_t> others;
+  for (std::size_t j = 0; j < features_.size(); ++j)
+    if (j != i) others.push_back(j);
+  std::stable_sort(others.begin(), others.end(), [&](std::size_t a, std::size_t b) { return (*this)(i, a) < (*this)(i, b); });
+  if (others.size() > k) others.resize(k);
+  return others;
+}
+
+std::vector<double> transfer_result(const Demonstration& result, const Reference& parent, const Reference& child) {
+  const std::size_t D = child.dofs, Tc = child.frames(), Tp = parent.frames();
+  if (parent.dofs != D || result.dofs != D) throw Error("homotopy transfer: '" + parent.name + "' and '" + child.name + "' differ in DoF");
+  if (result.frames() + 1 != Tp)
+    throw Error("homotopy transfer: the result of '" + parent.name + "' has " + std::to_string(result.frames()) +
+                " frames, its reference " + std::to_string(Tp));
+  // The parent's residual per frame (frame 0: none).
+  const auto residual = [&](std::size_t t, std::size_t d) {
+    return t == 0 ? 0.0 : result.targets[(t - 1) * D + d] - parent.qpos(t)[d];
+  };
+  std::vector<double> baseline(Tc * D);
+  for (std::size_t t = 0; t < Tc; ++t) {
+    const double s = Tc > 1 ? static_cast<double>(t) * static_cast<double>(Tp - 1) / static_cast<double>(Tc - 1) : 0.0;
+    const std::size_t a = std::min(static_cast<std::size_t>(s), Tp - 1), b = std::min(a + 1, Tp - 1);
+    const double w = s - static_cast<double>(a);
+    for (std::size_t d = 0; d < D; ++d)
+      baseline[t * D + d] = child.qpos(t)[d] + (1 - w) * residual(a, d) + w * residual(b, d);
+  }
+  return baseline;
+}
+
+std::vector<std::size_t> backtrace(const std::vector<long>& parent, std::size_t task) {
+  std::vector<std::size_t> path{task};
+  std::vector<bool> seen(parent.size(), false);
+  seen.at(task) = true;
+  for (long p = parent.at(task); p >= 0; p = parent.at(static_cast<std::size_t>(p))) {
+    if (seen.at(static_cast<std::size_t>(p))) break;  // a cycle: stop before repeating
+    seen[static_cast<std::size_t>(p)] = true;
+    path.push_back(static_cast<std::size_t>(p));
+  }
+  return path;
+}
+
+std::vector<std::size_t> weighted_sample(const std::vector<double>& weights, std::size_t n, std::mt19937_64& rng) {
+  const bool uniform = std::all_of(weights.begin(), weights.end(), [](double w) { return w <= 0; });
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::pair<double, std::size_t>> keys;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    const double w = uniform ? 1.0 : weights[i];
+    if (!(w >= 0) || !std::isfinite(w)) throw Error("weighted sample: weight " + std::to_string(i) + " is not a finite number >= 0");
+    const double r = u(rng);
+    keys.push_back({w > 0 ? std::log(std::max(r, 1e-300)) / w : -INFINITY, i});  // log(u^(1/w))
+  }
+  std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < keys.size() && out.size() < n; ++k)
+    if (keys[k].first > -INFINITY || uniform) out.push_back(keys[k].second);
+  return out;
+}
+
+namespace {
+bool better(const Demonstration& a, const Demonstration& b) {
+  return a.success != b.success ? a.success : a.episode_reward > b.episode_reward;
+}
+}  // namespace
+
+HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& tasks,
+                               bool show_progress) {
+  const HomotopyConfig& c = e.config.homotopy;
+  const std::size_t N = tasks.size();
+  HomotopyResult r;
+  r.tasks = tasks;
+  r.parent.assign(N, -1);
+  r.solved_at.assign(N, static_cast<unsigned>(-1));
+  const TaskDistance distance(task_features(e, refs, tasks));
+  Progress plain_progress("homotopy: plain", static_cast<long>(N), "tasks");
+  for (std::size_t i = 0; i < N; ++i) {
+    r.plain.push_back(track_sampling(e, refs, *tasks[i]).demonstration);
+    if (r.plain.back().success) r.solved_at[i] = 0;
+    if (show_progress) plain_progress.update(static_cast<long>(i + 1));
+  }
+  if (show_progress) plain_progress.finish();
+  r.best = r.plain;
+  std::vector<unsigned> version(N, 0);                     // bumps when a task's best changes
+  std::map<std::pair<std::size_t, std::size_t>, unsigned> tried;  // (child, parent) -> parent version
+  std::mt19937_64 rng(c.seed);
+  const std::size_t M = std::min<std::size_t>(c.neighbours, N > 0 ? N - 1 : 0);
+  for (unsigned k = 1; k <= c.iterations; ++k) {
+    const std::vector<Demonstration> snapshot = r.best;  // every child sees the previous round's results
+    const std::vector<unsigned> versions = version;
+    struct Job {
+      std::size_t child, parent;
+      bool random;
+    };
+    std::vector<Job> jobs;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (r.best[i].success) continue;
+      for (std::size_t j : distance.neighbours(i, M)) {
+        const auto key = std::make_pair(i, j);
+        const auto it = tried.find(key);
+        if (it != tried.end() && it->second == versions[j]) continue;
+        tried[key] = versions[j];
+        jobs.push_back({i, j, false});
+      }
+      if (k == 1 && c.random_parents) {
+        std::vector<double> weights(N, 1.0);
+        weights[i] = 0;
+        for (std::size_t j : weighted_sample(weights, M, rng)) jobs.push_back({i, j, true});
+      }
+    }
+    if (jobs.empty()) break;
+    Progress progress("homotopy: round " + std::to_string(k), static_cast<long>(jobs.size()), "transfers");
+    long done = 0;
+    for (const Job& job : jobs) {
+      const std::vector<double> baseline = transfer_result(snapshot[job.parent], *tasks[job.parent], *tasks[job.child]);
+      const Demonstration d = track_sampling(e, refs, *tasks[job.child], baseline.data()).demonstration;
+      HomotopyAttempt a{job.child, job.parent, k, job.random, d.episode_reward, d.success, better(d, r.plain[job.child])};
+      r.attempts.push_back(a);
+      if (!job.random && better(d, r.best[job.child])) {
+        r.best[job.child] = d;
+        r.best[job.child].tracker = "sampling+homotopy";
+        r.parent[job.child] = static_cast<long>(job.parent);
+        ++version[job.child];
+        if (d.success && r.solved_at[job.child] == static_cast<unsigned>(-1)) r.solved_at[job.child] = k;
+      }
+      if (show_progress) progress.update(++done);
+    }
+    if (show_progress) progress.finish();
+  }
+  return r;
+}
+
+}  // namespace dt

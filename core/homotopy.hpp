@@ -1,0 +1,83 @@
+// Homotopy paths (DexTrack §3.3): a reference the tracker cannot solve from its own reference may
+// be solved from a neighbouring task's result, transferred as the baseline; such a neighbour is an
+// effective parent, and following effective parents back gives a path T_K ... T_0 of ever easier
+// tasks. Also the weighted draw of the flywheel's later stages.
+//
+// Task similarity (documented in README, "Homotopy"): each task is an object-geometry feature
+// (the PointNet latent of `dextrack features` when env.object_features is on, otherwise the
+// object's three radii of gyration, sorted) and a trajectory summary (object and wrist positions
+// relative to their first frame at 16 evenly spaced times: 96 values). The distance of two tasks
+// is |f_i - f_j| / s_f + |τ_i - τ_j| / s_τ, each term divided by its median over all pairs, so
+// geometry and motion count alike whatever their units.
+#pragma once
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/demonstrations.hpp"
+#include "core/experiment.hpp"
+#include "core/reference.hpp"
+
+namespace dt {
+
+struct TaskFeature {
+  std::vector<double> geometry;
+  std::vector<double> trajectory;
+};
+
+constexpr std::size_t kTrajectorySamples = 16;
+
+std::vector<TaskFeature> task_features(const Experiment& experiment, const ReferenceSet& references,
+                                       const std::vector<const Reference*>& tasks);
+
+class TaskDistance {
+ public:
+  explicit TaskDistance(std::vector<TaskFeature> features);
+  double operator()(std::size_t i, std::size_t j) const;
+  // The k nearest other tasks of task i, nearest first (ties by index).
+  std::vector<std::size_t> neighbours(std::size_t i, std::size_t k) const;
+  std::size_t size() const { return features_.size(); }
+
+ private:
+  std::vector<TaskFeature> features_;
+  double geometry_scale_ = 1, trajectory_scale_ = 1;
+};
+
+// A parent's result as the child's baseline (frames x dofs): the parent's residual over its own
+// reference (PD targets minus reference), in normalised time, added to the child's reference.
+std::vector<double> transfer_result(const Demonstration& parent_result, const Reference& parent,
+                                    const Reference& child);
+
+// Follows parent links from `task` back to a root (-1): the path, task first. Stops at a cycle.
+std::vector<std::size_t> backtrace(const std::vector<long>& parent, std::size_t task);
+
+// n distinct indices drawn with probability proportional to `weights` (>= 0; all zero = uniform),
+// sequentially without replacement (Efraimidis-Spirakis keys); n >= size draws everything.
+std::vector<std::size_t> weighted_sample(const std::vector<double>& weights, std::size_t n, std::mt19937_64& rng);
+
+struct HomotopyAttempt {
+  std::size_t child = 0, parent = 0;
+  unsigned iteration = 0;  // 1 .. K; random parents are tried in iteration 1
+  bool random = false;     // a random other task, for comparison (never adopted)
+  double episode_reward = 0;
+  bool success = false;
+  bool effective = false;  // better than the child's plain result
+};
+
+struct HomotopyResult {
+  std::vector<const Reference*> tasks;
+  std::vector<Demonstration> plain, best;  // per task: from its own reference; the best found
+  std::vector<long> parent;                // the parent of the best result; -1: the plain one
+  std::vector<unsigned> solved_at;         // iteration whose result solved it (0: plain; -1u: never)
+  std::vector<HomotopyAttempt> attempts;
+};
+
+// The search with the sampling tracker (track.*): every task from its own reference; then K times,
+// for every task not yet solved, each of its homotopy.neighbours nearest tasks' best result
+// transferred as the baseline (a pair is retried only when the parent's best has changed); with
+// homotopy.random_parents, as many random other tasks too in the first iteration.
+HomotopyResult homotopy_search(const Experiment& experiment, const ReferenceSet& references,
+                               const std::vector<const Reference*>& tasks, bool show_progress = true);
+
+}  // namespace dt
