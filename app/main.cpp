@@ -575,7 +575,7 @@ int main(int argc, char** argv) {
       std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "replay T/R err"
                 << std::setw(5) << "ok";
       for (const Variant& v : variants)
-        std::cout << std::setw(20) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
+        std::cout << std::setw(24) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
       std::cout << "\n" << std::fixed;
       for (std::size_t i = 0; i < chosen.size(); ++i) {
         const dt::SequenceMetrics& b = before.sequences[i];
@@ -583,7 +583,7 @@ int main(int argc, char** argv) {
                   << std::setw(5) << (b.success[0] ? "yes" : "no");
         for (std::size_t k = 0; k < variants.size(); ++k) {
           const dt::Demonstration& d = demos[k][i];
-          std::cout << std::setw(20) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
+          std::cout << std::setw(24) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
                     << std::setw(9) << std::setprecision(1) << d.wall_s;
         }
         std::cout << "\n";
@@ -619,7 +619,7 @@ int main(int argc, char** argv) {
     }
     if (homotopy->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
-      return dt::cli::homotopy_command(e);
+      return dt::cli::homotopy_command(e, host);
     }
     if (mine_cmd->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);

@@ -107,12 +107,11 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   return 0;
 }
 
-int homotopy_command(const Experiment& e) {
+int homotopy_command(const Experiment& e, const PluginHost& host) {
   const ReferenceSet refs = load_experiment_references(e);
   const std::vector<const Reference*> tasks = select_track_references(e, refs);
   const auto started = std::chrono::steady_clock::now();
   const HomotopyResult r = homotopy_search(e, refs, tasks);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const fs::path run_dir(e.config.run_dir);
   fs::create_directories(run_dir);
   std::ostringstream table;
@@ -162,18 +161,49 @@ int homotopy_command(const Experiment& e) {
     s << n << "/" << of << " (" << std::fixed << std::setprecision(1) << (of ? 100.0 * static_cast<double>(n) / static_cast<double>(of) : 0.0) << "%)";
     return s.str();
   };
+  // The generator's proposals against the search's nearest and random parents (all first-round
+  // transfers of plain results, held out by fold).
+  std::size_t proposed = 0, proposed_effective = 0, random_first = 0, random_first_effective = 0;
+  for (const HomotopyAttempt& a : r.attempts)
+    if (a.random && a.iteration == 1) random_first += 1, random_first_effective += a.effective;
+  std::ostringstream generator_text;
+  if (!e.config.homotopy.generator.empty()) {
+    const GeneratorReport g = evaluate_generator(e, refs, r, host.get(e.config.homotopy.generator, DT_KIND_GENERATOR));
+    for (const HomotopyAttempt& a : g.attempts) {
+      proposed += 1, proposed_effective += a.effective;
+      json["generator_attempts"].push_back({{"child", tasks[a.child]->name}, {"parent", tasks[a.parent]->name},
+                                            {"episode_reward", a.episode_reward}, {"success", a.success},
+                                            {"effective", a.effective}});
+    }
+    generator_text << "generator " << e.config.homotopy.generator << ": fine-tuned on " << g.pairs
+                   << " effective (child, parent) pairs over two held-out folds (losses " << std::setprecision(3) << g.loss_unconditional << " / "
+                   << g.loss_conditional << ")\nrecursive generator paths (no search) from the tasks the plain tracker fails:\n";
+    for (const auto& path : g.paths) {
+      generator_text << "  ";
+      for (std::size_t k = 0; k < path.size(); ++k)
+        generator_text << (k ? " <- " : "") << tasks[path[k]]->name << (r.plain[path[k]].success ? " (solved)" : "");
+      generator_text << "\n";
+      nlohmann::json names = nlohmann::json::array();
+      for (std::size_t k : path) names.push_back(tasks[k]->name);
+      json["generator_paths"].push_back(names);
+    }
+    json["effective_share"]["generator"] = proposed ? static_cast<double>(proposed_effective) / static_cast<double>(proposed) : 0.0;
+  }
   table << "\n" << tasks.size() << " tasks: the plain sampling tracker solves " << plain_solved << "; a homotopy path solves "
         << path_solved << " more";
   for (std::size_t k = 0; k < only_by_path.size(); ++k) table << (k ? ", " : ": ") << only_by_path[k];
-  table << "\neffective parents: searched (nearest) " << share(searched_effective, searched) << ", of them round 1 "
-        << share(first_effective, first_round) << "; random " << share(random_effective, random) << "\n"
-        << std::setprecision(1) << "wall " << wall << " s (" << r.attempts.size() + tasks.size() << " tracker runs)\n";
+  table << "\neffective parents (first round, plain results transferred): nearest " << share(first_effective, first_round)
+        << ", random " << share(random_first_effective, random_first);
+  if (!e.config.homotopy.generator.empty()) table << ", generator-proposed " << share(proposed_effective, proposed);
+  table << "\nall rounds of the search: " << share(searched_effective, searched) << " effective\n" << generator_text.str()
+        << std::setprecision(1) << "wall " << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
+        << " s\n";
   json["plain_solved"] = plain_solved;
   json["solved_only_by_path"] = only_by_path;
   json["effective_share"] = {{"searched", searched ? static_cast<double>(searched_effective) / static_cast<double>(searched) : 0.0},
                              {"searched_round_1", first_round ? static_cast<double>(first_effective) / static_cast<double>(first_round) : 0.0},
                              {"random", random ? static_cast<double>(random_effective) / static_cast<double>(random) : 0.0}};
-  json["wall_s"] = wall;
+  json["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));
   write_file_atomic((run_dir / "homotopy.json").string(), json.dump(2) + "\n");
   write_file_atomic((run_dir / "homotopy.txt").string(), table.str());

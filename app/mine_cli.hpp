@@ -9,6 +9,7 @@
 #include "core/demonstrations.hpp"
 #include "core/experiment.hpp"
 #include "core/learner.hpp"
+#include "core/plugin_host.hpp"
 #include "core/train.hpp"
 #include "mpi_ranks.hpp"
 
@@ -35,6 +36,6 @@ int mine_command(const Experiment& experiment, const Ranks& ranks);
 // The homotopy path search over track.* references (homotopy.*): which tasks only a path solves,
 // their paths, and the share of searched vs random parents that are effective. Writes
 // <run_dir>/homotopy.json, homotopy.txt and the best results as demonstrations.
-int homotopy_command(const Experiment& experiment);
+int homotopy_command(const Experiment& experiment, const PluginHost& host);
 
 }  // namespace dt::cli

@@ -324,7 +324,10 @@ void visit(V& v, HomotopyConfig& c) {
   v.key("neighbours", c.neighbours, "nearest tasks (geometry + trajectory) tried as parents", Range{1, 1000});
   v.key("iterations", c.iterations, "K: rounds of parent transfer", Range{1, 100});
   v.key("random_parents", c.random_parents, "also try as many random tasks as parents (first round), for comparison");
-  v.key("seed", c.seed, "seed of the random parents", Range{0, 4e9});
+  v.key("seed", c.seed, "seed of the random parents and of the generator", Range{0, 4e9});
+  v.key("generator", c.generator, "generator plugin that proposes parents (trained on the search's effective pairs); '' = none");
+  v.key("generator_options", c.generator_options, "options passed to the generator as text, e.g. {hidden: '128'}");
+  v.key("generator_steps", c.generator_steps, "generator training steps (unconditional, then conditional)", Range{1, 1e8});
 }
 
 template <class V>

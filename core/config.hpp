@@ -192,6 +192,9 @@ struct HomotopyConfig {
   unsigned iterations = 3;     // K
   bool random_parents = true;  // also try as many random tasks (iteration 1), for comparison
   unsigned seed = 1;
+  std::string generator = "dextrack.generator.diffusion";  // proposes parents; '' = none
+  std::map<std::string, std::string> generator_options;
+  unsigned generator_steps = 2000;  // optimisation steps, unconditional and conditional each
 };
 
 struct Sim2SimConfig {

@@ -1,6 +1,7 @@
 #include "core/homotopy.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -8,6 +9,7 @@
 
 #include "core/encoder.hpp"
 #include "core/error.hpp"
+#include "core/generator.hpp"
 #include "core/progress.hpp"
 #include "core/sampling_tracker.hpp"
 
@@ -208,6 +210,127 @@ HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, co
     if (show_progress) progress.finish();
   }
   return r;
+}
+
+
+
+std::vector<double> task_representations(const std::vector<TaskFeature>& features, std::size_t components,
+                                         std::size_t* dim) {
+  const std::size_t N = features.size();
+  std::vector<Eigen::MatrixXd> blocks;
+  for (int which = 0; which < 2; ++which) {
+    const std::size_t width = which == 0 ? features.at(0).geometry.size() : features.at(0).trajectory.size();
+    Eigen::MatrixXd m(static_cast<long>(N), static_cast<long>(width));
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::vector<double>& v = which == 0 ? features[i].geometry : features[i].trajectory;
+      for (std::size_t k = 0; k < width; ++k) m(static_cast<long>(i), static_cast<long>(k)) = v.at(k);
+    }
+    m.rowwise() -= m.colwise().mean();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const long keep = std::min<long>(static_cast<long>(components), svd.matrixV().cols());
+    blocks.push_back(m * svd.matrixV().leftCols(keep));
+  }
+  const long D = blocks[0].cols() + blocks[1].cols();
+  Eigen::MatrixXd r(static_cast<long>(N), D);
+  r << blocks[0], blocks[1];
+  for (long k = 0; k < D; ++k) {
+    const double sd = std::sqrt(r.col(k).squaredNorm() / std::max<double>(1.0, static_cast<double>(N)));
+    if (sd > 1e-12) r.col(k) /= sd;
+  }
+  *dim = static_cast<std::size_t>(D);
+  std::vector<double> out(N * static_cast<std::size_t>(D));
+  for (std::size_t i = 0; i < N; ++i)
+    for (long k = 0; k < D; ++k) out[i * static_cast<std::size_t>(D) + static_cast<std::size_t>(k)] = r(static_cast<long>(i), k);
+  return out;
+}
+
+GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs, const HomotopyResult& search,
+                                   const std::shared_ptr<const Plugin>& plugin, bool show_progress) {
+  const HomotopyConfig& c = e.config.homotopy;
+  const std::vector<const Reference*>& tasks = search.tasks;
+  const std::size_t N = tasks.size(), M = std::min<std::size_t>(c.neighbours, N > 0 ? N - 1 : 0);
+  std::size_t R = 0;
+  const std::vector<double> rep = task_representations(task_features(e, refs, tasks), 8, &R);
+  const auto row = [&](std::size_t i) { return std::vector<double>(rep.begin() + static_cast<long>(i * R), rep.begin() + static_cast<long>((i + 1) * R)); };
+  const auto nearest = [&](const double* x, const std::vector<bool>& excluded) {
+    std::size_t best = N;
+    double best_d = 1e300;
+    for (std::size_t j = 0; j < N; ++j) {
+      if (excluded[j]) continue;
+      double d = 0;
+      for (std::size_t k = 0; k < R; ++k) d += (x[k] - rep[j * R + k]) * (x[k] - rep[j * R + k]);
+      if (d < best_d) best_d = d, best = j;
+    }
+    return best;
+  };
+  // Round-1 results are transfers of plain results: reuse them for the same (child, parent).
+  std::map<std::pair<std::size_t, std::size_t>, HomotopyAttempt> first_round;
+  for (const HomotopyAttempt& a : search.attempts)
+    if (a.iteration == 1) first_round[{a.child, a.parent}] = a;
+  GeneratorReport report;
+  std::vector<std::unique_ptr<Generator>> models;
+  for (int fold = 0; fold < 2; ++fold) {
+    auto g = std::make_unique<Generator>(plugin, R, R, c.seed + static_cast<unsigned>(fold), c.generator_options);
+    report.loss_unconditional = g->train(rep, {}, c.generator_steps);
+    std::vector<double> parents, children;
+    for (const HomotopyAttempt& a : search.attempts) {
+      if (a.random || !a.effective || static_cast<int>(a.child % 2) == fold) continue;  // hold this fold's children out
+      const auto p = row(a.parent), ch = row(a.child);
+      parents.insert(parents.end(), p.begin(), p.end());
+      children.insert(children.end(), ch.begin(), ch.end());
+      ++report.pairs;
+    }
+    if (!parents.empty()) report.loss_conditional = g->train(parents, children, c.generator_steps);
+    models.push_back(std::move(g));
+  }
+  std::vector<std::size_t> unsolved;
+  for (std::size_t i = 0; i < N; ++i)
+    if (!search.plain[i].success) unsolved.push_back(i);
+  Progress progress("homotopy: generator", static_cast<long>(unsolved.size()), "tasks");
+  long done = 0;
+  for (std::size_t i : unsolved) {
+    Generator& g = *models[i % 2];
+    const std::vector<double> condition = row(i);
+    std::vector<double> conditions;
+    for (std::size_t k = 0; k < 4 * M; ++k) conditions.insert(conditions.end(), condition.begin(), condition.end());
+    const std::vector<double> proposals = g.sample(conditions, 4 * M);
+    std::vector<bool> excluded(N, false);
+    excluded[i] = true;
+    std::vector<std::size_t> chosen;
+    for (std::size_t k = 0; k < 4 * M && chosen.size() < M; ++k) {
+      const std::size_t j = nearest(&proposals[k * R], excluded);
+      if (j >= N) break;
+      excluded[j] = true;  // distinct parents
+      chosen.push_back(j);
+    }
+    for (std::size_t j : chosen) {
+      const auto cached = first_round.find({i, j});
+      if (cached != first_round.end()) {
+        HomotopyAttempt a = cached->second;
+        a.random = false;
+        report.attempts.push_back(a);
+        continue;
+      }
+      const std::vector<double> baseline = transfer_result(search.plain[j], *tasks[j], *tasks[i]);
+      const Demonstration d = track_sampling(e, refs, *tasks[i], baseline.data()).demonstration;
+      report.attempts.push_back({i, j, 1, false, d.episode_reward, d.success, better(d, search.plain[i])});
+    }
+    // A path by recursive queries, no search.
+    std::vector<std::size_t> path{i};
+    std::vector<bool> visited(N, false);
+    visited[i] = true;
+    for (unsigned k = 0; k < c.iterations && !search.plain[path.back()].success; ++k) {
+      const std::vector<double> one = g.sample(row(path.back()), 1);
+      const std::size_t j = nearest(one.data(), visited);
+      if (j >= N) break;
+      visited[j] = true;
+      path.push_back(j);
+    }
+    report.paths.push_back(path);
+    if (show_progress) progress.update(++done);
+  }
+  if (show_progress) progress.finish();
+  return report;
 }
 
 }  // namespace dt

@@ -17,6 +17,7 @@
 
 #include "core/demonstrations.hpp"
 #include "core/experiment.hpp"
+#include "core/plugin_host.hpp"
 #include "core/reference.hpp"
 
 namespace dt {
@@ -79,5 +80,29 @@ struct HomotopyResult {
 // homotopy.random_parents, as many random other tasks too in the first iteration.
 HomotopyResult homotopy_search(const Experiment& experiment, const ReferenceSet& references,
                                const std::vector<const Reference*>& tasks, bool show_progress = true);
+
+// The generator's task representation: each feature block (geometry, trajectory) projected on its
+// first `components` principal components over the task set, every value standardised;
+// N x (2 components) (fewer when there are fewer tasks).
+std::vector<double> task_representations(const std::vector<TaskFeature>& features, std::size_t components,
+                                         std::size_t* dim);
+
+struct GeneratorReport {
+  std::vector<HomotopyAttempt> attempts;  // parents it proposed, tried with their plain results
+  std::vector<std::vector<std::size_t>> paths;  // recursive queries from each task the plain tracker fails
+  std::size_t pairs = 0;                        // effective (child, parent) pairs it was fine-tuned on
+  double loss_unconditional = 0, loss_conditional = 0;
+};
+
+// The homotopy generator (homotopy.generator) against the search: trained unconditionally on every
+// task's representation, fine-tuned on the search's effective (child -> parent) pairs, it proposes
+// homotopy.neighbours parents for each task the plain tracker fails; a proposal is mapped to the
+// nearest real task (representation space), and tried like a first-round parent (its plain result
+// transferred). Held out: two folds by task index, the model that proposes for a fold's children
+// never saw their pairs. Also recursive queries (child -> proposed parent -> ...), up to
+// homotopy.iterations steps or a task the plain tracker solves: paths without the search.
+GeneratorReport evaluate_generator(const Experiment& experiment, const ReferenceSet& references,
+                                   const HomotopyResult& search, const std::shared_ptr<const Plugin>& generator,
+                                   bool show_progress = true);
 
 }  // namespace dt

@@ -2,6 +2,7 @@
 
 #define BOOST_DLL_USE_STD_FS 1
 #include <dextrack/dt_encoder.h>
+#include <dextrack/dt_generator.h>
 #include <dextrack/dt_hand.h>
 #include <dextrack/dt_learner.h>
 #include <dextrack/dt_perception.h>
@@ -75,8 +76,14 @@ const std::vector<RequiredFunction>& required_functions(dt_plugin_kind kind) {
       DT_REQUIRED(dt_robot_vtable, deactivate), DT_REQUIRED(dt_robot_vtable, cleanup),
       DT_REQUIRED(dt_robot_vtable, safe_stop),  DT_REQUIRED(dt_robot_vtable, read),
       DT_REQUIRED(dt_robot_vtable, write)};
+  static const std::vector<RequiredFunction> generator = {
+      DT_REQUIRED(dt_generator_vtable, last_error), DT_REQUIRED(dt_generator_vtable, create),
+      DT_REQUIRED(dt_generator_vtable, destroy),    DT_REQUIRED(dt_generator_vtable, train),
+      DT_REQUIRED(dt_generator_vtable, sample),     DT_REQUIRED(dt_generator_vtable, save),
+      DT_REQUIRED(dt_generator_vtable, load)};
   static const std::vector<RequiredFunction> none;
   switch (kind) {
+    case DT_KIND_GENERATOR: return generator;
     case DT_KIND_PERCEPTION: return perception;
     case DT_KIND_ROBOT: return robot;
     case DT_KIND_ENCODER: return encoder;
@@ -133,6 +140,7 @@ const char* kind_name(dt_plugin_kind kind) {
     case DT_KIND_ENCODER: return "encoder";
     case DT_KIND_PERCEPTION: return "perception";
     case DT_KIND_ROBOT: return "robot";
+    case DT_KIND_GENERATOR: return "generator";
     default: return "unknown";
   }
 }
@@ -281,7 +289,8 @@ void PluginHost::load_library(const fs::path& path) {
       continue;
     }
     if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER &&
-        d.kind != DT_KIND_ENCODER && d.kind != DT_KIND_PERCEPTION && d.kind != DT_KIND_ROBOT) {
+        d.kind != DT_KIND_ENCODER && d.kind != DT_KIND_PERCEPTION && d.kind != DT_KIND_ROBOT &&
+        d.kind != DT_KIND_GENERATOR) {
       refuse(path, name, "unknown plugin kind " + std::to_string(d.kind));
       continue;
     }

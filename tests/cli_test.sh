@@ -239,4 +239,11 @@ finished=$(ls runs/mine/mine/tasks/*.h5 | wc -l)
 grep -q "rank 0/1: $((6 - finished)) tasks to mine, $finished already mined" mr.log || fail "mine resume skipped: $(cat mr.log)"
 /usr/bin/python3 "$src/tests/same_demonstrations.py" one_rank.h5 runs/mine/demonstrations.h5 > /dev/null ||
   fail "the resumed stage mined other demonstrations"
+# Homotopy search with the generator, on the same small stage.
+printf 'homotopy: {neighbours: 2, iterations: 2, generator_steps: 100, generator_options: {hidden: "32", diffusion_steps: "20", batch: "64"}}\n' >> mine.yaml
+"$dextrack" homotopy mine.yaml > mh.log 2>&1 || fail "homotopy: $(cat mh.log)"
+grep -q "6 tasks: the plain sampling tracker solves" mh.log || fail "homotopy output: $(cat mh.log)"
+grep -q "effective parents (first round, plain results transferred): nearest [0-9]*/[0-9]* (.*), random .*, generator-proposed" mh.log ||
+  fail "homotopy shares: $(cat mh.log)"
+[ -s runs/mine/homotopy.json ] || fail "homotopy wrote no homotopy.json"
 echo "cli: all checks passed"

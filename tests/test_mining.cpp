@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "core/generator.hpp"
 #include "core/homotopy.hpp"
 #include "core/mining.hpp"
 #include "core/reference_generator.hpp"
@@ -183,4 +184,42 @@ TEST_CASE("weighted sampling follows its weights", "[mining][homotopy]") {
   for (int trial = 0; trial < 9000; ++trial) ++uniform[dt::weighted_sample({0, 0, 0}, 1, rng).at(0)];
   for (int c : uniform) CHECK(c == Approx(3000).margin(200));
   CHECK_THROWS(dt::weighted_sample({1, -1}, 1, rng));
+}
+
+TEST_CASE("the diffusion generator fits a tiny known conditional distribution", "[mining][generator]") {
+  const auto plugin = dt::test::host().get("dextrack.generator.diffusion", DT_KIND_GENERATOR);
+  dt::Generator g(plugin, 2, 1, 1, {{"hidden", "48"}, {"diffusion_steps", "40"}, {"batch", "128"}});
+  // x = (2c, -c) + 0.05 noise, c uniform in [-1, 1].
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  std::normal_distribution<double> noise(0, 0.05);
+  std::vector<double> x, c;
+  for (int i = 0; i < 512; ++i) {
+    const double ci = uniform(rng);
+    c.push_back(ci);
+    x.insert(x.end(), {2 * ci + noise(rng), -ci + noise(rng)});
+  }
+  CHECK(std::isfinite(g.train(x, {}, 200)));  // unconditional first, as the flywheel does
+  const double loss = g.train(x, c, 800);   // then fine-tuned on (example, condition) pairs
+  CHECK(loss < 0.5);
+  for (const double condition : {0.5, -0.8}) {
+    const std::vector<double> s = g.sample(std::vector<double>(400, condition), 400);
+    double m0 = 0, m1 = 0, spread = 0;
+    for (int i = 0; i < 400; ++i) m0 += s[2 * i] / 400, m1 += s[2 * i + 1] / 400;
+    for (int i = 0; i < 400; ++i) spread += (s[2 * i] - 2 * condition) * (s[2 * i] - 2 * condition) / 400;
+    CHECK(m0 == Approx(2 * condition).margin(0.15));
+    CHECK(m1 == Approx(-condition).margin(0.15));
+    CHECK(std::sqrt(spread) < 0.3);  // conditioned: far narrower than the data's spread (1.15)
+  }
+  const std::vector<double> free = g.sample({}, 400);  // unconditional: the whole range
+  double lo = 1e9, hi = -1e9;
+  for (int i = 0; i < 400; ++i) lo = std::min(lo, free[2 * i]), hi = std::max(hi, free[2 * i]);
+  CHECK(hi - lo > 2.5);
+  const std::string state = g.save();
+  dt::Generator h(plugin, 2, 1, 1, {{"hidden", "48"}, {"diffusion_steps", "40"}, {"batch", "128"}});
+  h.load(state);
+  CHECK_THROWS_WITH(h.load("garbage"), Contains("not a diffusion state"));
+  dt::Generator other(plugin, 3, 1, 1, {{"hidden", "48"}, {"diffusion_steps", "40"}});
+  CHECK_THROWS_WITH(other.load(state), Contains("another size"));
+  CHECK_THROWS_WITH(dt::Generator(plugin, 2, 1, 1, {{"nope", "1"}}), Contains("unknown option 'nope'"));
 }

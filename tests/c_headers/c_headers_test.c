@@ -2,6 +2,7 @@
  * struct that crosses the ABI is pinned: a change here is an ABI change and needs a version bump. */
 #include <dextrack/dt_abi.h>
 #include <dextrack/dt_encoder.h>
+#include <dextrack/dt_generator.h>
 #include <dextrack/dt_hand.h>
 #include <dextrack/dt_learner.h>
 #include <dextrack/dt_perception.h>
@@ -37,6 +38,8 @@ SIZE_PREFIXED(dt_perception_vtable);
 SIZE_PREFIXED(dt_robot_spec);
 SIZE_PREFIXED(dt_robot_info);
 SIZE_PREFIXED(dt_robot_vtable);
+SIZE_PREFIXED(dt_generator_spec);
+SIZE_PREFIXED(dt_generator_vtable);
 
 #if defined(__x86_64__) || defined(__aarch64__)
 /* LP64 layouts of ABI 1.1. */
@@ -68,6 +71,8 @@ _Static_assert(sizeof(dt_perception_vtable) == 48, "dt_perception_vtable layout"
 _Static_assert(sizeof(dt_robot_spec) == 48, "dt_robot_spec layout");
 _Static_assert(sizeof(dt_robot_info) == 16, "dt_robot_info layout");
 _Static_assert(sizeof(dt_robot_vtable) == 96, "dt_robot_vtable layout");
+_Static_assert(sizeof(dt_generator_spec) == 40, "dt_generator_spec layout");
+_Static_assert(sizeof(dt_generator_vtable) == 64, "dt_generator_vtable layout");
 #endif
 
 int main(void) {

@@ -26,7 +26,7 @@ extern "C" {
 /* ABI version: major changes break compatibility, minor ones only append. */
 #define DT_ABI_VERSION_MAJOR 1u
 #define DT_ABI_VERSION_MINOR 3u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners, encoders;
-                                  1.3: perception sources, robots */
+                                  1.3: perception sources, robots, generators */
 #define DT_MAKE_VERSION(major, minor) ((((uint32_t)(major)) << 16) | ((uint32_t)(minor) & 0xffffu))
 #define DT_VERSION_MAJOR(v) (((uint32_t)(v)) >> 16)
 #define DT_VERSION_MINOR(v) (((uint32_t)(v)) & 0xffffu)
@@ -66,6 +66,7 @@ typedef int32_t dt_plugin_kind;
 #define DT_KIND_ENCODER 4 /* dt_encoder.h */
 #define DT_KIND_PERCEPTION 5 /* dt_perception.h */
 #define DT_KIND_ROBOT 6 /* dt_robot.h */
+#define DT_KIND_GENERATOR 7 /* dt_generator.h */
 
 /* One option as text, e.g. {"hidden", "256,128"}: the plugin parses and checks it and refuses an
  * unknown key by name. Learners and encoders take their options this way. */

@@ -1,0 +1,9 @@
+# The homotopy generator; torch stays in one file (diffusion.cpp).
+add_library(dextrack_diffusion_core STATIC diffusion.cpp)
+target_link_libraries(dextrack_diffusion_core PUBLIC ${TORCH_LIBRARIES})
+target_include_directories(dextrack_diffusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(dextrack_diffusion_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+dextrack_warnings(dextrack_diffusion_core)
+
+dextrack_add_plugin(dextrack_generator_diffusion diffusion_plugin.cpp)
+target_link_libraries(dextrack_generator_diffusion PRIVATE dextrack_diffusion_core)
