@@ -89,6 +89,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   std::cout << std::fixed << std::setprecision(2) << "rank " << ranks.rank() << ": mined " << done << " tasks in " << wall
             << " s" << std::endl;
   const bool everyone = ranks.all(ok);
+  const double slowest = ranks.max(wall);  // the stage took as long as its slowest rank
   if (ranks.rank() != 0) return everyone ? 0 : 2;
   if (!everyone) {
     std::cerr << "error: a rank failed; its finished tasks are kept in " << (run_dir / "mine" / "tasks").string()
@@ -102,7 +103,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   for (const Demonstration& d : all) succeeded += d.success, task_seconds += d.wall_s;
   write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));
   std::cout << std::setprecision(1) << "stage: " << all.size() << " tasks, " << succeeded << " succeeded, "
-            << task_seconds / static_cast<double>(all.size()) << " s of mining per task; this run " << wall << " s on "
+            << task_seconds / static_cast<double>(all.size()) << " s of mining per task; this run " << slowest << " s on "
             << ranks.size() << " rank" << (ranks.size() > 1 ? "s" : "") << "; demonstrations in " << out << "\n";
   return 0;
 }

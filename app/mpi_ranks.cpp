@@ -31,4 +31,11 @@ bool Ranks::all(bool mine) const {
   return out != 0;
 }
 
+double Ranks::max(double mine) const {
+  if (!mpi_) return mine;
+  double out = 0;
+  MPI_Allreduce(&mine, &out, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return out;
+}
+
 }  // namespace dt::cli

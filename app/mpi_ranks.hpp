@@ -15,6 +15,7 @@ class Ranks {
   void barrier() const;
   // True when every rank passes true (a rank that failed its tasks passes false).
   bool all(bool mine) const;
+  double max(double mine) const;  // the largest value over the ranks
 
  private:
   bool mpi_ = false;

@@ -120,7 +120,7 @@ grep -q "controller: policy best.ckpt" ev.log || fail "eval policy output: $(cat
 grep -q "mined 1 demonstrations with the sampling tracker" fw.log || fail "flywheel output: $(cat fw.log)"
 sed -i 's/tracker: sampling/tracker: both/' learn.yaml
 "$dextrack" track learn.yaml > tk.log 2>&1 || fail "track both: $(cat tk.log)"
-grep -q "rl tracker: succeeded on" tk.log && [ -s runs/learn/demonstrations_rl.h5 ] || fail "rl tracker: $(cat tk.log)"
+grep -q "^rl: *succeeded on" tk.log && [ -s runs/learn/demonstrations_rl.h5 ] || fail "rl tracker: $(cat tk.log)"
 head -c 3000 runs/learn/best.ckpt > runs/learn/cut.ckpt
 printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\neval: {controller: policy, checkpoint: runs/learn/cut.ckpt}\n' > cut.yaml
 set +e
