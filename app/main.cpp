@@ -25,6 +25,7 @@
 #include "core/viewer.hpp"
 #include "core/report.hpp"
 #include "deploy_cli.hpp"
+#include "flywheel_cli.hpp"
 #include "mine_cli.hpp"
 #include "mpi_ranks.hpp"
 #include "core/mining.hpp"
@@ -427,6 +428,7 @@ int main(int argc, char** argv) {
     }
     if (flywheel->parsed()) {
       const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      if (e.config.flywheel.stages > 1) return dt::cli::flywheel_stages_command(e, host);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       const fs::path run_dir(e.config.run_dir);
       dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));

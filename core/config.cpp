@@ -281,6 +281,13 @@ void visit(V& v, FlywheelConfig& c) {
   v.key("samples", c.samples, "training references drawn uniformly, then tracked (track.tracker)",
         Range{1, 1e6});
   v.key("seed", c.seed, "seed of the draw", Range{0, 4e9});
+  v.key("stages", c.stages, "1: sample, mine, train | 3: stage 2 adds error-weighted sampling, the tracking prior, "
+                            "homotopy search and the generator; stage 3 mines with the prior and generator paths",
+        Range{1, 3});
+  v.key("later_samples", c.later_samples, "references drawn in stages 2 and 3 (weighted by the controller's T_err)",
+        Range{1, 1e6});
+  v.key("prior", c.prior, "stages 2-3 mine on the previous stage's controller (the tracking prior)");
+  v.key("homotopy", c.homotopy, "stage 2 searches homotopy paths (homotopy.*) and trains the generator; stage 3 uses it");
 }
 
 template <class V>

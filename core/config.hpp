@@ -185,6 +185,10 @@ struct FeaturesConfig {
 struct FlywheelConfig {
   unsigned samples = 20;  // training references drawn uniformly
   unsigned seed = 1;
+  unsigned stages = 1;          // 1: sample, mine, train | 3: DexTrack's data flywheel
+  unsigned later_samples = 20;  // references drawn in stages 2 and 3, weighted by the controller's error
+  bool prior = true;            // stages 2-3 mine on the previous controller's rollout
+  bool homotopy = true;         // stage 2 searches homotopy paths and trains the generator; stage 3 uses it
 };
 
 struct HomotopyConfig {

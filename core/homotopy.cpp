@@ -140,14 +140,12 @@ std::vector<std::size_t> weighted_sample(const std::vector<double>& weights, std
   return out;
 }
 
-namespace {
-bool better(const Demonstration& a, const Demonstration& b) {
+bool better_demonstration(const Demonstration& a, const Demonstration& b) {
   return a.success != b.success ? a.success : a.episode_reward > b.episode_reward;
 }
-}  // namespace
 
 HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& tasks,
-                               bool show_progress) {
+                               bool show_progress, const std::vector<Demonstration>* base) {
   const HomotopyConfig& c = e.config.homotopy;
   const std::size_t N = tasks.size();
   HomotopyResult r;
@@ -157,7 +155,7 @@ HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, co
   const TaskDistance distance(task_features(e, refs, tasks));
   Progress plain_progress("homotopy: plain", static_cast<long>(N), "tasks");
   for (std::size_t i = 0; i < N; ++i) {
-    r.plain.push_back(track_sampling(e, refs, *tasks[i]).demonstration);
+    r.plain.push_back(base ? base->at(i) : track_sampling(e, refs, *tasks[i]).demonstration);
     if (r.plain.back().success) r.solved_at[i] = 0;
     if (show_progress) plain_progress.update(static_cast<long>(i + 1));
   }
@@ -196,9 +194,9 @@ HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, co
     for (const Job& job : jobs) {
       const std::vector<double> baseline = transfer_result(snapshot[job.parent], *tasks[job.parent], *tasks[job.child]);
       const Demonstration d = track_sampling(e, refs, *tasks[job.child], baseline.data()).demonstration;
-      HomotopyAttempt a{job.child, job.parent, k, job.random, d.episode_reward, d.success, better(d, r.plain[job.child])};
+      HomotopyAttempt a{job.child, job.parent, k, job.random, d.episode_reward, d.success, better_demonstration(d, r.plain[job.child])};
       r.attempts.push_back(a);
-      if (!job.random && better(d, r.best[job.child])) {
+      if (!job.random && better_demonstration(d, r.best[job.child])) {
         r.best[job.child] = d;
         r.best[job.child].tracker = "sampling+homotopy";
         r.parent[job.child] = static_cast<long>(job.parent);
@@ -313,7 +311,7 @@ GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs
       }
       const std::vector<double> baseline = transfer_result(search.plain[j], *tasks[j], *tasks[i]);
       const Demonstration d = track_sampling(e, refs, *tasks[i], baseline.data()).demonstration;
-      report.attempts.push_back({i, j, 1, false, d.episode_reward, d.success, better(d, search.plain[i])});
+      report.attempts.push_back({i, j, 1, false, d.episode_reward, d.success, better_demonstration(d, search.plain[i])});
     }
     // A path by recursive queries, no search.
     std::vector<std::size_t> path{i};

@@ -57,6 +57,9 @@ std::vector<std::size_t> backtrace(const std::vector<long>& parent, std::size_t 
 // sequentially without replacement (Efraimidis-Spirakis keys); n >= size draws everything.
 std::vector<std::size_t> weighted_sample(const std::vector<double>& weights, std::size_t n, std::mt19937_64& rng);
 
+// Success first, then the episode reward.
+bool better_demonstration(const Demonstration& a, const Demonstration& b);
+
 struct HomotopyAttempt {
   std::size_t child = 0, parent = 0;
   unsigned iteration = 0;  // 1 .. K; random parents are tried in iteration 1
@@ -78,8 +81,11 @@ struct HomotopyResult {
 // for every task not yet solved, each of its homotopy.neighbours nearest tasks' best result
 // transferred as the baseline (a pair is retried only when the parent's best has changed); with
 // homotopy.random_parents, as many random other tasks too in the first iteration.
+// `base`: the tasks' first results, already mined (e.g. on a tracking prior); null = track each
+// from its own reference.
 HomotopyResult homotopy_search(const Experiment& experiment, const ReferenceSet& references,
-                               const std::vector<const Reference*>& tasks, bool show_progress = true);
+                               const std::vector<const Reference*>& tasks, bool show_progress = true,
+                               const std::vector<Demonstration>* base = nullptr);
 
 // The generator's task representation: each feature block (geometry, trajectory) projected on its
 // first `components` principal components over the task set, every value standardised;
