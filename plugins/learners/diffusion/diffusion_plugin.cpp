@@ -20,22 +20,13 @@ struct Handle {
 
 diffusion::Model& get(dt_generator* g) { return reinterpret_cast<Handle*>(require_ptr(g, "generator"))->model; }
 
-template <class F>
-void invalid_as_status(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    throw Error(DT_ERROR_INVALID_ARGUMENT, e.what());
-  }
-}
-
 dt_status create(const dt_generator_spec* spec_in, dt_generator** out) {
   return guard([&] {
     const dt_generator_spec spec = dt::sdk::read_struct(require_ptr(spec_in, "spec"));
     require_ptr(out, "out");
     std::map<std::string, std::string> text;
     for (uint32_t i = 0; i < spec.option_count; ++i) text[spec.options[i].key] = spec.options[i].value;
-    invalid_as_status([&] {
+    dt::sdk::invalid_argument_as_status([&] {
       const diffusion::Options options = diffusion::parse_options(text);
       *out = reinterpret_cast<dt_generator*>(new Handle{diffusion::Model(spec.dim, spec.condition_dim, spec.seed, options)});
     });
@@ -49,7 +40,7 @@ void destroy(dt_generator* g) {
 dt_status train(dt_generator* g, const double* examples, const double* conditions, uint32_t count, uint32_t steps,
                 double* loss) {
   return guard([&] {
-    invalid_as_status([&] {
+    dt::sdk::invalid_argument_as_status([&] {
       const double l = get(g).train(require_ptr(examples, "examples"), conditions, count, steps);
       if (loss) *loss = l;
     });
@@ -63,13 +54,13 @@ dt_status sample(dt_generator* g, const double* conditions, uint32_t count, doub
 dt_status save(dt_generator* g, dt_write_fn write, void* context) {
   return guard([&] {
     const std::string bytes = get(g).save();
-    if (write == nullptr || write(context, bytes.data(), bytes.size()) == 0) throw Error(DT_ERROR_GENERIC, "the host's writer failed");
+    dt::sdk::write_state(write, context, bytes);
   });
 }
 
 dt_status load(dt_generator* g, const void* data, uint64_t size) {
   return guard([&] {
-    invalid_as_status([&] { get(g).load(std::string(static_cast<const char*>(require_ptr(data, "data")), size)); });
+    dt::sdk::invalid_argument_as_status([&] { get(g).load(std::string(static_cast<const char*>(require_ptr(data, "data")), size)); });
   });
 }
 

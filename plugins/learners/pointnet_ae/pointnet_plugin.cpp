@@ -20,15 +20,6 @@ struct Handle {
 
 pointnet::AutoEncoder& get(dt_encoder* e) { return reinterpret_cast<Handle*>(require_ptr(e, "encoder"))->encoder; }
 
-template <class F>
-void invalid_as_status(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    throw Error(DT_ERROR_INVALID_ARGUMENT, e.what());
-  }
-}
-
 dt_status create(const dt_encoder_spec* spec_in, dt_encoder** out) {
   return guard([&] {
     const dt_encoder_spec spec = dt::sdk::read_struct(require_ptr(spec_in, "spec"));
@@ -37,7 +28,7 @@ dt_status create(const dt_encoder_spec* spec_in, dt_encoder** out) {
     std::map<std::string, std::string> text;
     for (uint32_t i = 0; i < spec.option_count; ++i) text[spec.options[i].key] = spec.options[i].value;
     pointnet::Options options;
-    invalid_as_status([&] { options = pointnet::parse_options(text); });
+    dt::sdk::invalid_argument_as_status([&] { options = pointnet::parse_options(text); });
     *out = reinterpret_cast<dt_encoder*>(new Handle{pointnet::AutoEncoder(spec.points, spec.latent_dim, spec.seed, options)});
   });
 }
@@ -64,13 +55,13 @@ dt_status reconstruct(dt_encoder* e, const double* clouds, uint32_t count, doubl
 dt_status save(dt_encoder* e, dt_write_fn write, void* context) {
   return guard([&] {
     const std::string bytes = get(e).save();
-    if (write == nullptr || write(context, bytes.data(), bytes.size()) == 0) throw Error(DT_ERROR_GENERIC, "the host's writer failed");
+    dt::sdk::write_state(write, context, bytes);
   });
 }
 
 dt_status load(dt_encoder* e, const void* data, uint64_t size) {
   return guard([&] {
-    invalid_as_status([&] { get(e).load(std::string(static_cast<const char*>(require_ptr(data, "data")), size)); });
+    dt::sdk::invalid_argument_as_status([&] { get(e).load(std::string(static_cast<const char*>(require_ptr(data, "data")), size)); });
   });
 }
 

@@ -102,7 +102,7 @@ dt_status save(dt_learner* l, dt_write_fn write, void* context) {
     Handle& h = handle(l);
     if (write == nullptr) throw Error(DT_ERROR_INVALID_ARGUMENT, "write is null");
     const std::string bytes = h.learner.save();
-    if (write(context, bytes.data(), bytes.size()) == 0) throw Error(DT_ERROR_GENERIC, "the host's writer failed");
+    dt::sdk::write_state(write, context, bytes);
   });
 }
 
@@ -110,11 +110,7 @@ dt_status load(dt_learner* l, const void* data, uint64_t size) {
   return guard([&] {
     Handle& h = handle(l);
     require_ptr(data, "data");
-    try {
-      h.learner.load(std::string(static_cast<const char*>(data), size));
-    } catch (const std::invalid_argument& e) {
-      throw Error(DT_ERROR_INVALID_ARGUMENT, e.what());
-    }
+    dt::sdk::invalid_argument_as_status([&] { h.learner.load(std::string(static_cast<const char*>(data), size)); });
   });
 }
 

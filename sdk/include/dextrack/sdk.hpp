@@ -70,6 +70,23 @@ void guard_void(F&& f) noexcept {
   }
 }
 
+// Runs f; a std::invalid_argument from it (how plugin cores written without the SDK say "bad input")
+// becomes an Error with DT_ERROR_INVALID_ARGUMENT.
+template <class F>
+void invalid_argument_as_status(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    throw Error(DT_ERROR_INVALID_ARGUMENT, e.what());
+  }
+}
+
+// A vtable's save: hands the state to the host's writer; throws when there is none or it refuses.
+inline void write_state(dt_write_fn write, void* context, const std::string& bytes) {
+  if (write == nullptr || write(context, bytes.data(), bytes.size()) == 0)
+    throw Error(DT_ERROR_GENERIC, "the host's writer failed");
+}
+
 inline void require(bool condition, dt_status status, const std::string& message) {
   if (!condition) throw Error(status, message);
 }
