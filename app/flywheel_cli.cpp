@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -15,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/generator.hpp"
 #include "core/homotopy.hpp"
+#include "core/learner.hpp"
 #include "core/mining.hpp"
 #include "core/progress.hpp"
 #include "core/sampling_tracker.hpp"
@@ -37,12 +37,6 @@ struct StageSummary {
 std::unique_ptr<Learner> load_stage_policy(const Experiment& e, const ReferenceSet& refs, const std::string& path) {
   const TrackingEnv probe(e, refs, 1);
   return load_policy(e, path, probe.observation_dim(), probe.dofs());
-}
-
-void read_state(const std::string& path, std::string& bytes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the generator state");
-  bytes.assign(std::istreambuf_iterator<char>(in), {});
 }
 
 }  // namespace
@@ -103,11 +97,8 @@ int flywheel_stages_command(const Experiment& e, const PluginHost& host) {
       Progress progress("stage " + std::to_string(k) + ": mine" + (use_prior ? " (prior)" : ""), static_cast<long>(sampled.size()), "refs");
       long n = 0;
       for (const Reference* r : sampled) {
-        if (!stage.done(r->name)) {
-          std::vector<double> baseline;
-          if (use_prior) baseline = prior_baseline(e, refs, *r, *prior);
-          stage.save(mine_reference(e, refs, *r, "sampling", use_prior ? &baseline : nullptr, (dir / "rl").string()));
-        }
+        if (!stage.done(r->name))
+          stage.save(mine_with_prior(e, refs, *r, "sampling", use_prior ? prior.get() : nullptr, (dir / "rl").string()));
         progress.update(++n);
       }
       progress.finish();
@@ -119,9 +110,6 @@ int flywheel_stages_command(const Experiment& e, const PluginHost& host) {
     const fs::path generator_state = run_dir / "stage2" / "generator.state";
     if (f.homotopy && k == 2) {
       const HomotopyResult h = homotopy_search(e, refs, sampled, true, &mined);
-      auto g = std::make_unique<Generator>(host.get(e.config.homotopy.generator, DT_KIND_GENERATOR), rep_dim, rep_dim,
-                                           e.config.homotopy.seed, e.config.homotopy.generator_options);
-      g->train(reps, {}, e.config.homotopy.generator_steps);
       std::vector<double> parents, children;
       for (const HomotopyAttempt& a : h.attempts) {
         if (a.random || !a.effective) continue;
@@ -129,8 +117,12 @@ int flywheel_stages_command(const Experiment& e, const PluginHost& host) {
         parents.insert(parents.end(), p.begin(), p.end());
         children.insert(children.end(), c.begin(), c.end());
       }
-      if (!parents.empty()) g->train(parents, children, e.config.homotopy.generator_steps);
-      write_file_atomic(generator_state.string(), g->save());
+      const auto g = train_homotopy_generator(e, host.get(e.config.homotopy.generator, DT_KIND_GENERATOR),
+                                              e.config.homotopy.seed, reps, rep_dim, parents, children);
+      write_checkpoint_bytes(generator_state.string(), {{"generator", e.config.homotopy.generator}, {"dim", rep_dim},
+                                                          {"seed", e.config.homotopy.seed},
+                                                          {"options", e.config.homotopy.generator_options}},
+                             g->save());
       for (std::size_t i = 0; i < sampled.size(); ++i) {
         sum.by_path += !mined[i].success && h.best[i].success;
         mined[i] = h.best[i];
@@ -139,7 +131,7 @@ int flywheel_stages_command(const Experiment& e, const PluginHost& host) {
       Generator g(host.get(e.config.homotopy.generator, DT_KIND_GENERATOR), rep_dim, rep_dim, e.config.homotopy.seed,
                   e.config.homotopy.generator_options);
       std::string bytes;
-      read_state(generator_state.string(), bytes);
+      read_checkpoint(generator_state.string(), &bytes);
       g.load(bytes);
       const std::size_t M = e.config.homotopy.neighbours;
       Progress progress("stage 3: generator paths", static_cast<long>(sampled.size()), "refs");
@@ -147,25 +139,14 @@ int flywheel_stages_command(const Experiment& e, const PluginHost& host) {
       for (std::size_t i = 0; i < sampled.size(); ++i) {
         progress.update(++n);
         if (mined[i].success) continue;
-        const std::vector<double> condition = rep_row(index.at(sampled[i]->name));
-        std::vector<double> conditions;
-        for (std::size_t q = 0; q < 4 * M; ++q) conditions.insert(conditions.end(), condition.begin(), condition.end());
-        const std::vector<double> proposals = g.sample(conditions, 4 * M);
-        std::vector<std::string> tried;
-        for (std::size_t q = 0; q < 4 * M && tried.size() < M; ++q) {
-          // The nearest reference with a successful demonstration, not tried yet.
-          std::string best;
-          double best_d = 1e300;
-          for (const auto& [name, d] : demos) {
-            if (!d.success || name == sampled[i]->name || std::count(tried.begin(), tried.end(), name)) continue;
-            const std::size_t j = index.at(name);
-            double dist = 0;
-            for (std::size_t c = 0; c < rep_dim; ++c) dist += std::pow(proposals[q * rep_dim + c] - reps[j * rep_dim + c], 2);
-            if (dist < best_d) best_d = dist, best = name;
-          }
-          if (best.empty()) break;
-          tried.push_back(best);
-          const std::vector<double> baseline = transfer_result(demos.at(best), *pool[index.at(best)], *sampled[i]);
+        // Parents among the references with a successful demonstration.
+        std::vector<bool> excluded(pool.size(), true);
+        for (const auto& [name, d] : demos)
+          if (d.success) excluded[index.at(name)] = false;
+        const std::size_t child = index.at(sampled[i]->name);
+        excluded[child] = true;
+        for (const std::size_t j : propose_parents(g, reps, rep_dim, rep_row(child), M, excluded)) {
+          const std::vector<double> baseline = transfer_result(demos.at(pool[j]->name), *pool[j], *sampled[i]);
           Demonstration d = track_sampling(e, refs, *sampled[i], baseline.data()).demonstration;
           d.tracker = "sampling+generator";
           if (better_demonstration(d, mined[i])) {

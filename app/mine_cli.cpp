@@ -35,12 +35,7 @@ std::vector<Demonstration> mine_all(const Experiment& e, const ReferenceSet& ref
   Progress progress("mine (" + tracker + (prior ? " tracker + prior)" : " tracker)"), static_cast<long>(chosen.size()),
                     "refs");
   for (const Reference* r : chosen) {
-    const auto started = std::chrono::steady_clock::now();
-    std::vector<double> baseline;
-    if (prior) baseline = prior_baseline(e, refs, *r, *prior);
-    Demonstration d = mine_reference(e, refs, *r, tracker, prior ? &baseline : nullptr, work_dir);
-    d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();  // prior included
-    demos.push_back(std::move(d));
+    demos.push_back(mine_with_prior(e, refs, *r, tracker, prior, work_dir));
     progress.update(static_cast<long>(demos.size()));
   }
   progress.finish();
@@ -72,12 +67,8 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   bool ok = true;
   try {
     for (const Reference* r : mine_here) {
-      const auto task_start = std::chrono::steady_clock::now();
-      std::vector<double> baseline;
-      if (prior) baseline = prior_baseline(e, refs, *r, *prior.controller);
-      Demonstration d = mine_reference(e, refs, *r, tracker, prior ? &baseline : nullptr, (run_dir / "mine" / "rl").string());
-      d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - task_start).count();
-      stage.save(d);  // atomic: a task is either mined or not
+      // Atomic: a task is either mined or not.
+      stage.save(mine_with_prior(e, refs, *r, tracker, prior.controller.get(), (run_dir / "mine" / "rl").string()));
       progress.update(++done);
     }
   } catch (const std::exception& error) {

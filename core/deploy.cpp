@@ -109,9 +109,7 @@ std::vector<const Reference*> select_deploy_sequences(const ReferenceSet& refs, 
   std::vector<const Reference*> out;
   if (!config.deploy.sequences.empty()) {
     for (const std::string& name : config.deploy.sequences) {
-      const Reference* found = nullptr;
-      for (const Reference& r : refs.sequences)
-        if (r.name == name) found = &r;
+      const Reference* found = refs.find(name);
       if (!found) throw ConfigError(config.where("deploy.sequences") + ": no sequence '" + name + "' in " + config.references.path);
       out.push_back(found);
     }
@@ -296,6 +294,9 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     log_rows.reserve((T + 64) * columns);
     logged_targets.reserve((T + 64) * D);
     Trajectory trajectory;
+    trajectory.object.reserve(7 * T);  // nothing in the loop allocates
+    trajectory.qpos.reserve(D * T);
+    trajectory.contacts.reserve(T);
     MetricsAccumulator metrics;
     std::vector<double> previous_cmd(cmd);
     double cycle_ms_sum = 0;

@@ -242,6 +242,47 @@ std::vector<double> task_representations(const std::vector<TaskFeature>& feature
   return out;
 }
 
+std::size_t nearest_task(const std::vector<double>& reps, std::size_t dim, const double* x, const std::vector<bool>& excluded) {
+  const std::size_t N = reps.size() / dim;
+  std::size_t best = N;
+  double best_d = 1e300;
+  for (std::size_t j = 0; j < N; ++j) {
+    if (excluded[j]) continue;
+    double d = 0;
+    for (std::size_t k = 0; k < dim; ++k) d += (x[k] - reps[j * dim + k]) * (x[k] - reps[j * dim + k]);
+    if (d < best_d) best_d = d, best = j;
+  }
+  return best;
+}
+
+std::unique_ptr<Generator> train_homotopy_generator(const Experiment& e, const std::shared_ptr<const Plugin>& plugin,
+                                                    unsigned seed, const std::vector<double>& reps, std::size_t dim,
+                                                    const std::vector<double>& parents,
+                                                    const std::vector<double>& children, double* losses) {
+  const HomotopyConfig& c = e.config.homotopy;
+  auto g = std::make_unique<Generator>(plugin, dim, dim, seed, c.generator_options);
+  const double unconditional = g->train(reps, {}, c.generator_steps);
+  const double conditional = parents.empty() ? 0.0 : g->train(parents, children, c.generator_steps);
+  if (losses) losses[0] = unconditional, losses[1] = conditional;
+  return g;
+}
+
+std::vector<std::size_t> propose_parents(Generator& g, const std::vector<double>& reps, std::size_t dim,
+                                         const std::vector<double>& condition, std::size_t count,
+                                         std::vector<bool> excluded) {
+  std::vector<double> conditions;
+  for (std::size_t k = 0; k < 4 * count; ++k) conditions.insert(conditions.end(), condition.begin(), condition.end());
+  const std::vector<double> proposals = g.sample(conditions, 4 * count);
+  std::vector<std::size_t> chosen;
+  for (std::size_t k = 0; k < 4 * count && chosen.size() < count; ++k) {
+    const std::size_t j = nearest_task(reps, dim, &proposals[k * dim], excluded);
+    if (j >= excluded.size()) break;
+    excluded[j] = true;  // distinct parents
+    chosen.push_back(j);
+  }
+  return chosen;
+}
+
 GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs, const HomotopyResult& search,
                                    const std::shared_ptr<const Plugin>& plugin, bool show_progress) {
   const HomotopyConfig& c = e.config.homotopy;
@@ -250,17 +291,6 @@ GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs
   std::size_t R = 0;
   const std::vector<double> rep = task_representations(task_features(e, refs, tasks), 8, &R);
   const auto row = [&](std::size_t i) { return std::vector<double>(rep.begin() + static_cast<long>(i * R), rep.begin() + static_cast<long>((i + 1) * R)); };
-  const auto nearest = [&](const double* x, const std::vector<bool>& excluded) {
-    std::size_t best = N;
-    double best_d = 1e300;
-    for (std::size_t j = 0; j < N; ++j) {
-      if (excluded[j]) continue;
-      double d = 0;
-      for (std::size_t k = 0; k < R; ++k) d += (x[k] - rep[j * R + k]) * (x[k] - rep[j * R + k]);
-      if (d < best_d) best_d = d, best = j;
-    }
-    return best;
-  };
   // Round-1 results are transfers of plain results: reuse them for the same (child, parent).
   std::map<std::pair<std::size_t, std::size_t>, HomotopyAttempt> first_round;
   for (const HomotopyAttempt& a : search.attempts)
@@ -268,8 +298,6 @@ GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs
   GeneratorReport report;
   std::vector<std::unique_ptr<Generator>> models;
   for (int fold = 0; fold < 2; ++fold) {
-    auto g = std::make_unique<Generator>(plugin, R, R, c.seed + static_cast<unsigned>(fold), c.generator_options);
-    report.loss_unconditional = g->train(rep, {}, c.generator_steps);
     std::vector<double> parents, children;
     for (const HomotopyAttempt& a : search.attempts) {
       if (a.random || !a.effective || static_cast<int>(a.child % 2) == fold) continue;  // hold this fold's children out
@@ -278,8 +306,10 @@ GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs
       children.insert(children.end(), ch.begin(), ch.end());
       ++report.pairs;
     }
-    if (!parents.empty()) report.loss_conditional = g->train(parents, children, c.generator_steps);
-    models.push_back(std::move(g));
+    double losses[2];
+    models.push_back(train_homotopy_generator(e, plugin, c.seed + static_cast<unsigned>(fold), rep, R, parents, children, losses));
+    report.loss_unconditional = losses[0];
+    if (!parents.empty()) report.loss_conditional = losses[1];
   }
   std::vector<std::size_t> unsolved;
   for (std::size_t i = 0; i < N; ++i)
@@ -288,20 +318,9 @@ GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs
   long done = 0;
   for (std::size_t i : unsolved) {
     Generator& g = *models[i % 2];
-    const std::vector<double> condition = row(i);
-    std::vector<double> conditions;
-    for (std::size_t k = 0; k < 4 * M; ++k) conditions.insert(conditions.end(), condition.begin(), condition.end());
-    const std::vector<double> proposals = g.sample(conditions, 4 * M);
-    std::vector<bool> excluded(N, false);
-    excluded[i] = true;
-    std::vector<std::size_t> chosen;
-    for (std::size_t k = 0; k < 4 * M && chosen.size() < M; ++k) {
-      const std::size_t j = nearest(&proposals[k * R], excluded);
-      if (j >= N) break;
-      excluded[j] = true;  // distinct parents
-      chosen.push_back(j);
-    }
-    for (std::size_t j : chosen) {
+    std::vector<bool> self(N, false);
+    self[i] = true;
+    for (std::size_t j : propose_parents(g, rep, R, row(i), M, self)) {
       const auto cached = first_round.find({i, j});
       if (cached != first_round.end()) {
         HomotopyAttempt a = cached->second;
@@ -319,7 +338,7 @@ GeneratorReport evaluate_generator(const Experiment& e, const ReferenceSet& refs
     visited[i] = true;
     for (unsigned k = 0; k < c.iterations && !search.plain[path.back()].success; ++k) {
       const std::vector<double> one = g.sample(row(path.back()), 1);
-      const std::size_t j = nearest(one.data(), visited);
+      const std::size_t j = nearest_task(rep, R, one.data(), visited);
       if (j >= N) break;
       visited[j] = true;
       path.push_back(j);

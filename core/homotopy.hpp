@@ -11,6 +11,7 @@
 // geometry and motion count alike whatever their units.
 #pragma once
 
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -92,6 +93,26 @@ HomotopyResult homotopy_search(const Experiment& experiment, const ReferenceSet&
 // N x (2 components) (fewer when there are fewer tasks).
 std::vector<double> task_representations(const std::vector<TaskFeature>& features, std::size_t components,
                                          std::size_t* dim);
+
+class Generator;
+
+// The task whose representation (`dim` values per task in `reps`) is nearest to x, skipping the
+// excluded ones; reps.size() / dim when every task is excluded.
+std::size_t nearest_task(const std::vector<double>& reps, std::size_t dim, const double* x, const std::vector<bool>& excluded);
+
+// The homotopy generator (homotopy.generator*): trained on every task's representation, then on
+// (child -> parent) pairs (examples: the parents' rows, conditions: the children's). `losses`
+// (may be null) receives the unconditional and the conditional training loss.
+std::unique_ptr<Generator> train_homotopy_generator(const Experiment& experiment, const std::shared_ptr<const Plugin>& plugin,
+                                                    unsigned seed, const std::vector<double>& reps, std::size_t dim,
+                                                    const std::vector<double>& parents,
+                                                    const std::vector<double>& children, double* losses = nullptr);
+
+// Up to `count` distinct tasks the generator proposes as parents for a task of representation
+// `condition`: 4 x count samples, each mapped to the nearest task neither excluded nor proposed.
+std::vector<std::size_t> propose_parents(Generator& generator, const std::vector<double>& reps, std::size_t dim,
+                                         const std::vector<double>& condition, std::size_t count,
+                                         std::vector<bool> excluded);
 
 struct GeneratorReport {
   std::vector<HomotopyAttempt> attempts;  // parents it proposed, tried with their plain results

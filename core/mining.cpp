@@ -1,6 +1,7 @@
 #include "core/mining.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -15,11 +16,9 @@ std::vector<const Reference*> select_track_references(const Experiment& e, const
   const TrackConfig& tc = e.config.track;
   std::vector<const Reference*> chosen;
   for (const std::string& name : tc.sequences) {
-    const auto it = std::find_if(refs.sequences.begin(), refs.sequences.end(),
-                                 [&](const Reference& r) { return r.name == name; });
-    if (it == refs.sequences.end())
-      throw ConfigError(e.config.where("track.sequences") + ": no sequence '" + name + "' in " + e.config.references.path);
-    chosen.push_back(&*it);
+    const Reference* r = refs.find(name);
+    if (!r) throw ConfigError(e.config.where("track.sequences") + ": no sequence '" + name + "' in " + e.config.references.path);
+    chosen.push_back(r);
   }
   if (chosen.empty())
     for (const Reference* r : refs.split(tc.split))
@@ -52,6 +51,16 @@ Demonstration mine_reference(const Experiment& e, const ReferenceSet& refs, cons
     throw ConfigError(e.config.where("track.tracker") + ": unknown tracker '" + tracker + "'");
   }
   d.tracker = tracker + (baseline ? "+prior" : "");
+  return d;
+}
+
+Demonstration mine_with_prior(const Experiment& e, const ReferenceSet& refs, const Reference& ref,
+                              const std::string& tracker, Controller* prior, const std::string& work_dir) {
+  const auto started = std::chrono::steady_clock::now();
+  std::vector<double> baseline;
+  if (prior) baseline = prior_baseline(e, refs, ref, *prior);
+  Demonstration d = mine_reference(e, refs, ref, tracker, prior ? &baseline : nullptr, work_dir);
+  d.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return d;
 }
 

@@ -32,6 +32,10 @@ Demonstration mine_reference(const Experiment& experiment, const ReferenceSet& r
                              const std::string& tracker, const std::vector<double>* baseline,
                              const std::string& work_dir);
 
+// mine_reference on `prior`'s rollout (null: from the plain reference); wall_s includes the rollout.
+Demonstration mine_with_prior(const Experiment& experiment, const ReferenceSet& references, const Reference& reference,
+                              const std::string& tracker, Controller* prior, const std::string& work_dir);
+
 class MiningStage {
  public:
   MiningStage(std::string dir, std::string hand, std::vector<std::string> dof_names);
