@@ -215,6 +215,14 @@ int flywheel_stages_command(const Experiment& e, const PluginHost& host) {
                               {"through_paths", s.by_path}, {"mean_episode_reward", s.mean_reward},
                               {"demonstrations", s.union_size}, {"metrics", (run_dir / ("stage" + std::to_string(s.stage)) / "metrics.json").string()}});
   }
+  // The static-object floor of the same sequences, the row every stage must clear.
+  const std::vector<SplitMetrics>& floor = summaries.front().eval.floor;
+  table << std::left << std::setw(7) << "floor" << std::right << std::setw(38) << "(object left at its first pose)";
+  for (const SplitMetrics& m : floor)
+    table << std::setw(14) << (std::to_string(static_cast<int>(std::lround(m.success_rate[0]))) + "/" +
+                               std::to_string(static_cast<int>(std::lround(m.success_rate[1]))));
+  if (!floor.empty()) table << std::setw(12) << std::setprecision(2) << 100 * floor.back().translation_error;
+  table << "\n";
   write_file_atomic((run_dir / "flywheel.txt").string(), table.str());
   write_file_atomic((run_dir / "flywheel.json").string(), json.dump(2) + "\n");
   std::cout << table.str() << "(succ%: success at the two thresholds per split, of the stage's controller)\nresults in "

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/log.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -189,6 +190,9 @@ void print_training(const dt::TrainResult& r, std::ostream& out) {
 
 int main(int argc, char** argv) {
   const dt::cli::Ranks ranks(&argc, &argv);  // MPI, when started by mpirun
+  // DEXTRACK_LOG=info shows the informational log too (why each object or motion was redrawn, ...).
+  if (const char* level = std::getenv("DEXTRACK_LOG"); level && std::string(level) == "info")
+    dt::log::set_min_level(dt::log::Level::info);
   CLI::App app{"dextrack: learn a neural tracking controller for dexterous hands from human references"};
   app.require_subcommand(1);
   long seed = -1;
@@ -319,8 +323,12 @@ int main(int argc, char** argv) {
       std::cout << "wrote " << path << ": " << report.sequences << (human ? " human" : "") << " sequences of "
                 << set.objects.size() << " objects (" << report.rejected_objects << " of " << report.objects
                 << " drawn objects redrawn: no grasp) in " << std::fixed << std::setprecision(1) << report.seconds << " s\n";
-      for (const std::string& split : set.split_names())
-        std::cout << "  " << std::left << std::setw(6) << split << set.split(split).size() << " sequences\n";
+      if (!report.redrawn_motions.empty()) {
+        std::cout << "motions drawn again:";
+        for (const auto& [why, n] : report.redrawn_motions) std::cout << " " << n << " (" << why << ")";
+        std::cout << "\n";
+      }
+      dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);
       if (human) {
         std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()
                   << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e)
@@ -557,6 +565,7 @@ int main(int argc, char** argv) {
       const dt::TrackConfig& tc = e.config.track;
       dt::ReplayController replay;
       const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
+      const dt::EvalResult floor = dt::static_object_floor(chosen);
       const fs::path run_dir(e.config.run_dir);
       dt::cli::Prior prior = dt::cli::load_prior(e, refs);
       // Each tracker from the plain reference and, with track.prior, on the prior's rollout.
@@ -574,15 +583,17 @@ int main(int argc, char** argv) {
       for (const Variant& v : variants)
         demos.push_back(dt::cli::mine_all(e, refs, chosen, v.tracker, v.prior ? prior.controller.get() : nullptr,
                                           (run_dir / (v.prior ? "rl_prior" : "rl")).string()));
-      std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "replay T/R err"
-                << std::setw(5) << "ok";
+      std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "floor T/R err"
+                << std::setw(5) << "ok" << std::setw(18) << "replay T/R err" << std::setw(5) << "ok";
       for (const Variant& v : variants)
         std::cout << std::setw(24) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
       std::cout << "\n" << std::fixed;
       for (std::size_t i = 0; i < chosen.size(); ++i) {
         const dt::SequenceMetrics& b = before.sequences[i];
-        std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(b)
-                  << std::setw(5) << (b.success[0] ? "yes" : "no");
+        const dt::SequenceMetrics& f = floor.sequences[i];
+        std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(f)
+                  << std::setw(5) << (f.success[0] ? "yes" : "no") << std::setw(18) << errors_text(b) << std::setw(5)
+                  << (b.success[0] ? "yes" : "no");
         for (std::size_t k = 0; k < variants.size(); ++k) {
           const dt::Demonstration& d = demos[k][i];
           std::cout << std::setw(24) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
@@ -591,10 +602,11 @@ int main(int argc, char** argv) {
         std::cout << "\n";
       }
       dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
-      std::cout << "replay succeeded on "
-                << std::count_if(before.sequences.begin(), before.sequences.end(),
-                                 [](const dt::SequenceMetrics& m) { return m.success[0]; })
-                << " of " << chosen.size() << "\n";
+      const auto succeeded = [](const dt::EvalResult& r) {
+        return std::count_if(r.sequences.begin(), r.sequences.end(), [](const dt::SequenceMetrics& m) { return m.success[0]; });
+      };
+      std::cout << "floor (static object) succeeded on " << succeeded(floor) << " of " << chosen.size()
+                << ", replay on " << succeeded(before) << " of " << chosen.size() << "\n";
       for (std::size_t k = 0; k < variants.size(); ++k) {
         const fs::path file(tc.demonstrations);
         const std::string name = variants.size() == 1 ? file.string()

@@ -30,7 +30,7 @@ train:
   split: train
   iterations: 800
   horizon: 32
-  validation_split: train
+  validation_split: val
   validation_count: 16
   eval_every: 25
 eval:

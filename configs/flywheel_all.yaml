@@ -33,7 +33,7 @@ train:
   # Our reward summed over 150-300 frames is on another scale than the paper's (threshold 50):
   # -50 (about -0.2 per frame) keeps the demonstrations that track the object.
   demonstration_threshold: -50
-  validation_split: train
+  validation_split: val
   validation_count: 16
   eval_every: 25
 eval:

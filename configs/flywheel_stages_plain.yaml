@@ -33,7 +33,7 @@ train:
   iterations: 120
   horizon: 32
   demonstration_threshold: -50
-  validation_split: train
+  validation_split: val
   validation_count: 16
   eval_every: 30
 eval:

@@ -10,7 +10,8 @@ references:
 generate:
   # source: human   # start from human references instead: see configs/quickstart_human.yaml
   seed: 7
-  train: 0          # the quickstart only evaluates; training arrives with the learning issue
+  train: 0          # the quickstart only evaluates (configs/flywheel.yaml trains)
+  val: 0
   s0: 12
   s1: 12
   s2: 12

@@ -88,6 +88,8 @@ void visit(V& v, TableConfig& c) {
   v.key("height", c.height, "height of the table top (m)", Range{-10, 10});
   v.key("half_extent", c.half_extent, "half size of the table top in x and y (m)", Range{0.01, 100});
   v.key("friction", c.friction, "sliding friction coefficient", Range{0, 10});
+  v.key("floor_depth", c.floor_depth, "a floor plane this far below the table top catches a dropped object (m; 0: no floor)",
+        Range{0, 100});
 }
 
 template <class V>
@@ -138,16 +140,25 @@ void visit(V& v, GenerateConfig& c) {
         Choices{{"robot", "human"}});
   v.key("seed", c.seed, "the same seed gives the same file", Range{0, 4e9});
   v.key("train", c.train, "training sequences (seen categories and motions)", Range{0, 100000});
+  v.key("val", c.val, "validation sequences: held-out instances of seen categories, seen motions (selects checkpoints)",
+        Range{0, 100000});
   v.key("s0", c.s0, "S0: seen objects, seen motions", Range{0, 100000});
   v.key("s1", c.s1, "S1: novel geometry of seen categories, seen motions", Range{0, 100000});
   v.key("s2", c.s2, "S2: seen objects, novel motions", Range{0, 100000});
   v.key("s3", c.s3, "S3: novel categories and novel motions", Range{0, 100000});
   v.key("instances_seen", c.instances_seen, "object instances per seen category", Range{1, 1000});
+  v.key("instances_val", c.instances_val, "held-out instances per seen category (val)", Range{1, 1000});
   v.key("instances_novel", c.instances_novel, "novel instances per category (S1, S3)", Range{1, 1000});
   v.key("frames_min", c.frames_min, "shortest sequence (frames at 60 Hz)", Range{60, 100000});
   v.key("frames_max", c.frames_max, "longest sequence", Range{60, 100000});
   v.key("approach_frames", c.approach_frames, "frames of the approach phase", Range{1, 10000});
   v.key("close_frames", c.close_frames, "frames of the finger closing", Range{1, 10000});
+  v.key("lift_m", c.lift_m, "range of a lift's height (m)", Range{0, 2});
+  v.key("carry_m", c.carry_m, "range of a carry's horizontal distance (m)", Range{0, 2});
+  v.key("rotation_deg", c.rotation_deg, "range of a reorientation's angle (deg)", Range{0, 180});
+  v.key("max_speed_mps", c.max_speed_mps, "peak object speed within a motion segment (m/s)", Range{0.01, 10});
+  v.key("max_angular_speed_dps", c.max_angular_speed_dps, "peak object angular speed within a segment (deg/s)",
+        Range{1, 3600});
   v.key("jitter_qpos", c.jitter_qpos, "mocap-like noise on the hand joints (std per frame)", Range{0, 1});
   v.key("jitter_object", c.jitter_object, "noise on the object position (std per frame, m)", Range{0, 1});
   v.key("penetration", c.penetration, "push the hand this far into the object during manipulation (m)", Range{0, 0.05});
@@ -174,6 +185,8 @@ void visit(V& v, RewardConfig& c) {
   v.key("contact_finger_distance", c.contact_finger_distance, "in contact: summed fingertip distance below (m)",
         Range{0, 10});
   v.key("object_position_weight", c.object_position_weight, "object position term weight (in contact)", Range{0, 1e3});
+  v.key("object_position_gated", c.object_position_gated,
+        "true: the object term applies only in contact (DexTrack) | false: always, so dropping the object never pays");
   v.key("object_rotation_weight", c.object_rotation_weight, "object orientation term weight", Range{0, 1e3});
   v.key("bonus_distance", c.bonus_distance, "success bonus when the object is this close (m)", Range{0, 10});
 }
@@ -217,7 +230,15 @@ void visit(V& v, TrackConfig& c) {
   v.key("samples", c.samples, "candidate futures per control step (candidate 0 is the plan)", Range{1, 4096});
   v.key("horizon", c.horizon, "control steps each candidate looks ahead", Range{1, 1000});
   v.key("noise", c.noise, "std of the Gaussian perturbation of the actions", Range{0, 10});
+  v.key("knots", c.knots,
+        "smooth perturbations (MuJoCo MPC's spline plans): noise drawn at this many knots spread over the horizon, "
+        "linear in between (1: constant over the horizon); 0 = independent noise per step",
+        Range{0, 1000});
   v.key("temperature", c.temperature, "softmax temperature relative to the reward spread", Range{1e-6, 100});
+  v.key("action_cost", c.action_cost,
+        "control cost per step in a candidate's return: action_cost x mean over DoF of a^2 (the cumulative residual "
+        "integrates every action: without it, noise that buys nothing drifts the fingers off the grasp)",
+        Range{0, 1e3});
   v.key("seed", c.seed, "the same seed gives the same demonstrations", Range{0, 4e9});
   v.key("threads", c.threads, "threads rolling out candidates", Range{1, 256});
   v.key("demonstrations", c.demonstrations, "demonstration file, inside run_dir");
@@ -257,7 +278,8 @@ void visit(V& v, TrainConfig& c) {
   v.key("demonstrations", c.demonstrations, "demonstrations (HDF5) that supervise the policy; '' = none");
   v.key("demonstration_threshold", c.demonstration_threshold,
         "the episode reward a demonstration needs to supervise (DexTrack: 50)", Range{-1e12, 1e12});
-  v.key("validation_split", c.validation_split, "split the periodic validation uses");
+  v.key("validation_split", c.validation_split,
+        "held-out split the periodic validation uses to choose best.ckpt (val); never the training split");
   v.key("validation_count", c.validation_count, "how many of its references (the first n)", Range{1, 1e6});
   v.key("eval_every", c.eval_every, "iterations between validations; the best checkpoint is kept",
         Range{1, 1e9});
@@ -608,10 +630,17 @@ void check_semantics(ExperimentConfig& c, const std::string& base_dir) {
     fail("scene.object.orientation", "expected a unit quaternion (w, x, y, z), its norm is " +
                                          number_text(std::sqrt(norm)));
   if (c.simulate.threads > c.simulate.worlds) c.simulate.threads = c.simulate.worlds;
+  for (const auto& [key, range] : {std::pair<const char*, const std::array<double, 2>*>{"generate.lift_m", &c.generate.lift_m},
+                                   {"generate.carry_m", &c.generate.carry_m},
+                                   {"generate.rotation_deg", &c.generate.rotation_deg}})
+    if ((*range)[0] > (*range)[1]) fail(key, "expected [low, high] with low <= high");
   if (c.generate.frames_min > c.generate.frames_max)
     fail("generate.frames_min", "must not exceed generate.frames_max (" + std::to_string(c.generate.frames_max) + ")");
   if (c.generate.approach_frames + c.generate.close_frames + 30 > c.generate.frames_min)
     fail("generate.frames_min", "must leave at least 30 manipulation frames after the approach and the closing");
+  if (c.train.mode == "generalist" && c.train.validation_split == c.train.split)
+    fail("train.validation_split", "'" + c.train.split + "' is the training split; checkpoints are chosen on held-out "
+                                   "references (the benchmark's 'val' split)");
   if (c.run_dir.empty()) c.run_dir = "runs/" + c.experiment;
   if (c.experiment.empty() || c.experiment.find('/') != std::string::npos)
     fail("experiment", "expected a non-empty name without '/'");

@@ -48,6 +48,7 @@ struct TableConfig {
   double height = 0.0;
   std::array<double, 2> half_extent{0.5, 0.5};
   double friction = 1.0;
+  double floor_depth = 0.75;  // a ground plane this far below the table top catches what falls (m); 0: none
 };
 
 struct SceneConfig {
@@ -90,11 +91,19 @@ struct ReferencesConfig {
 struct GenerateConfig {
   std::string source = "robot";  // robot: references.path | human: the human hand's keypoints to retarget.input, retargeted to references.path
   unsigned seed = 1;
-  unsigned train = 120, s0 = 30, s1 = 30, s2 = 30, s3 = 30;  // sequences per split
+  unsigned train = 120, val = 20, s0 = 30, s1 = 30, s2 = 30, s3 = 30;  // sequences per split
   unsigned instances_seen = 3;   // object instances per seen category (train, S0, S2)
+  unsigned instances_val = 1;    // held-out instances per seen category (val)
   unsigned instances_novel = 2;  // new instances per category for S1 and S3
-  unsigned frames_min = 150, frames_max = 300;
+  unsigned frames_min = 180, frames_max = 600;  // 3-10 s at 60 Hz
   unsigned approach_frames = 30, close_frames = 20;
+  // Motion magnitudes, after real captures (GRAB, TACO, ARCTIC): the object lifted, carried and
+  // turned this far from where it rested.
+  std::array<double, 2> lift_m{0.20, 0.40};      // height of a lift
+  std::array<double, 2> carry_m{0.20, 0.50};     // horizontal distance of a carry (a place: up to the table's edge)
+  std::array<double, 2> rotation_deg{60, 180};   // a reorientation: turn, pour, flip, new resting pose
+  double max_speed_mps = 0.6;                    // peak object speed of a segment
+  double max_angular_speed_dps = 180;            // peak object angular speed of a segment
   double jitter_qpos = 0.0;       // std of Gaussian noise on every hand joint, per frame (rad or m)
   double jitter_object = 0.0;     // std of noise on the object position, per frame (m)
   double penetration = 0.0;       // push the grasp this far into the object (m), like mocap error
@@ -130,7 +139,9 @@ struct TrackConfig {
   unsigned samples = 16;       // candidate futures per control step (candidate 0 = the plan)
   unsigned horizon = 8;        // control steps each candidate looks ahead
   double noise = 0.3;          // std of the Gaussian perturbation of the actions
+  unsigned knots = 0;          // smooth perturbations: noise at this many knots over the horizon, linear between; 0 = per step
   double temperature = 0.1;    // softmax temperature, relative to the candidates' reward spread
+  double action_cost = 1.0;    // control cost per step: action_cost * mean over DoF of a^2
   unsigned seed = 1;
   unsigned threads = 2;
   std::string demonstrations = "demonstrations.h5";  // inside run_dir
@@ -163,8 +174,8 @@ struct TrainConfig {
   bool random_start = true;            // episodes start at a random frame of their reference
   std::string demonstrations;          // HDF5 demonstrations that supervise; '' = none
   double demonstration_threshold = 50; // episode reward a demonstration needs to supervise
-  std::string validation_split = "train";
-  unsigned validation_count = 8;       // references of validation_split evaluated (the first n)
+  std::string validation_split = "val";  // held out: selects best.ckpt; never the training split
+  unsigned validation_count = 20;      // references of validation_split evaluated (the first n)
   unsigned eval_every = 10;            // iterations between validations (and at the end)
   unsigned checkpoint_every = 5;
 };

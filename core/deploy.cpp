@@ -87,7 +87,7 @@ SequenceMetrics replay_commands(const Experiment& e, const ReferenceSet& refs, c
   StandIn world(e, refs);
   world.reset(ref);
   const std::size_t D = ref.dofs;
-  MetricsAccumulator m;
+  MetricsAccumulator m = MetricsAccumulator::for_table(e.config.scene.table.enabled, e.config.scene.table.height);
   std::size_t frame = 0;
   for (std::size_t k = 0; k < advanced.size(); ++k) {
     world.step(targets.data() + k * D);
@@ -297,7 +297,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     trajectory.object.reserve(7 * T);  // nothing in the loop allocates
     trajectory.qpos.reserve(D * T);
     trajectory.contacts.reserve(T);
-    MetricsAccumulator metrics;
+    MetricsAccumulator metrics = MetricsAccumulator::for_table(e.config.scene.table.enabled, e.config.scene.table.height);
     std::vector<double> previous_cmd(cmd);
     double cycle_ms_sum = 0;
     std::size_t t = 0;
@@ -441,11 +441,12 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     robot.deactivate();
     if (arm) arm->deactivate();
   }
-  std::vector<std::string> splits;
-  for (const SequenceMetrics& m : result.eval.sequences)
-    if (std::find(splits.begin(), splits.end(), m.split) == splits.end()) splits.push_back(m.split);
-  for (const std::string& s : splits) result.eval.splits.push_back(summarise(s, result.eval.sequences));
-  if (splits.size() > 1) result.eval.splits.push_back(summarise("all", result.eval.sequences));
+  std::vector<const Reference*> ran;  // a fault can stop the loop before every sequence
+  for (const Reference* r : sequences)
+    for (const SequenceMetrics& m : result.eval.sequences)
+      if (m.name == r->name) ran.push_back(r);
+  result.eval.splits = summarise_splits(ran, result.eval.sequences);
+  result.eval.floor = static_object_floor(ran).splits;
   return result;
 }
 

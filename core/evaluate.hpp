@@ -41,6 +41,7 @@ struct EvalResult {
   std::string controller;
   std::vector<SequenceMetrics> sequences;
   std::vector<SplitMetrics> splits;
+  std::vector<SplitMetrics> floor;  // the static-object floor of the same sequences, split by split
   std::map<std::string, Trajectory> trajectories;  // by sequence name, when recorded
 };
 
@@ -53,10 +54,18 @@ EvalResult evaluate(const Experiment& experiment, const ReferenceSet& references
                     const std::vector<const Reference*>& sequences, Controller& controller, bool record = false,
                     bool show_progress = true, const Baselines* baselines = nullptr);
 
+// The static-object floor (metrics.hpp) of these sequences, per split and "all", as an evaluation
+// of its own; no simulation.
+EvalResult static_object_floor(const std::vector<const Reference*>& sequences);
+// Per-split summaries (each split in first-seen order, then "all" when there are several).
+std::vector<SplitMetrics> summarise_splits(const std::vector<const Reference*>& sequences,
+                                           const std::vector<SequenceMetrics>& metrics);
+
 // The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
 std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);
 
 std::string metrics_json(const EvalResult& result, const Experiment& experiment);
+// One row per split for the controller and one for the static-object floor beneath it.
 void print_metrics_table(const EvalResult& result, std::ostream& out);
 
 }  // namespace dt

@@ -2,8 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+
+#include "core/reference.hpp"
 
 namespace dt {
+
+namespace {
+
+// An object whose centre is this far below the table top is off the table (a resting object's
+// centre is always above it).
+constexpr double kFallMargin = 0.02;  // m
+
+double bounded(double v, double bound) { return std::isfinite(v) ? std::min(v, bound) : bound; }
+
+}  // namespace
 
 double rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r) {
   const Eigen::Quaterniond d = q * r.conjugate();
@@ -15,32 +28,69 @@ const std::vector<SuccessThreshold>& default_thresholds() {
   return t;
 }
 
+std::string threshold_label(const SuccessThreshold& t) {
+  std::ostringstream s;
+  s << std::lround(100 * t.translation_m) << "cm-" << std::lround(t.rotation_rad * 180.0 / M_PI) << "deg-" << t.hand;
+  return s.str();
+}
+
+const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::completed: return "completed";
+    case Outcome::terminated: return "terminated";
+    case Outcome::fell: return "fell";
+    case Outcome::diverged: return "diverged";
+  }
+  return "?";
+}
+
+MetricsAccumulator MetricsAccumulator::for_table(bool table, double table_top_z) {
+  return MetricsAccumulator(table ? table_top_z - kFallMargin : -std::numeric_limits<double>::infinity());
+}
+
 void MetricsAccumulator::add(const Pose& object, const Pose& object_ref, const double* hand, const double* hand_ref,
                              std::size_t dofs) {
   ++frames_;
-  rot_ += rotation_angle(object.rotation, object_ref.rotation);
-  trans_ += (object.position - object_ref.position).norm();
   const Eigen::Quaterniond wrist = quat_from_wrist_euler(hand[3], hand[4], hand[5]);
   const Eigen::Quaterniond wrist_ref = quat_from_wrist_euler(hand_ref[3], hand_ref[4], hand_ref[5]);
   const double wrist_t = (Eigen::Vector3d(hand[0], hand[1], hand[2]) -
                           Eigen::Vector3d(hand_ref[0], hand_ref[1], hand_ref[2])).norm();
-  wrist_ += 0.5 * rotation_angle(wrist, wrist_ref) + 0.5 * wrist_t;
   double f = 0;
   for (std::size_t d = 6; d < dofs; ++d) f += std::abs(hand[d] - hand_ref[d]);
-  finger_ += dofs > 6 ? f / static_cast<double>(dofs - 6) : 0.0;
+  last_[0] = bounded(rotation_angle(object.rotation, object_ref.rotation), M_PI);
+  last_[1] = bounded((object.position - object_ref.position).norm(), kMaxFrameTranslationError);
+  last_[2] = bounded(0.5 * rotation_angle(wrist, wrist_ref) + 0.5 * wrist_t, M_PI);
+  last_[3] = bounded(dofs > 6 ? f / static_cast<double>(dofs - 6) : 0.0, M_PI);
+  rot_ += last_[0];
+  trans_ += last_[1];
+  wrist_ += last_[2];
+  finger_ += last_[3];
+  if (lost_ != Outcome::completed) return;
+  if (!object.position.allFinite() || !object.rotation.coeffs().allFinite() ||
+      object.position.norm() > kDivergedDistance)
+    lost_ = Outcome::diverged;
+  else if (object.position.z() < fall_z_)
+    lost_ = Outcome::fell;
 }
 
-SequenceMetrics MetricsAccumulator::finish(const std::vector<SuccessThreshold>& thresholds) const {
+SequenceMetrics MetricsAccumulator::finish(const std::vector<SuccessThreshold>& thresholds,
+                                           std::size_t reference_frames, bool terminated) const {
   SequenceMetrics m;
-  m.frames = frames_;
-  const double n = frames_ ? static_cast<double>(frames_) : 1.0;
-  m.rotation_error = rot_ / n;
-  m.translation_error = trans_ / n;
-  m.wrist_error = wrist_ / n;
-  m.finger_error = finger_ / n;
+  m.tracked_frames = frames_;
+  m.frames = std::max(frames_, reference_frames);
+  m.outcome = lost_ != Outcome::completed ? lost_ : terminated ? Outcome::terminated : Outcome::completed;
+  // Frames never simulated keep the errors of the last one.
+  const double missing = static_cast<double>(m.frames - frames_);
+  const double n = m.frames ? static_cast<double>(m.frames) : 1.0;
+  m.rotation_error = (rot_ + missing * last_[0]) / n;
+  m.translation_error = (trans_ + missing * last_[1]) / n;
+  m.wrist_error = (wrist_ + missing * last_[2]) / n;
+  m.finger_error = (finger_ + missing * last_[3]) / n;
+  // An early end is a failure even when the frames before it tracked well.
+  if (m.frames > frames_ && m.outcome == Outcome::completed) m.outcome = Outcome::terminated;
   for (const SuccessThreshold& t : thresholds)
-    m.success.push_back(m.translation_error < t.translation_m && m.rotation_error < t.rotation_rad &&
-                        0.5 * m.wrist_error + 0.5 * m.finger_error < t.hand);
+    m.success.push_back(m.outcome == Outcome::completed && m.translation_error < t.translation_m &&
+                        m.rotation_error < t.rotation_rad && 0.5 * m.wrist_error + 0.5 * m.finger_error < t.hand);
   return m;
 }
 
@@ -63,6 +113,9 @@ SplitMetrics summarise(const std::string& split, const std::vector<SequenceMetri
   for (const SequenceMetrics& m : sequences) {
     if (m.split != split && split != "all") continue;
     ++s.sequences;
+    s.terminated += m.outcome == Outcome::terminated;
+    s.fell += m.outcome == Outcome::fell;
+    s.diverged += m.outcome == Outcome::diverged;
     r.push_back(m.rotation_error);
     t.push_back(m.translation_error);
     w.push_back(m.wrist_error);
@@ -80,6 +133,18 @@ SplitMetrics summarise(const std::string& split, const std::vector<SequenceMetri
   }
   for (double& v : s.success_rate) v = s.sequences ? 100.0 * v / static_cast<double>(s.sequences) : 0.0;
   return s;
+}
+
+SequenceMetrics static_object_metrics(const Reference& ref, const std::vector<SuccessThreshold>& thresholds) {
+  MetricsAccumulator acc;
+  const Pose first = ref.object_pose(0);
+  for (std::size_t t = 1; t < ref.frames(); ++t) acc.add(first, ref.object_pose(t), ref.qpos(t), ref.qpos(t), ref.dofs);
+  SequenceMetrics m = acc.finish(thresholds);
+  m.name = ref.name;
+  m.split = ref.split;
+  m.object = ref.object_id;
+  m.motion = ref.motion;
+  return m;
 }
 
 }  // namespace dt

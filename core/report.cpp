@@ -87,23 +87,37 @@ std::string write_report(const std::string& run_dir) {
     const nlohmann::json m = read_json_file((dir / "metrics.json").string());
     body << "<h2>Metrics: " << escape(m.value("controller", std::string("?"))) << " on " << escape(m.value("physics", std::string("?")))
          << ", " << escape(m.value("hand", std::string("?"))) << "</h2>\n<p>medians per split; success in %; references "
-         << escape(m.value("references", std::string("?"))) << "</p>\n<table><tr><th>split</th><th>sequences</th><th>R_err (rad)</th>"
+         << escape(m.value("references", std::string("?")))
+         << "; floor: the object left at its first pose with the hand on the reference, which a result must clear; "
+            "ended: sequences that ended early (terminated, fell, diverged), each a failure</p>\n"
+            "<table><tr><th>split</th><th>method</th><th>sequences</th><th>ended</th><th>R_err (rad)</th>"
          << "<th>T_err (cm)</th><th>E_wrist</th><th>E_finger</th>";
     const nlohmann::json thresholds = m.value("success_thresholds", nlohmann::json::array());
     for (const auto& t : thresholds) body << "<th>success " << escape(t.get<std::string>()) << "</th>";
     body << "</tr>\n";
     data["thresholds"] = thresholds;
     data["splits"] = nlohmann::json::array();
+    const auto row = [&](const std::string& split, const std::string& method, const nlohmann::json& s) {
+      long ended = 0;
+      if (s.contains("ended_early"))
+        for (const nlohmann::json& n : s["ended_early"]) ended += n.get<long>();
+      body << "<tr><td>" << escape(split) << "</td><td>" << escape(method) << "</td><td>"
+           << number(s.value("sequences", nlohmann::json()), 0) << "</td><td>" << ended << "</td><td>"
+           << number(s.value("R_err_rad", nlohmann::json()), 4) << "</td><td>" << number(s.value("T_err_cm", nlohmann::json()), 2)
+           << "</td><td>" << number(s.value("E_wrist", nlohmann::json()), 4) << "</td><td>"
+           << number(s.value("E_finger", nlohmann::json()), 4) << "</td>";
+      for (const auto& r : s.value("success_percent", nlohmann::json::array())) body << "<td>" << number(r, 2) << "</td>";
+      body << "</tr>\n";
+    };
+    const nlohmann::json floor = m.value("floor", nlohmann::json::object());
     if (m.contains("splits"))
       for (const auto& [split, s] : m["splits"].items()) {
-        body << "<tr><td>" << escape(split) << "</td><td>" << number(s.value("sequences", nlohmann::json()), 0) << "</td><td>"
-             << number(s.value("R_err_rad", nlohmann::json()), 4) << "</td><td>" << number(s.value("T_err_cm", nlohmann::json()), 2)
-             << "</td><td>" << number(s.value("E_wrist", nlohmann::json()), 4) << "</td><td>"
-             << number(s.value("E_finger", nlohmann::json()), 4) << "</td>";
-        nlohmann::json rates = s.value("success_percent", nlohmann::json::array());
-        for (const auto& r : rates) body << "<td>" << number(r, 2) << "</td>";
-        body << "</tr>\n";
-        data["splits"].push_back({{"split", split}, {"success", rates}});
+        row(split, m.value("controller", std::string("?")), s);
+        if (floor.contains(split)) row("", "floor (static object)", floor[split]);
+        data["splits"].push_back({{"split", split},
+                                  {"success", s.value("success_percent", nlohmann::json::array())},
+                                  {"floor", floor.contains(split) ? floor[split].value("success_percent", nlohmann::json::array())
+                                                                  : nlohmann::json::array()}});
       }
     body << "</table>\n";
   }

@@ -33,7 +33,7 @@ RewardTerms tracking_reward(const RewardConfig& c, const RewardInput& in) {
   r.in_contact = finger_dist <= c.contact_finger_distance && hand_dist <= c.contact_palm_distance;
 
   r.object_error = (p - in.object_reference.position).norm();
-  if (r.in_contact) r.object = -c.object_position_weight * r.object_error;
+  if (r.in_contact || !c.object_position_gated) r.object = -c.object_position_weight * r.object_error;
   r.rotation = -c.object_rotation_weight * rotation_angle(in.object.rotation, in.object_reference.rotation);
   if (r.in_contact && r.object_error <= c.bonus_distance) r.bonus = 1.0 / (1.0 + 10.0 * r.object_error);
   return r;

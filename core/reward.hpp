@@ -4,7 +4,8 @@
 //   affinity  -0.3 (finger_dist + 2 hand_dist); finger_dist = sum of fingertip-object distances,
 //             each capped at 0.6, zeroed unless hand_dist <= 0.12; hand_dist = palm-object
 //             distance capped at 0.5
-//   object    -2 |p_obj - p_ref| when in contact (finger_dist <= 0.48 and hand_dist <= 0.12)
+//   object    -2 |p_obj - p_ref| when in contact (finger_dist <= 0.48 and hand_dist <= 0.12), or
+//             always with object_position_gated false (then letting go of the object cannot pay)
 //   rotation  -w_rot angle(q_obj, q_ref) (w_rot = 0 by default)
 //   bonus     1 / (1 + 10 |p_obj - p_ref|) when |p_obj - p_ref| <= 0.05 and in contact
 #pragma once
@@ -26,6 +27,7 @@ struct RewardConfig {
   double contact_palm_distance = 0.12;
   double contact_finger_distance = 0.48;
   double object_position_weight = 2.0;
+  bool object_position_gated = true;  // the object term only in contact (DexTrack); false: always
   double object_rotation_weight = 0.0;
   double bonus_distance = 0.05;
 };

@@ -44,6 +44,31 @@ struct Rollout {
   }
 };
 
+// Perturbations of the plan for candidates 1..N-1 (candidate 0 keeps the plan): independent per
+// step, or drawn at `knots` points over the horizon and linear in between, so a candidate commits
+// to a direction (a squeeze, a push) for long enough to see its effect.
+void draw_noise(std::vector<double>& noise, std::size_t N, std::size_t H, std::size_t D, unsigned knots, double sigma,
+                std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, sigma);
+  std::fill(noise.begin(), noise.begin() + static_cast<long>(H * D), 0.0);
+  if (knots == 0) {
+    for (std::size_t i = H * D; i < N * H * D; ++i) noise[i] = gauss(rng);
+    return;
+  }
+  const std::size_t K = std::min<std::size_t>(knots, H);
+  std::vector<double> at(K * D);
+  for (std::size_t k = 1; k < N; ++k) {
+    for (double& v : at) v = gauss(rng);
+    for (std::size_t h = 0; h < H; ++h) {
+      const double x = K > 1 && H > 1 ? static_cast<double>(h) * static_cast<double>(K - 1) / static_cast<double>(H - 1) : 0.0;
+      const std::size_t lo = std::min(static_cast<std::size_t>(x), K - 1), hi = std::min(lo + 1, K - 1);
+      const double w = x - static_cast<double>(lo);
+      for (std::size_t d = 0; d < D; ++d)
+        noise[(k * H + h) * D + d] = (1 - w) * at[lo * D + d] + w * at[hi * D + d];
+    }
+  }
+}
+
 }  // namespace
 
 TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline) {
@@ -70,7 +95,6 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
   main.world->reset(q0, object0.data());
 
   std::mt19937_64 rng(c.seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
   std::vector<double> plan(H * D, 0.0), noise(N * H * D, 0.0), returns(N, 0.0), weights(N, 0.0), saved;
   oneapi::tbb::task_arena arena(static_cast<int>(std::max(1u, c.threads)));
 
@@ -78,11 +102,11 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
   Demonstration& demo = result.demonstration;
   demo.reference = ref.name;
   demo.dofs = D;
-  MetricsAccumulator metrics;
+  MetricsAccumulator metrics = MetricsAccumulator::for_table(e.config.scene.table.enabled, e.config.scene.table.height);
   for (std::size_t t = 0; t + 1 < T; ++t) {
     // Candidate futures from the current state.
     main.world->save(saved);
-    for (std::size_t i = D * H; i < noise.size(); ++i) noise[i] = c.noise * gauss(rng);  // candidate 0: no noise
+    draw_noise(noise, N, H, D, c.knots, c.noise, rng);
     const std::size_t steps = std::min(H, T - 1 - t);
     arena.execute([&] {
       oneapi::tbb::parallel_for(std::size_t{0}, N, [&](std::size_t k) {
@@ -91,9 +115,15 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
         r.cum = main.cum;
         double total = 0;
         for (std::size_t h = 0; h < steps; ++h) {
-          for (std::size_t d = 0; d < D; ++d)
+          double effort = 0;
+          for (std::size_t d = 0; d < D; ++d) {
             r.action[d] = std::clamp(plan[h * D + d] + noise[(k * H + h) * D + d], -1.0, 1.0);
-          total += r.advance(ref, baseline, t + h, rule, points, reward, substeps).total();
+            effort += r.action[d] * r.action[d];
+          }
+          // The control cost: the residual integrates every action, so an action that buys
+          // nothing is drift that loosens the grasp.
+          total += r.advance(ref, baseline, t + h, rule, points, reward, substeps).total() -
+                   c.action_cost * effort / static_cast<double>(D);
         }
         returns[k] = total;
       });

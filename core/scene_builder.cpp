@@ -251,6 +251,25 @@ void add_table(Scene& scene, const TableConfig& t) {
   scene.bodies.push_back(std::move(b));
 }
 
+constexpr double kFloorHalfExtent = 20.0, kFloorHalfThickness = 0.05;  // m
+
+// The ground under the table: a dropped object lands on it instead of falling forever.
+void add_floor(Scene& scene, const TableConfig& t) {
+  Body b;
+  b.name = "floor";
+  b.role = DT_BODY_STATIC;
+  // A wide slab rather than an infinite plane: engines treat a finite box alike (Bullet's
+  // infinite plane reorders its contact pairs and changes how a held object settles).
+  b.pose.position = Eigen::Vector3d(0, 0, t.height - t.floor_depth - kFloorHalfThickness);
+  Geom g;
+  g.type = DT_GEOM_BOX;
+  g.size = Eigen::Vector3d(kFloorHalfExtent, kFloorHalfExtent, kFloorHalfThickness);
+  g.collision_group = DT_COLLISION_TABLE;
+  g.friction = t.friction;
+  b.geoms.push_back(std::move(g));
+  scene.bodies.push_back(std::move(b));
+}
+
 }  // namespace
 
 HandDescription with_overrides(HandDescription hand, const HandConfig& config) {
@@ -303,6 +322,7 @@ Scene build_scene(const HandDescription& hand, const SceneConfig& config, const 
 
   add_object(scene, object, object_pose);
   if (config.table.enabled) add_table(scene, config.table);
+  if (config.table.floor_depth > 0) add_floor(scene, config.table);
   return scene;
 }
 

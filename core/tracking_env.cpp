@@ -19,7 +19,7 @@ struct TrackingEnv::Slot {
   const Reference* reference = nullptr;
   const double* baseline = nullptr;  // frames x dofs
   const double* feature = nullptr;   // the object's geometry feature (env.object_features)
-  std::size_t t = 0;
+  std::size_t t = 0, start = 0;  // the current and the first frame of the episode
   bool done = true;
   std::vector<double> cum, target, previous_action, reset_qpos;
   WorldState state{0, 0};
@@ -121,10 +121,11 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   s.reference = &ref;
   s.baseline = baseline ? baseline : ref.hand_qpos.data();
   s.t = frame;
+  s.start = frame;
   s.done = false;
   s.episode_reward = 0;
   s.object_observed = false;
-  s.metrics = MetricsAccumulator{};
+  s.metrics = MetricsAccumulator::for_table(experiment_.config.scene.table.enabled, experiment_.config.scene.table.height);
   std::fill(s.cum.begin(), s.cum.end(), 0.0);
   std::fill(s.previous_action.begin(), s.previous_action.end(), 0.0);
   std::copy(ref.qpos(frame), ref.qpos(frame) + dofs_, s.reset_qpos.begin());
@@ -197,7 +198,9 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
     s.recorded_contacts.push_back(touching);
   }
   s.t = next;
-  s.done = s.t + 1 >= ref.frames() || (config_.early_termination && r.object_error >= config_.early_termination_distance);
+  // The object fell off the table or the engine diverged: nothing is left to track, in every mode.
+  s.done = s.t + 1 >= ref.frames() || s.metrics.lost() ||
+           (config_.early_termination && r.object_error >= config_.early_termination_distance);
   const std::size_t i = static_cast<std::size_t>(&s - slots_.data());
   observe(s, observations_.data() + i * obs_dim_);
   rewards_[i] = reward;
@@ -260,7 +263,9 @@ void TrackingEnv::observe_object(std::size_t world, const double* pose7, const d
 
 SequenceMetrics TrackingEnv::metrics(std::size_t world) const {
   const Slot& s = slots_.at(world);
-  SequenceMetrics m = s.metrics.finish(default_thresholds());
+  // A finished episode is scored over its whole reference: frames it never reached count as failed.
+  const std::size_t reference_frames = s.reference && s.done ? s.reference->frames() - 1 - s.start : 0;
+  SequenceMetrics m = s.metrics.finish(default_thresholds(), reference_frames);
   if (s.reference) {
     m.name = s.reference->name;
     m.split = s.reference->split;

@@ -65,13 +65,13 @@ cat > tiny.yaml <<YAML
 experiment: tiny
 references:
   path: runs/tiny/refs.h5
-generate: {seed: 2, train: 0, s0: 2, s1: 1, s2: 1, s3: 1, instances_seen: 1, instances_novel: 1, frames_min: 90, frames_max: 100}
+generate: {seed: 2, train: 0, s0: 2, s1: 1, s2: 1, s3: 1, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}
 env: {worlds: 4, threads: 2}
 YAML
 "$dextrack" generate tiny.yaml > gen.log 2>&1 || fail "generate: $(cat gen.log)"
 grep -q "wrote runs/tiny/refs.h5: 5 sequences" gen.log || fail "generate output: $(cat gen.log)"
 "$dextrack" eval tiny.yaml > eval.log 2>&1 || fail "eval: $(cat eval.log)"
-grep -Eq "^S0 +2 " eval.log || fail "eval table: $(cat eval.log)"
+grep -Eq "^S0 +replay +2 " eval.log && grep -Eq "^ +floor +2 " eval.log || fail "eval table: $(cat eval.log)"
 [ -s runs/tiny/metrics.json ] && [ -s runs/tiny/metrics.txt ] || fail "eval wrote no metrics"
 printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\neval: {splits: [S9]}\n' > badsplit.yaml
 set +e
@@ -126,7 +126,7 @@ printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\neval: {control
 set +e
 msg=$("$dextrack" eval cut.yaml 2>&1); status=$?
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "checkpoint runs/learn/cut.ckpt: truncated" || fail "cut checkpoint: $msg"
-printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\nlearner: {options: {gama: 0.9}}\ntrain: {split: S0, validation_split: S0}\n' > opt.yaml
+printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\nlearner: {options: {gama: 0.9}}\ntrain: {split: S0, validation_split: S1}\n' > opt.yaml
 msg=$("$dextrack" train opt.yaml 2>&1); status=$?
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "learner.options: .*unknown option 'gama'" || fail "bad option: $msg"
 set -e
@@ -187,21 +187,22 @@ printf 'experiment: taco\nreferences: {path: runs/taco/robot.h5}\nretarget: {inp
 "$dextrack" retarget taco.yaml > trt.log 2>&1 || fail "retarget taco (mesh object): $(cat trt.log)"
 grep -q "wrote runs/taco/robot.h5: 1 robot references" trt.log || fail "retarget taco output: $(cat trt.log)"
 # The synthetic human source -> retarget (auto scale) -> eval: the quickstart's human path, small.
-printf 'experiment: synth\nreferences: {path: runs/synth/robot.h5}\nretarget: {input: runs/synth/human.h5, scale: 0}\ngenerate: {source: human, seed: 3, train: 0, s0: 1, s1: 0, s2: 1, s3: 0, instances_seen: 1, frames_min: 90, frames_max: 90}\nenv: {worlds: 2}\n' > synth.yaml
+printf 'experiment: synth\nreferences: {path: runs/synth/robot.h5}\nretarget: {input: runs/synth/human.h5, scale: 0}\ngenerate: {source: human, seed: 3, train: 0, s0: 1, s1: 0, s2: 1, s3: 0, instances_seen: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\nenv: {worlds: 2}\n' > synth.yaml
 "$dextrack" generate synth.yaml > sg.log 2>&1 || fail "generate human: $(cat sg.log)"
 grep -q "wrote runs/synth/human.h5: 2 human sequences" sg.log || fail "generate human output: $(cat sg.log)"
 grep -q "wrote runs/synth/robot.h5: 2 robot references" sg.log || fail "generate human retargets: $(cat sg.log)"
 "$dextrack" retarget synth.yaml > sr.log 2>&1 || fail "retarget synthetic human: $(cat sr.log)"
 grep -q "frames/s on one core" sr.log || fail "retarget summary: $(cat sr.log)"
 head -1 runs/synth/retarget_residuals.csv | grep -q "^sequence,frame,wrist_mm,.*,penetration_mm$" || fail "residuals csv"
-[ "$(wc -l < runs/synth/retarget_residuals.csv)" -eq 181 ] || fail "residuals csv rows: $(wc -l < runs/synth/retarget_residuals.csv)"
+rows=$(wc -l < runs/synth/retarget_residuals.csv); [ "$rows" -ge 201 ] && [ "$rows" -le 481 ] || fail "residuals csv rows (2 sequences of 100-240 frames + header): $rows"
 "$dextrack" eval synth.yaml > se.log 2>&1 || fail "eval of the retargeted synthetic human: $(cat se.log)"
 # Deployment: a dry run of the replay controller on a tiny LEAP benchmark, in real time at 60 Hz.
-printf 'experiment: dep\nplugins: {hand: dextrack.hand.leap}\nreferences: {path: runs/dep/refs.h5}\ngenerate: {seed: 4, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 90, frames_max: 90}\nenv: {worlds: 1}\neval: {controller: replay}\ndeploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}\n' > dep.yaml
+printf 'experiment: dep\nplugins: {hand: dextrack.hand.leap}\nreferences: {path: runs/dep/refs.h5}\ngenerate: {seed: 4, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\nenv: {worlds: 1}\neval: {controller: replay}\ndeploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}\n' > dep.yaml
 "$dextrack" generate dep.yaml > dg.log 2>&1 || fail "generate LEAP: $(cat dg.log)"
 "$dextrack" deploy dep.yaml --dry-run > dd.log 2>&1 || fail "deploy --dry-run: $(cat dd.log)"
 grep -q "deploy log replayed in simulation" dd.log || fail "deploy output: $(cat dd.log)"
-[ "$(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)" -eq 90 ] || fail "deploy cycle log rows: $(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)"
+frames=$(/usr/bin/python3 -c "import h5py; s = h5py.File('runs/dep/refs.h5')['sequences']; print(next(iter(s.values()))['hand_qpos'].shape[0])")
+[ "$(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)" -eq "$frames" ] || fail "deploy cycle log rows: $(wc -l < runs/dep_deploy/cycles/S0_0000*.csv), the reference has $frames frames"
 for f in deploy.json deploy.txt rollouts.h5 viewer.html report.html; do [ -s "runs/dep_deploy/$f" ] || fail "deploy wrote no $f"; done
 # Without a dry run: simulated perception is refused, and the configured device must exist.
 "$dextrack" deploy dep.yaml > dr.log 2>&1 && fail "deploy with simulated perception succeeded"
@@ -214,7 +215,7 @@ sed 's/deploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}/deploy: {
 "$dextrack" deploy noarm.yaml --dry-run > dn.log 2>&1 && fail "deploy without an arm succeeded"
 grep -q "noarm.yaml: deploy.wrist: 'arm', but dextrack.robot.leap_dynamixel has no wrist DoF" dn.log || fail "no-arm error: $(cat dn.log)"
 # Mining stages: one rank, two MPI ranks (the same demonstrations), and a killed run resumed.
-printf 'experiment: mine\nreferences: {path: runs/mine/refs.h5}\ngenerate: {seed: 6, train: 6, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 100}\nenv: {worlds: 1}\ntrack: {tracker: sampling, split: train, count: 6, samples: 8, horizon: 4, threads: 1}\n' > mine.yaml
+printf 'experiment: mine\nreferences: {path: runs/mine/refs.h5}\ngenerate: {seed: 6, train: 6, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 1}\nenv: {worlds: 1}\ntrack: {tracker: sampling, split: train, count: 6, samples: 8, horizon: 4, threads: 1}\n' > mine.yaml
 "$dextrack" generate mine.yaml > mg.log 2>&1 || fail "generate for mining: $(cat mg.log)"
 "$dextrack" mine mine.yaml > m1.log 2>&1 || fail "mine: $(cat m1.log)"
 grep -q "stage: 6 tasks" m1.log || fail "mine output: $(cat m1.log)"

@@ -34,7 +34,7 @@ dt::Experiment leap_experiment(const std::string& deploy = "", bool with_arm = t
       "experiment: deploy_test\n"
       "plugins: {hand: dextrack.hand.leap}\n"
       "generate: {seed: 5, train: 0, s0: 2, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
-      " frames_min: 100, frames_max: 110}\n"
+      " frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\n"
       "env: {worlds: 1, threads: 1}\n"
       // Generous timeouts: the simulated bus answers from a thread of a possibly busy test machine.
       "deploy: {realtime: false, count: 1" + std::string(deploy.find("watchdog_s") == std::string::npos ? ", watchdog_s: 2.0" : "") + ","

@@ -10,6 +10,8 @@
 #include "core/config.hpp"
 #include "core/experiment.hpp"
 #include "core/kinematics.hpp"
+#include "core/metrics.hpp"
+#include "core/object_model.hpp"
 #include "core/evaluate.hpp"
 #include "core/physics.hpp"
 #include "core/reference_generator.hpp"
@@ -143,7 +145,7 @@ TEST_CASE("a short experiment runs on every engine with every hand, by changing 
         "experiment: short\n"
         "plugins: {hand: " + hand + "}\n"
         "generate: {seed: 8, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
-        " frames_min: 80, frames_max: 80}\n"
+        " frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\n"
         "env: {worlds: 1, threads: 1}\n",
         "short.yaml");
     const dt::ReferenceSet refs = dt::generate_benchmark(dt::prepare_experiment(config, dt::test::host()));
@@ -155,9 +157,47 @@ TEST_CASE("a short experiment runs on every engine with every hand, by changing 
       dt::ReplayController replay;
       const dt::EvalResult r = dt::evaluate(e, refs, {&refs.sequences[0]}, replay);
       REQUIRE(r.sequences.size() == 1);
-      CHECK(r.sequences[0].frames == 79);
+      CHECK(r.sequences[0].frames == refs.sequences[0].frames() - 1);
       CHECK(std::isfinite(r.sequences[0].translation_error));
       CHECK(r.sequences[0].wrist_error < 0.05);  // every engine's wrist PD follows the reference
     }
+  }
+}
+
+TEST_CASE("the floor under the table catches an object dropped beyond its edge, in every engine", "[engines][metrics]") {
+  for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS)) {
+    INFO(engine);
+    dt::test::WarningCounter warnings;
+    dt::ExperimentConfig config = dt::load_config(grasp_lift());
+    config.plugins.physics = engine;
+    config.simulate.export_native.clear();
+    const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+    // The 6 cm box 30 cm above the table top, 30 cm beyond the table's edge (half extent 0.5 m).
+    const dt::Pose dropped{Eigen::Vector3d(0.8, 0, config.scene.table.height + 0.3), Eigen::Quaterniond::Identity()};
+    const dt::Scene scene = dt::build_scene(e.hand, config.scene, dt::object_from_config(config.scene.object), dropped);
+    auto model = dt::PhysicsModel::compile(e.physics, scene);
+    auto world = model->create_world();
+    std::vector<double> q = scene.hand_initial_qpos;
+    double pose[7];
+    dt::pose_to7(dropped, pose);
+    world->reset(q, pose);
+    world->set_targets(q.data(), q.size());
+    world->step(2 * 120 * 3);  // 3 s
+    dt::WorldState s(model->dof_count(), model->body_count());
+    world->read(s, false);
+    const double floor_z = config.scene.table.height - config.scene.table.floor_depth;
+    CHECK(s.object_pose[2] == Approx(floor_z + 0.03).margin(0.01));  // resting on the floor, not falling
+    CHECK(std::abs(s.object_velocity[2]) < 0.05);
+    // The metrics call it what it is: fallen, a failure, with a bounded error.
+    dt::MetricsAccumulator acc = dt::MetricsAccumulator::for_table(true, config.scene.table.height);
+    const dt::Pose where = dt::pose_from7(s.object_pose);
+    std::vector<double> hand(q.size(), 0.0);
+    acc.add(where, dropped, hand.data(), hand.data(), hand.size());
+    CHECK(acc.lost());
+    const dt::SequenceMetrics m = acc.finish(dt::default_thresholds(), 10);
+    CHECK(m.outcome == dt::Outcome::fell);
+    CHECK(m.translation_error <= dt::kMaxFrameTranslationError);
+    CHECK(m.success == std::vector<bool>{false, false});
+    CHECK(warnings.count() == 0);
   }
 }

@@ -25,7 +25,7 @@ dt::Experiment mining_experiment(const std::string& extra = "") {
   const dt::ExperimentConfig c = dt::parse_config(
       "experiment: mining_test\n"
       "generate: {seed: 5, train: 3, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
-      " frames_min: 100, frames_max: 110}\n"
+      " frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\n"
       "env: {worlds: 1, threads: 1}\n"
       "track: {samples: 4, horizon: 3, threads: 1, split: train, count: 3}\n" + extra,
       temp("mining_test.yaml"));

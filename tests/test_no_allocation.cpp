@@ -28,7 +28,7 @@ TEST_CASE("the tracking environment's step allocates nothing", "[env][alloc]") {
   const dt::ExperimentConfig c = dt::parse_config(
       "experiment: alloc\n"
       "generate: {seed: 4, train: 0, s0: 2, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
-      " frames_min: 100, frames_max: 100}\n"
+      " frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\n"
       "env: {worlds: 4, threads: 2}\n",
       "alloc.yaml");
   const dt::Experiment e = dt::prepare_experiment(c, dt::test::host());

@@ -21,8 +21,8 @@ TEST_CASE("the Allegro scene: 22 DoF behind a 6-joint wrist, fixed tips merged",
   CHECK(names[5] == "wrist_rz");
   CHECK(names[6] == "ffj0");
   CHECK(names[21] == "thj3");
-  // 5 wrist links + palm + 16 finger links + object + table; the 4 tip links have no body.
-  CHECK(scene.bodies.size() == 24);
+  // 5 wrist links + palm + 16 finger links + object + table + floor; the 4 tip links have no body.
+  CHECK(scene.bodies.size() == 25);  // + the floor under the table
   CHECK(scene.body_index("ff_tip") == -1);
   CHECK(scene.link("ff_tip").body == scene.body_index("ff_distal"));
   for (std::size_t d = 0; d < 22; ++d) CHECK(scene.bodies[static_cast<std::size_t>(scene.hand_dofs[d])].joint.dof_index == static_cast<int>(d));

@@ -39,8 +39,8 @@ constexpr std::size_t kDofs = 22;
 std::string temp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
 constexpr const char* kSmallBenchmark =
-    "{seed: 5, train: 3, s0: 2, s1: 2, s2: 2, s3: 2, instances_seen: 1, instances_novel: 1, frames_min: 100,"
-    " frames_max: 120}";
+    "{seed: 5, train: 3, val: 2, s0: 2, s1: 2, s2: 2, s3: 2, instances_seen: 1, instances_novel: 1, frames_min: 100,"
+    " frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540}";
 
 dt::Experiment experiment(const std::string& extra = "", const std::string& generate = kSmallBenchmark) {
   const dt::ExperimentConfig c = dt::parse_config(
@@ -312,10 +312,152 @@ TEST_CASE("splits are disjoint the way TACO's generalisation levels are", "[gene
     CHECK(seen_categories.count(set.object(o).category) == 1);    // ... of a seen category
   }
   for (const auto& o : objects("S3")) CHECK(seen_categories.count(set.object(o).category) == 0);
+  // val: held-out instances of seen categories with seen motions, used by nothing else.
+  REQUIRE(set.split("val").size() == 2);
+  std::set<std::string> other_objects = seen_objects;
+  for (const auto& o : objects("S1")) other_objects.insert(o);
+  for (const dt::Reference* r : set.split("val")) {
+    CHECK(seen_motions.count(r->motion) == 1);
+    CHECK(other_objects.count(r->object_id) == 0);
+    CHECK(seen_categories.count(set.object(r->object_id).category) == 1);
+  }
   for (const dt::Reference& r : set.sequences) {
     CHECK(r.frames() >= 100);
-    CHECK(r.frames() <= 120);
+    CHECK(r.frames() <= 240);
   }
+}
+
+TEST_CASE("the motion statistics stay within the configured ranges and no split passes the floor", "[generate]") {
+  const dt::Experiment e = experiment();
+  const dt::GenerateConfig& g = e.config.generate;
+  const dt::ReferenceSet& set = benchmark();
+  const std::vector<dt::MotionStatistics> stats = dt::motion_statistics(set);
+  REQUIRE(stats.size() == 6);
+  const double deg = M_PI / 180;
+  // Every motion lifts or carries at least the smaller lower bound (a place sets the object down
+  // somewhere else, a carry lifts less but moves it that far); chains carry up to 1.5 carries, a
+  // stir circles within 24 cm.
+  const double least = std::min(g.lift_m[0], g.carry_m[0]), most = g.lift_m[1] + 1.5 * g.carry_m[1] + 0.24;
+  for (const dt::MotionStatistics& m : stats) {
+    INFO(m.split);
+    CHECK(m.sequences == set.split(m.split).size());
+    for (double f : m.floor_success) CHECK(f == 0.0);
+    for (std::size_t i = 0; i < m.sequences; ++i) {
+      CHECK(m.max_distance_m[i] >= least - 1e-3);
+      CHECK(m.max_distance_m[i] <= most);
+      CHECK(m.mean_distance_m[i] <= m.max_distance_m[i]);
+      CHECK(m.max_rotation_rad[i] <= M_PI + 1e-9);
+      CHECK(m.duration_s[i] >= g.frames_min / 60.0 - 1e-9);
+      CHECK(m.duration_s[i] <= g.frames_max / 60.0 + 1e-9);
+    }
+  }
+  for (const dt::Reference& r : set.sequences) {
+    if (r.motion != "turn" && r.motion != "place" && r.motion != "pour" && r.motion != "flip") continue;
+    INFO(r.name);
+    double turned = 0;
+    for (std::size_t t = 1; t < r.frames(); ++t)
+      turned = std::max(turned, dt::rotation_angle(r.object_pose(t).rotation, r.object_pose(0).rotation));
+    CHECK(turned >= g.rotation_deg[0] * deg - 1e-6);  // a reorientation turns at least the lower bound
+  }
+  std::ostringstream printed;
+  dt::print_motion_statistics(stats, printed);
+  CHECK_THAT(printed.str(), Contains("max dist(cm)") && Contains("floor 10cm-20deg-0.8") && Contains("val"));
+}
+
+TEST_CASE("the static-object floor on hand-made references", "[metrics]") {
+  dt::ReferenceSet set = tiny_set();
+  dt::Reference& r = set.sequences.front();
+  // The object rises 0, 1, 2 cm (frames 0-2): the floor's error is the mean over frames 1-2 of the
+  // distance from the first pose, 1.5 cm; the hand sits on the reference.
+  dt::SequenceMetrics m = dt::static_object_metrics(r, dt::default_thresholds());
+  CHECK(m.frames == 2);
+  CHECK(m.translation_error == Approx(0.015));
+  CHECK(m.rotation_error == Approx(0.0).margin(1e-12));
+  CHECK(m.wrist_error == 0.0);
+  CHECK(m.finger_error == 0.0);
+  CHECK(m.success == std::vector<bool>{true, true});  // such a motion measures nothing
+  // Lifted 30 cm at frame 1 and 2: fails at both thresholds.
+  r.object_pos = {0, 0, 0.03, 0, 0, 0.33, 0, 0, 0.33};
+  m = dt::static_object_metrics(r, dt::default_thresholds());
+  CHECK(m.translation_error == Approx(0.30));
+  CHECK(m.success == std::vector<bool>{false, false});
+  // Turned 30 degrees in place: passes 40 degrees, fails 20.
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()));
+  r.object_pos = {0, 0, 0.03, 0, 0, 0.03, 0, 0, 0.03};
+  r.object_quat = {1, 0, 0, 0, q.w(), q.x(), q.y(), q.z(), q.w(), q.x(), q.y(), q.z()};
+  m = dt::static_object_metrics(r, dt::default_thresholds());
+  CHECK(m.rotation_error == Approx(M_PI / 6));
+  CHECK(m.success == std::vector<bool>{false, true});
+  // The floor of an evaluation: per split and all, in every table.
+  const dt::EvalResult floor = dt::static_object_floor({&r});
+  REQUIRE(floor.splits.size() == 1);
+  CHECK(floor.splits[0].success_rate == std::vector<double>{0.0, 100.0});
+}
+
+TEST_CASE("a sequence that ends early is a failure and its missing frames count", "[metrics]") {
+  const dt::Pose p{Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()};
+  const dt::Pose off{Eigen::Vector3d(0.02, 0, 0), Eigen::Quaterniond::Identity()};
+  std::vector<double> q(kDofs, 0.0);
+  dt::MetricsAccumulator acc;
+  for (int t = 0; t < 5; ++t) acc.add(t < 4 ? p : off, p, q.data(), q.data(), kDofs);
+  // Tracked 5 of 20 frames, perfectly but for the last (2 cm off): the 15 missing frames keep it.
+  const dt::SequenceMetrics m = acc.finish(dt::default_thresholds(), 20);
+  CHECK(m.outcome == dt::Outcome::terminated);
+  CHECK(m.frames == 20);
+  CHECK(m.tracked_frames == 5);
+  CHECK(m.translation_error == Approx(16 * 0.02 / 20));
+  CHECK(m.success == std::vector<bool>{false, false});  // 1.6 cm would pass, but it ended early
+  // A flung object's error is bounded; a NaN state is a divergence.
+  dt::MetricsAccumulator far;
+  const dt::Pose flung{Eigen::Vector3d(500, 0, 0), Eigen::Quaterniond::Identity()};
+  far.add(flung, p, q.data(), q.data(), kDofs);
+  CHECK(far.lost());
+  CHECK(far.finish(dt::default_thresholds()).outcome == dt::Outcome::diverged);
+  CHECK(far.finish(dt::default_thresholds()).translation_error == dt::kMaxFrameTranslationError);
+  dt::MetricsAccumulator nan;
+  const dt::Pose broken{Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Quaterniond::Identity()};
+  nan.add(broken, p, q.data(), q.data(), kDofs);
+  CHECK(nan.finish(dt::default_thresholds()).outcome == dt::Outcome::diverged);
+  CHECK(std::isfinite(nan.finish(dt::default_thresholds()).translation_error));
+  // Summaries count them by cause.
+  std::vector<dt::SequenceMetrics> seqs = {m, far.finish(dt::default_thresholds())};
+  for (auto& s : seqs) s.split = "S0";
+  const dt::SplitMetrics split = dt::summarise("S0", seqs);
+  CHECK(split.terminated == 1);
+  CHECK(split.diverged == 1);
+  CHECK(split.ended_early() == 2);
+}
+
+TEST_CASE("with early termination, eval scores a terminated sequence as a failure over its whole length", "[env]") {
+  dt::Experiment e = experiment();
+  e.config.env.early_termination = true;
+  e.config.env.early_termination_distance = 0.05;
+  const dt::ReferenceSet& set = benchmark();
+  std::vector<const dt::Reference*> seqs;
+  for (const dt::Reference* r : set.split("S2")) seqs.push_back(r);
+  dt::ReplayController replay;  // the fingers only touch: the object stays behind, and terminates
+  const dt::EvalResult result = dt::evaluate(e, set, seqs, replay);
+  std::size_t terminated = 0;
+  for (const dt::SequenceMetrics& m : result.sequences) {
+    if (m.outcome != dt::Outcome::terminated) continue;
+    ++terminated;
+    CHECK(m.tracked_frames < m.frames);
+    CHECK(m.frames == set.find(m.name)->frames() - 1);
+    CHECK(m.success == std::vector<bool>{false, false});
+  }
+  CHECK(terminated >= 1);
+  CHECK(result.splits.front().terminated == terminated);
+  REQUIRE(result.floor.size() == result.splits.size());  // the floor row beside it
+  std::ostringstream table;
+  dt::print_metrics_table(result, table);
+  CHECK_THAT(table.str(), Contains("floor") && Contains("ended"));
+  CHECK_THAT(dt::metrics_json(result, e), Contains("\"floor\"") && Contains("\"terminated\""));
+}
+
+TEST_CASE("the training split never selects checkpoints", "[learn]") {
+  CHECK_THROWS_WITH(dt::parse_config("experiment: x\ntrain: {split: train, validation_split: train}\n", "x.yaml"),
+                    Contains("x.yaml") && Contains("train.validation_split") && Contains("held-out"));
+  CHECK(dt::parse_config("experiment: x\n", "x.yaml").train.validation_split == "val");
 }
 
 TEST_CASE("the environment: replay tracks a reference to its end with finite metrics", "[env]") {
@@ -356,10 +498,10 @@ TEST_CASE("eval with replay writes per-split metrics", "[env]") {
 }
 
 TEST_CASE("the sampling tracker improves on its baseline and writes a demonstration", "[track]") {
-  dt::Experiment e = experiment("track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
+  dt::Experiment e = experiment("track: {samples: 16, horizon: 8, noise: 0.3, threads: 2}\n");
   e.config.env.reward.object_rotation_weight = 1.0;
   const dt::ReferenceSet& set = benchmark();
-  const dt::Reference& ref = *set.split("S0").front();
+  const dt::Reference& ref = *set.split("S0").back();  // a turn replay loses (the fingers only touch)
   dt::Experiment baseline = e;
   baseline.config.track.samples = 1;  // only candidate 0, the unperturbed plan: replay
   const dt::TrackResult replayed = dt::track_sampling(baseline, set, ref);
@@ -367,6 +509,8 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
   INFO("episode reward: replay " << replayed.demonstration.episode_reward << ", tracked "
                                  << tracked.demonstration.episode_reward);
   CHECK(tracked.demonstration.episode_reward > replayed.demonstration.episode_reward);
+  CHECK(tracked.demonstration.success);
+  CHECK_FALSE(replayed.demonstration.success);
   for (double a : replayed.demonstration.actions) REQUIRE(a == 0.0);
   const dt::Demonstration& d = tracked.demonstration;
   CHECK(d.rewards.size() == ref.frames() - 1);
@@ -384,7 +528,7 @@ TEST_CASE("retargeting round trip: robot keypoints back to joints, for every han
     INFO(hand);
     const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n",
                                         "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
-                                        " instances_novel: 1, frames_min: 100, frames_max: 100}");
+                                        " instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}");
     const dt::ReferenceSet set = dt::generate_benchmark(e);
     const dt::Reference& ref = set.sequences.front();
     dt::RetargetOptions options;
@@ -462,7 +606,7 @@ TEST_CASE("object distance fields: primitives, a composite, a convex mesh, and t
 
 TEST_CASE("the penetration term keeps the robot's keypoint links out of the object", "[retarget]") {
   const dt::Experiment e = experiment("", "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
-                                          " instances_novel: 1, frames_min: 100, frames_max: 100}");
+                                          " instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}");
   const dt::ReferenceSet set = dt::generate_benchmark(e);
   const dt::Reference& ref = set.sequences.front();
   dt::RetargetOptions options;
@@ -511,7 +655,7 @@ TEST_CASE("the synthetic human hand: adult proportions, rigid bones, digits on t
     INFO(hand);
     const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n",
                                         "{seed: 5, train: 0, s0: 2, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
-                                        " instances_novel: 1, frames_min: 100, frames_max: 100}");
+                                        " instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}");
     const dt::ReferenceSet robot = dt::generate_benchmark(e);
     const dt::ReferenceSet human = dt::human_references(e, robot);
     REQUIRE(human.hand == dt::kHumanHand);
@@ -765,7 +909,9 @@ TEST_CASE("the PointNet autoencoder reconstructs a sphere and a box better than 
 TEST_CASE("expert labels computed online reproduce the demonstration they come from", "[learn]") {
   const dt::ReferenceSet& set = benchmark();
   dt::Experiment e = experiment("track: {samples: 8, horizon: 4, threads: 2}\n");
-  const dt::Reference& ref = *set.split("S0").front();
+  // A reference whose object stays on the table (the environment ends an episode whose object
+  // falls off it; the tracker rolls on to the last frame).
+  const dt::Reference& ref = *set.split("S0").back();
   const dt::Demonstration d = dt::track_sampling(e, set, ref).demonstration;
   dt::TrackingEnv env(e, set, 1);
   env.reset(0, ref);

@@ -15,7 +15,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 chromium=$(command -v chromium || command -v chromium-browser || true)
 [ -n "$chromium" ] || fail "chromium not found (scripts/setup.sh installs Debian's chromium)"
 
-printf 'experiment: v\nreferences: {path: runs/v/refs.h5}\ngenerate: {seed: 3, train: 0, s0: 2, s1: 0, s2: 1, s3: 0, instances_seen: 1, frames_min: 90, frames_max: 90}\nenv: {worlds: 3}\n' > v.yaml
+printf 'experiment: v\nreferences: {path: runs/v/refs.h5}\ngenerate: {seed: 3, train: 0, s0: 2, s1: 0, s2: 1, s3: 0, instances_seen: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\nenv: {worlds: 3}\n' > v.yaml
 "$dextrack" generate v.yaml > g.log 2>&1 || fail "generate: $(cat g.log)"
 "$dextrack" eval v.yaml > e.log 2>&1 || fail "eval: $(cat e.log)"
 for f in rollouts.h5 references.h5 metrics.json config.yaml; do [ -s "runs/v/$f" ] || fail "eval did not write $f"; done

@@ -5,7 +5,10 @@
 
 Each NAME is a method; its run directories are its seeds. Per split: the paper's five metrics
 (medians over the split's sequences, then averaged over seeds) and both success rates as the mean
-over seeds with the per-seed values in brackets.
+over seeds with the per-seed values in brackets; "ended" counts the sequences that ended early
+(terminated, fell, diverged: each a failure), summed over seeds. Under every split: the static-object
+floor (the object left at its first pose, the hand on the reference) of the first run, from its
+metrics.json, which every method must clear.
 """
 import json
 import sys
@@ -28,18 +31,26 @@ def main(argv):
             return 2
         methods.append((name, [load(d) for d in dirs.split(",")]))
     splits = list(methods[0][1][0]["splits"].keys())
-    print("| split | method | seeds | R_err | T_err (cm) | E_wrist | E_finger | succ 10cm-20deg-0.8 (%) | succ 10cm-40deg-1.2 (%) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| split | method | seeds | ended | R_err | T_err (cm) | E_wrist | E_finger | succ 10cm-20deg-0.8 (%) | succ 10cm-40deg-1.2 (%) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+
+    def row(split, name, rows):
+        mean = lambda key: sum(r[key] for r in rows) / len(rows)
+        ended = sum(sum(r.get("ended_early", {}).values()) for r in rows)
+
+        def success(i):
+            values = [r["success_percent"][i] for r in rows]
+            text = f"{sum(values) / len(values):.1f}"
+            return text + (" [" + ", ".join(f"{v:.1f}" for v in values) + "]" if len(values) > 1 else "")
+        print(f"| {split} | {name} | {len(rows)} | {ended} | {mean('R_err_rad'):.4f} | {mean('T_err_cm'):.2f} | "
+              f"{mean('E_wrist'):.4f} | {mean('E_finger'):.4f} | {success(0)} | {success(1)} |")
+
     for split in splits:
         for name, runs in methods:
-            rows = [r["splits"][split] for r in runs]
-            mean = lambda key: sum(r[key] for r in rows) / len(rows)
-            def success(i):
-                values = [r["success_percent"][i] for r in rows]
-                text = f"{sum(values) / len(values):.1f}"
-                return text + (" [" + ", ".join(f"{v:.1f}" for v in values) + "]" if len(values) > 1 else "")
-            print(f"| {split} | {name} | {len(rows)} | {mean('R_err_rad'):.4f} | {mean('T_err_cm'):.2f} | "
-                  f"{mean('E_wrist'):.4f} | {mean('E_finger'):.4f} | {success(0)} | {success(1)} |")
+            row(split, name, [r["splits"][split] for r in runs])
+        floor = methods[0][1][0].get("floor", {}).get(split)
+        if floor is not None:
+            row(split, "floor (static object)", [floor])
     return 0
 
 

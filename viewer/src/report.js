@@ -38,7 +38,10 @@ if (data.splits && data.splits.length) {
       labels: data.splits.map((s) => s.split),
       datasets: data.thresholds.map((t, k) => ({
         label: t, backgroundColor: palette[k % palette.length], data: data.splits.map((s) => s.success[k]),
-      })),
+      })).concat(data.thresholds.map((t, k) => ({
+        // The static-object floor of the same sequences: what every result must clear.
+        label: 'floor ' + t, backgroundColor: '#bbbbbb', data: data.splits.map((s) => (s.floor || [])[k]),
+      }))),
     },
     options: { scales: { y: { min: 0, max: 100 } } },
   });
