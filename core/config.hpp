@@ -141,7 +141,7 @@ struct TrackConfig {
   double noise = 0.3;          // std of the Gaussian perturbation of the actions
   unsigned knots = 0;          // smooth perturbations: noise at this many knots over the horizon, linear between; 0 = per step
   double temperature = 0.1;    // softmax temperature, relative to the candidates' reward spread
-  double action_cost = 1.0;    // control cost per step: action_cost * mean over DoF of a^2
+  double action_cost = 0.0;    // control cost per step: action_cost * mean over DoF of a^2
   unsigned seed = 1;
   unsigned threads = 2;
   std::string demonstrations = "demonstrations.h5";  // inside run_dir
