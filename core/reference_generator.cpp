@@ -193,8 +193,8 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
   r.object_pos.resize(frames * 3);
   r.object_quat.resize(frames * 4);
 
-  // The wrist where the grasp put it; the fingers where each first touched the object (touching,
-  // as a capture's hand does, not squeezing as the synthesised grasp's PD targets do).
+  // The wrist where the grasp put it; the fingers relaxed onto the surface (touching, as a
+  // capture's hand does, not squeezing as the synthesised grasp's PD targets do).
   std::vector<double> grasp = inst.grasp.hand_qpos;
   std::copy(inst.grasp.touching_qpos.begin() + 6, inst.grasp.touching_qpos.end(), grasp.begin() + 6);
   std::vector<double> open(D);
