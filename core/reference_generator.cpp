@@ -513,11 +513,11 @@ std::vector<MotionStatistics> motion_statistics(const ReferenceSet& refs) {
 }
 
 void print_motion_statistics(const std::vector<MotionStatistics>& stats, std::ostream& out) {
-  const auto spread = [](std::vector<double> v, double scale) {
+  const auto spread = [](std::vector<double> v, double scale, int digits = 0) {
     std::ostringstream s;
     if (v.empty()) return std::string("-");
     std::sort(v.begin(), v.end());
-    s << std::fixed << std::setprecision(0) << scale * v.front() << "/" << scale * v[v.size() / 2] << "/"
+    s << std::fixed << std::setprecision(digits) << scale * v.front() << "/" << scale * v[v.size() / 2] << "/"
       << scale * v.back();
     return s.str();
   };
@@ -530,12 +530,8 @@ void print_motion_statistics(const std::vector<MotionStatistics>& stats, std::os
   for (const SuccessThreshold& t : default_thresholds()) out << std::setw(22) << ("floor " + threshold_label(t));
   out << "\n";
   for (const MotionStatistics& m : stats) {
-    std::ostringstream len;
-    std::vector<double> sorted = m.duration_s;
-    std::sort(sorted.begin(), sorted.end());
-    if (!sorted.empty())
-      len << std::fixed << std::setprecision(1) << sorted.front() << "/" << sorted[sorted.size() / 2] << "/" << sorted.back();
-    out << std::left << std::setw(7) << m.split << std::right << std::setw(6) << m.sequences << std::setw(13) << len.str()
+    out << std::left << std::setw(7) << m.split << std::right << std::setw(6) << m.sequences << std::setw(13)
+        << spread(m.duration_s, 1, 1)
         << std::setw(15) << spread(m.max_distance_m, cm) << std::setw(15) << spread(m.mean_distance_m, cm)
         << std::setw(15) << spread(m.max_rotation_rad, deg) << std::setw(15) << spread(m.mean_rotation_rad, deg)
         << std::fixed << std::setprecision(1);

@@ -31,6 +31,15 @@ std::vector<std::pair<std::string, std::string>> engine_hand_pairs() {
 
 std::string grasp_lift() { return std::string(DEXTRACK_SOURCE_DIR) + "/configs/grasp_lift.yaml"; }
 
+// configs/grasp_lift.yaml in one engine, writing nothing into the source tree.
+dt::ExperimentConfig grasp_lift_in(const std::string& engine) {
+  dt::ExperimentConfig config = dt::load_config(grasp_lift());
+  config.plugins.physics = engine;
+  config.simulate.export_native.clear();
+  config.run_dir = (std::filesystem::temp_directory_path() / "dextrack_test_lift").string();
+  return config;
+}
+
 dt::Pose urdf_pose(const urdf::Pose& p) {
   double x, y, z, w;
   p.rotation.getQuaternion(x, y, z, w);
@@ -126,10 +135,7 @@ TEST_CASE("the scripted grasp_lift lifts the box in every engine", "[allegro][en
   for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS)) {
   INFO(engine);
   dt::test::WarningCounter warnings;
-  dt::ExperimentConfig config = dt::load_config(grasp_lift());
-  config.plugins.physics = engine;
-  config.simulate.export_native.clear();
-  config.run_dir = (std::filesystem::temp_directory_path() / "dextrack_test_lift").string();
+  const dt::ExperimentConfig config = grasp_lift_in(engine);
   const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
   const dt::SimulateSummary s = dt::run_simulate(e);
   INFO("object z: start " << s.object_start_z << ", end " << s.object_end_z);
@@ -168,9 +174,7 @@ TEST_CASE("the floor under the table catches an object dropped beyond its edge, 
   for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS)) {
     INFO(engine);
     dt::test::WarningCounter warnings;
-    dt::ExperimentConfig config = dt::load_config(grasp_lift());
-    config.plugins.physics = engine;
-    config.simulate.export_native.clear();
+    const dt::ExperimentConfig config = grasp_lift_in(engine);
     const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
     // The 6 cm box 30 cm above the table top, 30 cm beyond the table's edge (half extent 0.5 m).
     const dt::Pose dropped{Eigen::Vector3d(0.8, 0, config.scene.table.height + 0.3), Eigen::Quaterniond::Identity()};

@@ -105,7 +105,7 @@ struct dt_physics_world {
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
   std::unique_ptr<btDefaultMotionState> object_motion;
   std::unique_ptr<btRigidBody> object;
-  std::unique_ptr<btCollisionObject> table;
+  std::vector<std::unique_ptr<btCollisionObject>> statics;  // the table, the floor: one object per static body
   std::vector<double> targets;
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_v;
@@ -116,7 +116,7 @@ struct dt_physics_world {
     for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
     if (object) world->removeRigidBody(object.get());
-    if (table) world->removeCollisionObject(table.get());
+    for (auto& o : statics) world->removeCollisionObject(o.get());
     if (hand) world->removeMultiBody(hand.get());
   }
 };
@@ -312,12 +312,13 @@ void build(dt_physics_world& w) {
     } else if (b.role == DT_BODY_STATIC) {
       std::unique_ptr<btCollisionShape> shape = make_shape(w, i);
       if (!shape) continue;
-      w.table = std::make_unique<btCollisionObject>();
-      w.table->setCollisionShape(shape.get());
-      w.table->setWorldTransform(bt(m.rest[i] * m.principal[i]));
-      w.table->setFriction(m.geoms[b.geom_begin].friction);
-      set_user_index(*w.table, i);
-      w.world->addCollisionObject(w.table.get(), group_bit(DT_COLLISION_TABLE), mask_of(DT_COLLISION_TABLE, false));
+      auto o = std::make_unique<btCollisionObject>();
+      o->setCollisionShape(shape.get());
+      o->setWorldTransform(bt(m.rest[i] * m.principal[i]));
+      o->setFriction(m.geoms[b.geom_begin].friction);
+      set_user_index(*o, i);
+      w.world->addCollisionObject(o.get(), group_bit(DT_COLLISION_TABLE), mask_of(DT_COLLISION_TABLE, false));
+      w.statics.push_back(std::move(o));
       w.shapes.push_back(std::move(shape));
     }
   }
