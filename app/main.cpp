@@ -506,8 +506,9 @@ int main(int argc, char** argv) {
         if (!fs::exists(render_path)) throw dt::InputError(render_path + ": no such run directory or reference file");
         config.plugins.hand = dt::read_references(render_path, dt::ReadOptions{}).hand;
       }
-      config.plugins.physics = dt::kRenderEngine;  // drawn by MuJoCo, whichever engine ran
-      const dt::Experiment e = prepare_with_plugins(config, host, plugin_paths);
+      load_plugins(config, host, plugin_paths);
+      config.plugins.physics = dt::render_engine(host, config.plugins.physics);  // whichever engine ran
+      const dt::Experiment e = dt::prepare_experiment(config, host);
       const dt::ReferenceSet shown =
           dt::read_run_references(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path, e);
       const dt::ReferenceSet ghosts =

@@ -1,17 +1,16 @@
 // `dextrack render`: PNG frames, a contact sheet (the chosen frames side by side, the reference
 // ghosted translucent green in each) and an MP4 (with ffmpeg) of a recorded rollout or a reference,
-// drawn offscreen by MuJoCo on OSMesa from the recorded states alone.
+// drawn offscreen by a physics plugin's renderer from the recorded states alone.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "core/experiment.hpp"
+#include "core/plugin_host.hpp"
 #include "core/reference.hpp"
 
 namespace dt {
-
-inline constexpr const char* kRenderEngine = "dextrack.physics.mujoco";  // the renderer is MuJoCo's
 
 struct RenderOptions {
   std::string out_dir;
@@ -26,7 +25,10 @@ struct RenderOutput {
   std::string contact_sheet, video;
 };
 
-// `experiment` must use the MuJoCo physics plugin (its MJCF export is what is drawn).
+// The physics plugin that draws: `wanted` if it can render, else the first loaded one that can.
+std::string render_engine(const PluginHost& host, const std::string& wanted);
+
+// `experiment`'s physics plugin must have the render capability (render_engine picks one).
 RenderOutput render_sequence(const Experiment& experiment, const ReferenceSet& set, const Reference& shown,
                              const Reference* ghost, const RenderOptions& options);
 

@@ -8,16 +8,15 @@ target_link_libraries(bench_env_step PRIVATE dextrack_core mujoco::mujoco TBB::t
 dextrack_warnings(bench_env_step)
 add_dependencies(bench_env_step dextrack_physics_mujoco dextrack_hand_allegro)
 
-# Bullet and ODE: the plugin's own source is compiled in for the raw engine loop.
+# Bullet and ODE: the plugin's engine library (the code its C ABI calls) for the raw engine loop.
 add_executable(bench_ode_step bench_ode_step.cpp)
-target_link_libraries(bench_ode_step PRIVATE dextrack_core PkgConfig::ODE TBB::tbb)
+target_link_libraries(bench_ode_step PRIVATE dextrack_core dextrack_physics_ode_engine TBB::tbb)
+dextrack_warnings(bench_ode_step)
 add_dependencies(bench_ode_step dextrack_physics_ode dextrack_hand_allegro)
 add_executable(bench_bullet_step bench_bullet_step.cpp)
-target_link_libraries(bench_bullet_step PRIVATE dextrack_core PkgConfig::BULLET TBB::tbb)
+target_link_libraries(bench_bullet_step PRIVATE dextrack_core dextrack_physics_bullet_engine TBB::tbb)
+dextrack_warnings(bench_bullet_step)
 add_dependencies(bench_bullet_step dextrack_physics_bullet dextrack_hand_allegro)
-# The plugin sources are included, not headers: their internal types trip this warning only there.
-target_compile_options(bench_ode_step PRIVATE -Wno-subobject-linkage)
-target_compile_options(bench_bullet_step PRIVATE -Wno-subobject-linkage)
 add_executable(bench_train bench_train.cpp)
 target_link_libraries(bench_train PRIVATE dextrack_core)
 dextrack_warnings(bench_train)

@@ -1,10 +1,12 @@
 // Bullet: dextrack's adapter + C ABI against the plugin's engine loop called directly.
 //   bench_bullet_step [config.yaml] [worlds] [trials]
-#include "plugins/physics/bullet/bullet_plugin.cpp"  // the engine code itself, for the raw loop
+#include "bullet_world.hpp"  // the plugin's engine code (its static library), for the raw loop
 
 #include "bench/engine_bench.hpp"
 
 namespace {
+
+using namespace dt::bullet;
 
 struct RawBullet {
   static dt_physics_model* model(const dt_scene* s) { return compile(*s).release(); }
@@ -15,7 +17,7 @@ struct RawBullet {
     return w.release();
   }
   static void destroy(dt_physics_world* w) { delete w; }
-  static void reset(dt_physics_world* w, const double* q) { ::reset(*w, q, nullptr); }
+  static void reset(dt_physics_world* w, const double* q) { dt::bullet::reset(*w, q, nullptr); }
   static void step(dt_physics_world* w, const double* targets, unsigned substeps) {
     std::copy(targets, targets + w->targets.size(), w->targets.begin());
     const double h = w->model->dt / w->model->internal_steps;

@@ -1,10 +1,12 @@
 // ODE: dextrack's adapter + C ABI against the plugin's engine loop called directly.
 //   bench_ode_step [config.yaml] [worlds] [trials]
-#include "plugins/physics/ode/ode_plugin.cpp"  // the engine code itself, for the raw loop
+#include "ode_world.hpp"  // the plugin's engine code (its static library), for the raw loop
 
 #include "bench/engine_bench.hpp"
 
 namespace {
+
+using namespace dt::ode;
 
 struct RawOde {
   static dt_physics_model* model(const dt_scene* s) {
@@ -19,7 +21,7 @@ struct RawOde {
     return w.release();
   }
   static void destroy(dt_physics_world* w) {
-    ::destroy(*w);
+    dt::ode::destroy(*w);
     delete w;
   }
   static void reset(dt_physics_world* w, const double* q) {

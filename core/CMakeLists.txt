@@ -7,6 +7,6 @@ add_library(dextrack_core STATIC
 target_include_directories(dextrack_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dextrack_core
   PUBLIC dextrack::sdk Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE dextrack_dynamixel yaml-cpp ${urdfdom_LIBRARIES} hdf5::hdf5 Ceres::ceres TBB::tbb ${CMAKE_DL_LIBS})
+  PRIVATE yaml-cpp ${urdfdom_LIBRARIES} hdf5::hdf5 Ceres::ceres TBB::tbb ${CMAKE_DL_LIBS})
 target_include_directories(dextrack_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 dextrack_warnings(dextrack_core)

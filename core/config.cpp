@@ -327,6 +327,10 @@ void visit(V& v, DeployConfig& c) {
                           "fixed: the hand is mounted fixed, wrist targets are dropped",
         Choices{{"arm", "fixed"}});
   v.section("perception", c.perception, "the object pose source, e.g. dextrack.perception.udp {port: 5005}");
+  v.key("dry_run_perception", c.dry_run_perception,
+        "a dry run's pose source (a perception plugin fed the stand-in's true object pose), unless deploy.perception "
+        "is already one that needs the truth");
+  v.key("dry_run_arm", c.dry_run_arm, "a dry run's arm (a robot plugin with 6 wrist DoF) in place of deploy.arm.plugin");
   v.key("target", c.target, "what the real hand follows: sim_state: the sim-in-the-loop hand's state (DexTrack) | "
                             "command: the controller's PD targets",
         Choices{{"sim_state", "command"}});

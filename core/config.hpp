@@ -226,6 +226,9 @@ struct DeployConfig {
   DeployPluginConfig arm{"", {}};  // the robot that carries the hand (6 wrist DoF); '' = none
   std::string wrist = "arm";         // arm: the wrist DoF go to the arm (or the robot) | fixed: dropped
   DeployPluginConfig perception{"dextrack.perception.simulated", {}};
+  // A dry run's stand-ins for what it does not drive: the object's pose source and the arm.
+  std::string dry_run_perception = "dextrack.perception.simulated";
+  std::string dry_run_arm = "dextrack.robot.simulated_arm";
   std::string target = "sim_state";  // sim_state: the sim-in-the-loop hand's state | command: the PD targets
   double rate_hz = 60;
   double finger_max_velocity = 8.0;  // rad/s, host-enforced

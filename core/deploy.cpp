@@ -17,16 +17,11 @@
 #include "core/robot.hpp"
 #include "core/scene_builder.hpp"
 #include "core/tracking_env.hpp"
-#include "dynamixel_bus.hpp"
 
 namespace dt {
 namespace fs = std::filesystem;
-namespace dx = dynamixel;
 
 namespace {
-
-constexpr const char* kSimulatedPerception = "dextrack.perception.simulated";
-constexpr const char* kSimulatedArm = "dextrack.robot.simulated_arm";
 
 // The dry run's stand-in for the real hand and object: one simulated world per object, its hand
 // driven to the goals the robot received.
@@ -73,12 +68,6 @@ class StandIn {
   std::vector<double> qpos_;
   WorldState state_;
 };
-
-std::vector<std::uint8_t> motor_ids(const HandDescription& hand) {
-  std::vector<std::uint8_t> ids;
-  for (int id : hand.motor_ids) ids.push_back(static_cast<std::uint8_t>(id));
-  return ids;
-}
 
 // Replays logged PD targets (cycles x dofs) in a fresh world from the reference's first frame;
 // `advanced[k]`: cycle k moved the reference one frame on (it was not a hold).
@@ -136,36 +125,31 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
   // --- the plugins (and, in a dry run, what stands in for the hardware) ---
   std::string perception_plugin = c.perception.plugin;
   std::map<std::string, std::string> perception_options = c.perception.options;
-  if (opt.dry_run && perception_plugin != kSimulatedPerception) perception_plugin = kSimulatedPerception, perception_options = {};
+  if (opt.dry_run && !host.get(perception_plugin, DT_KIND_PERCEPTION)->has(DT_PERCEPTION_CAP_NEEDS_TRUTH))
+    perception_plugin = c.dry_run_perception, perception_options = {};
   for (const auto& [k, v] : opt.perception_options) perception_options[k] = v;
   Perception perception(host.get(perception_plugin, DT_KIND_PERCEPTION), perception_options, c.seed);
   if (perception.needs_truth() && !opt.dry_run)
     throw ConfigError(e.config.where("deploy.perception") + ": " + perception_plugin +
                       " needs the true object pose, which only a dry run has (--dry-run)");
-  std::shared_ptr<dx::SimulatedBus> bus;
-  std::map<std::string, std::string> robot_options = c.robot.options;
-  if (opt.dry_run) {
-    if (e.hand.motor_ids.empty())
-      throw ConfigError(e.config.where("deploy.robot") + ": the dry run's simulated Dynamixel bus needs the hand's motor ids; " +
-                        e.hand.plugin_name + " has none");
-    bus = opt.simulated_bus ? opt.simulated_bus : std::make_shared<dx::SimulatedBus>(motor_ids(e.hand));
-    robot_options["port"] = bus->path();
-    // The simulated motors answer from a thread that shares the CPU with the loop: give them time.
-    if (!robot_options.count("timeout_ms")) robot_options["timeout_ms"] = "100";
-  }
-  Robot robot(host.get(c.robot.plugin, DT_KIND_ROBOT), e.hand, robot_options);
+  // A dry run: the robot plugin stands in for its own device.
+  const bool dry = opt.dry_run;
+  const auto robot_plugin = host.get(c.robot.plugin, DT_KIND_ROBOT);
+  if (dry && !robot_plugin->has(DT_ROBOT_CAP_STAND_IN))
+    throw ConfigError(e.config.where("deploy.robot") + ": " + c.robot.plugin +
+                      " cannot stand in for its hardware in a dry run (capability stand_in)");
+  Robot robot(robot_plugin, e.hand, c.robot.options, dry);
   std::unique_ptr<Robot> arm;
   const bool wrist_fixed = c.wrist == "fixed";
   if (!wrist_fixed && robot.wrist_dof() == 0) {
     std::string arm_plugin = c.arm.plugin;
     if (arm_plugin.empty())
       throw ConfigError(e.config.where("deploy.wrist") + ": 'arm', but " + robot.name() +
-                        " has no wrist DoF and deploy.arm.plugin is '' (set deploy.arm.plugin, e.g. " + kSimulatedArm +
+                        " has no wrist DoF and deploy.arm.plugin is '' (set deploy.arm.plugin, e.g. " + c.dry_run_arm +
                         ", or deploy.wrist: fixed to drop the controller's wrist targets)");
-    if (opt.dry_run) arm_plugin = kSimulatedArm;  // a dry run moves no real arm
+    if (dry) arm_plugin = c.dry_run_arm;  // a dry run moves no real arm
     arm = std::make_unique<Robot>(host.get(arm_plugin, DT_KIND_ROBOT), e.hand,
-                                  opt.dry_run && c.arm.plugin != kSimulatedArm ? std::map<std::string, std::string>{}
-                                                                               : c.arm.options);
+                                  dry && c.arm.plugin != c.dry_run_arm ? std::map<std::string, std::string>{} : c.arm.options);
     if (arm->wrist_dof() != 6 || arm->joint_count() != 0)
       throw ConfigError(e.config.where("deploy.arm") + ": " + arm_plugin + " must drive the 6 wrist DoF and no finger joint");
   }
@@ -182,8 +166,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
   const CommandLimits& L = limiter.limits();
 
   const std::size_t robot_size = robot.size();
-  std::vector<double> hand(D), action(D), want(D), cmd(D), plant_targets(D), robot_io(robot_size), arm_io(6);
-  std::vector<std::int32_t> ticks(F);
+  std::vector<double> hand(D), action(D), want(D), cmd(D), plant_targets(D), robot_io(robot_size), arm_io(6),
+      stand_in_io(robot_size);
   // Reads the robot (and the arm) into the full hand vector; in a fixed-wrist setup the wrist keeps
   // what `hand` held.
   const auto read_all = [&]() -> bool {
@@ -206,16 +190,18 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     robot.safe_stop(why);
     if (arm) arm->safe_stop(why);
   };
-  // What the motors were given, as the simulated world sees it: the goal in whole ticks.
-  const auto motor_targets = [&](const double* command, double* out) {
+  // What the stand-in's actuators were given, as the simulated world sees it: `command` with the
+  // goals the device received over its wire (whole motor ticks) in place of the robot's joints.
+  const auto plant_from_stand_in = [&](const double* command, double* out) {
     std::copy(command, command + D, out);
-    for (std::size_t j = 0; j < F; ++j)
-      out[6 + j] = dx::radians_from_ticks(dx::ticks_from_radians(command[6 + j], e.hand.motor_angle_offset_rad),
-                                          e.hand.motor_angle_offset_rad);
+    robot.stand_in_goals(stand_in_io.data());
+    std::copy(stand_in_io.begin(), stand_in_io.begin() + static_cast<long>(F), out + 6);
+    if (robot.wrist_dof() == 6) std::copy(stand_in_io.begin() + static_cast<long>(F), stand_in_io.end(), out);
   };
   const auto present_from = [&](const WorldState& s) {
-    for (std::size_t j = 0; j < F; ++j) ticks[j] = dx::ticks_from_radians(s.hand_qpos[6 + j], e.hand.motor_angle_offset_rad);
-    bus->set_present(ticks);
+    std::copy(s.hand_qpos.begin() + 6, s.hand_qpos.end(), stand_in_io.begin());
+    if (robot.wrist_dof() == 6) std::copy(s.hand_qpos.begin(), s.hand_qpos.begin() + 6, stand_in_io.begin() + static_cast<long>(F));
+    robot.stand_in_set_present(stand_in_io.data());
   };
 
   robot.configure();
@@ -249,7 +235,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     const std::size_t T = ref->frames();
     if (!initial_wrist) initial_wrist = ref->qpos(0);
     // --- move to the first frame at the rate limits ---
-    if (bus) bus->follow_goals(true);
+    if (dry) robot.stand_in_follow(true);
     limiter.reset(hand.data());
     bool reached = false;
     for (std::size_t k = 0; k < static_cast<std::size_t>(c.approach_s * c.rate_hz) + 1 && !reached; ++k) {
@@ -270,14 +256,14 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     if (!reached) log::write(log::Level::warning, "deploy", ref->name + ": the first frame was not reached in deploy.approach_s");
 
     // --- the sequence ---
-    if (bus) {
+    if (dry) {
       stand_in.reset(*ref);
       if (wrist_fixed) {  // the stand-in hand is mounted at the first reference's wrist
         std::vector<double> q(ref->qpos(0), ref->qpos(0) + D);
         std::copy(initial_wrist, initial_wrist + 6, q.begin());
         stand_in.step(q.data());
       }
-      bus->follow_goals(false);
+      robot.stand_in_follow(false);
       present_from(stand_in.state());
     }
     filter.reset(0, *ref);
@@ -286,7 +272,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     pose_to7(ref->object_pose(0), object0);
     tracker.reset(object0, clock_s());
     limiter.reset(filter.state(0).hand_qpos.data());
-    motor_targets(filter.state(0).hand_qpos.data(), plant_targets.data());
+    if (dry) plant_from_stand_in(filter.state(0).hand_qpos.data(), plant_targets.data());
+    else std::copy(filter.state(0).hand_qpos.begin(), filter.state(0).hand_qpos.end(), plant_targets.begin());
     if (wrist_fixed) std::copy(initial_wrist, initial_wrist + 6, plant_targets.begin());
     const std::size_t columns = 13 + 2 * D;
     std::vector<double> log_rows, logged_targets;
@@ -304,7 +291,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     while (t + 1 < T) {
       const auto cycle_start = std::chrono::steady_clock::now();
       const double now = clock_s();
-      if (opt.before_cycle) opt.before_cycle(out.cycles);
+      if (opt.before_cycle) opt.before_cycle(out.cycles, robot);
       if (!read_all()) {
         out.stopped = "robot in its safe state: " + (robot.fault().empty() ? arm->fault() : robot.fault());
         out.fault_cycle = static_cast<long>(out.cycles);
@@ -362,7 +349,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
           out.max_command_excess = std::max({out.max_command_excess, L.lower[d] - cmd[d], cmd[d] - L.upper[d]});
         }
         previous_cmd = cmd;
-        motor_targets(cmd.data(), plant_targets.data());
+        if (dry) plant_from_stand_in(cmd.data(), plant_targets.data());
+        else std::copy(cmd.begin(), cmd.end(), plant_targets.begin());
         if (wrist_fixed) std::copy(initial_wrist, initial_wrist + 6, plant_targets.begin());
       } else {
         ++out.held_cycles;
@@ -370,7 +358,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
       // The world the hand acts on: the stand-in in a dry run, perception's view on hardware.
       const double* object_now = tracker.pose();
       const double* hand_now = hand.data();
-      if (bus) {
+      if (dry) {
         stand_in.step(plant_targets.data());
         present_from(stand_in.state());
         object_now = stand_in.state().object_pose;
@@ -383,7 +371,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         metrics.add(pose_from7(object_now), ref->object_pose(t), hand_now, ref->qpos(t), D);
         trajectory.object.insert(trajectory.object.end(), object_now, object_now + 7);
         trajectory.qpos.insert(trajectory.qpos.end(), hand_now, hand_now + D);
-        trajectory.contacts.push_back(bus ? stand_in.object_contacts() : 0);
+        trajectory.contacts.push_back(dry ? stand_in.object_contacts() : 0);
         if (opt.show_progress) progress.update(++frames_done);
       }
       const double cycle_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - cycle_start).count();
@@ -415,7 +403,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     out.metrics.split = ref->split;
     out.metrics.object = ref->object_id;
     out.metrics.motion = ref->motion;
-    if (bus) out.replayed = replay_commands(e, refs, *ref, logged_targets, advanced);
+    if (dry) out.replayed = replay_commands(e, refs, *ref, logged_targets, advanced);
 
     // The per-cycle log.
     std::ostringstream csv;

@@ -12,11 +12,11 @@
 // no valid object pose for deploy.hold_after_s holds the hand (no new commands, the reference's
 // clock stops), for deploy.abort_after_s gives up the sequence.
 //
-// A dry run (--dry-run) runs the same loop against a simulated Dynamixel bus on a
-// pseudo-terminal (the robot plugin opens it as its serial port), the simulated arm plugin and
-// the simulated perception source; a simulated world stands in for the real hand and object: its
-// hand is driven to the goals the motors received, its joints are the motors' present positions,
-// its object is what perception sees. Every cycle is logged; the logged commands are replayed in
+// A dry run (--dry-run) runs the same loop against the robot plugin's stand-in for its own device
+// (capability stand_in: the LEAP plugin's is a simulated Dynamixel bus on a pseudo-terminal that
+// it speaks its protocol to), deploy.dry_run_arm and deploy.dry_run_perception; a simulated world
+// stands in for the real hand and object: its hand is driven to the goals the device received,
+// its joints are the device's present positions, its object is what perception sees. Every cycle is logged; the logged commands are replayed in
 // a fresh simulation and scored with the paper's metrics.
 #pragma once
 
@@ -30,22 +30,17 @@
 #include "core/experiment.hpp"
 #include "core/plugin_host.hpp"
 #include "core/reference.hpp"
+#include "core/robot.hpp"
 
 namespace dt {
-
-namespace dynamixel {
-class SimulatedBus;
-}
 
 struct DeployOptions {
   bool dry_run = false;
   std::map<std::string, std::string> perception_options;  // override deploy.perception.options
   bool show_progress = true;
-  // A dry run's bus (the hand's motor ids); null: the dry run makes its own. Tests keep it to
-  // inject faults and read what went over the wire.
-  std::shared_ptr<dynamixel::SimulatedBus> simulated_bus;
-  // Tests: called before every cycle of a sequence with its index.
-  std::function<void(std::size_t cycle)> before_cycle;
+  // Called before every cycle of a sequence with its index and the robot (a fault drill injects a
+  // stand-in fault here; tests read what the stand-in was given).
+  std::function<void(std::size_t cycle, Robot& robot)> before_cycle;
 };
 
 struct DeployedSequence {

@@ -49,6 +49,25 @@ void PhysicsModel::export_native(const std::string& path) const {
   check(vt_.export_native(handle_, path.c_str()), "export_native");
 }
 
+Renderer::Renderer(std::shared_ptr<PhysicsModel> model, int width, int height)
+    : model_(std::move(model)), width_(width), height_(height) {
+  const PhysicsModel& m = *model_;
+  if (!m.has(DT_PHYSICS_CAP_RENDER) || !m.vt_.renderer_create || !m.vt_.renderer_destroy || !m.vt_.renderer_draw)
+    throw Error(m.plugin_->name + " cannot render (capability render)");
+  if (width <= 0 || height <= 0) throw Error("render: width and height must be positive");
+  m.check(m.vt_.renderer_create(m.handle_, static_cast<uint32_t>(width), static_cast<uint32_t>(height), &handle_),
+          "renderer_create");
+}
+
+Renderer::~Renderer() {
+  if (handle_ != nullptr) model_->vt_.renderer_destroy(handle_);
+}
+
+void Renderer::draw(const dt_render_view& view, std::vector<unsigned char>& rgb) {
+  rgb.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 3);
+  model_->check(model_->vt_.renderer_draw(handle_, &view, rgb.data(), rgb.size()), "renderer_draw");
+}
+
 WorldState::WorldState(std::size_t dofs, std::size_t bodies, std::size_t contact_capacity)
     : hand_qpos(dofs), hand_qvel(dofs), body_poses(7 * bodies), contacts(contact_capacity) {}
 

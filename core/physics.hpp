@@ -33,6 +33,7 @@ class PhysicsModel : public std::enable_shared_from_this<PhysicsModel> {
 
  private:
   friend class World;
+  friend class Renderer;
   PhysicsModel(std::shared_ptr<const Plugin> plugin, dt_physics_vtable vtable);
   void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }
 
@@ -80,6 +81,26 @@ class World {
   std::shared_ptr<PhysicsModel> model_;
   const dt_physics_vtable* vt_;
   dt_physics_world* handle_;
+};
+
+// An offscreen renderer of a model's scene (capability render); keeps the model alive.
+class Renderer {
+ public:
+  // Throws if the plugin cannot render.
+  Renderer(std::shared_ptr<PhysicsModel> model, int width, int height);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // One picture, RGB rows from the top, width x height x 3 bytes.
+  void draw(const dt_render_view& view, std::vector<unsigned char>& rgb);
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  std::shared_ptr<PhysicsModel> model_;
+  dt_physics_renderer* handle_ = nullptr;
+  int width_, height_;
 };
 
 }  // namespace dt

@@ -106,11 +106,19 @@ const std::vector<CapabilityFunction>& capability_functions(dt_plugin_kind kind)
       {DT_PHYSICS_CAP_SAVE_RESTORE, "state_size", offsetof(dt_physics_vtable, state_size)},
       {DT_PHYSICS_CAP_SAVE_RESTORE, "save_state", offsetof(dt_physics_vtable, save_state)},
       {DT_PHYSICS_CAP_SAVE_RESTORE, "restore_state", offsetof(dt_physics_vtable, restore_state)},
-      {DT_PHYSICS_CAP_EXPORT_NATIVE, "export_native", offsetof(dt_physics_vtable, export_native)}};
+      {DT_PHYSICS_CAP_EXPORT_NATIVE, "export_native", offsetof(dt_physics_vtable, export_native)},
+      {DT_PHYSICS_CAP_RENDER, "renderer_create", offsetof(dt_physics_vtable, renderer_create)},
+      {DT_PHYSICS_CAP_RENDER, "renderer_destroy", offsetof(dt_physics_vtable, renderer_destroy)},
+      {DT_PHYSICS_CAP_RENDER, "renderer_draw", offsetof(dt_physics_vtable, renderer_draw)}};
   static const std::vector<CapabilityFunction> perception = {
       {DT_PERCEPTION_CAP_NEEDS_TRUTH, "feed_truth", offsetof(dt_perception_vtable, feed_truth)}};
+  static const std::vector<CapabilityFunction> robot = {
+      {DT_ROBOT_CAP_STAND_IN, "stand_in_follow", offsetof(dt_robot_vtable, stand_in_follow)},
+      {DT_ROBOT_CAP_STAND_IN, "stand_in_set_present", offsetof(dt_robot_vtable, stand_in_set_present)},
+      {DT_ROBOT_CAP_STAND_IN, "stand_in_goals", offsetof(dt_robot_vtable, stand_in_goals)},
+      {DT_ROBOT_CAP_STAND_IN, "stand_in_inject", offsetof(dt_robot_vtable, stand_in_inject)}};
   static const std::vector<CapabilityFunction> none;
-  return kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : none;
+  return kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : kind == DT_KIND_ROBOT ? robot : none;
 }
 
 // A function pointer inside a vtable whose struct_size says how much of it the plugin filled.
@@ -152,13 +160,18 @@ std::string capability_names(dt_plugin_kind kind, uint64_t caps) {
       {DT_PHYSICS_CAP_CONVEX_MESH, "convex_mesh"},
       {DT_PHYSICS_CAP_CONCURRENT_WORLDS, "concurrent_worlds"},
       {DT_PHYSICS_CAP_EXPORT_NATIVE, "export_native"},
-      {DT_PHYSICS_CAP_BITWISE_RESTORE, "bitwise_restore"}};
+      {DT_PHYSICS_CAP_BITWISE_RESTORE, "bitwise_restore"},
+      {DT_PHYSICS_CAP_RENDER, "render"}};
   std::string out;
   uint64_t known = 0;
   static const std::vector<std::pair<uint64_t, const char*>> perception = {
       {DT_PERCEPTION_CAP_NEEDS_TRUTH, "needs_truth"}};
+  static const std::vector<std::pair<uint64_t, const char*>> robot = {{DT_ROBOT_CAP_STAND_IN, "stand_in"}};
   static const std::vector<std::pair<uint64_t, const char*>> none;
-  const auto& names = kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : none;
+  const auto& names = kind == DT_KIND_PHYSICS      ? physics
+                      : kind == DT_KIND_PERCEPTION ? perception
+                      : kind == DT_KIND_ROBOT      ? robot
+                                                   : none;
   {
     for (const auto& [bit, name] : names) {
       known |= bit;

@@ -57,9 +57,11 @@ bool CommandLimiter::limit(const double* wanted, double* out) {
 // --- the robot ------------------------------------------------------------------------------------
 
 Robot::Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand,
-             const std::map<std::string, std::string>& options)
-    : plugin_(std::move(plugin)) {
+             const std::map<std::string, std::string>& options, bool stand_in)
+    : plugin_(std::move(plugin)), stand_in_(stand_in) {
   if (plugin_->kind != DT_KIND_ROBOT) throw ConfigError(plugin_->name + " is not a robot plugin");
+  if (stand_in && !plugin_->has(DT_ROBOT_CAP_STAND_IN))
+    throw ConfigError(plugin_->name + " cannot stand in for its hardware in a dry run (capability stand_in)");
   const auto* vt = static_cast<const dt_robot_vtable*>(plugin_->vtable);
   std::memcpy(&vt_, vt, std::min<std::size_t>(vt->struct_size, sizeof(vt_)));
   std::vector<dt_option> opts;
@@ -68,6 +70,7 @@ Robot::Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand,
   spec.struct_size = sizeof(spec);
   spec.struct_version = DT_ROBOT_SPEC_VERSION;
   spec.joint_count = static_cast<uint32_t>(hand.finger_joints.size());
+  spec.flags = stand_in ? DT_ROBOT_STAND_IN : 0u;
   spec.motor_ids = hand.motor_ids.empty() ? nullptr : hand.motor_ids.data();
   spec.motor_angle_offset_rad = hand.motor_angle_offset_rad;
   spec.option_count = static_cast<uint32_t>(opts.size());
@@ -139,6 +142,31 @@ bool Robot::write(const double* targets) {
   if (vt_.write(handle_, targets, static_cast<uint32_t>(size())) == DT_OK) return true;
   safe_stop("write failed: " + last_error());
   return false;
+}
+
+void Robot::require_stand_in(const char* what) const {
+  if (!stand_in_) throw Error(name() + ": " + what + " on a robot that is no stand-in");
+}
+
+void Robot::stand_in_follow(bool follow) {
+  require_stand_in("stand_in_follow");
+  check_status(vt_.stand_in_follow(handle_, follow ? 1 : 0), *plugin_, "stand_in_follow", vt_.last_error);
+}
+
+void Robot::stand_in_set_present(const double* positions) {
+  require_stand_in("stand_in_set_present");
+  check_status(vt_.stand_in_set_present(handle_, positions, static_cast<uint32_t>(size())), *plugin_, "stand_in_set_present",
+               vt_.last_error);
+}
+
+void Robot::stand_in_goals(double* goals) {
+  require_stand_in("stand_in_goals");
+  check_status(vt_.stand_in_goals(handle_, goals, static_cast<uint32_t>(size())), *plugin_, "stand_in_goals", vt_.last_error);
+}
+
+void Robot::stand_in_inject(const std::string& fault) {
+  require_stand_in("stand_in_inject");
+  check_status(vt_.stand_in_inject(handle_, fault.c_str()), *plugin_, "stand_in_inject", vt_.last_error);
 }
 
 }  // namespace dt

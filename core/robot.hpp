@@ -46,8 +46,10 @@ class CommandLimiter {
 
 class Robot {
  public:
-  // Creates the plugin instance with the hand's hardware facts (motor ids, angle offset).
-  Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand, const std::map<std::string, std::string>& options);
+  // Creates the plugin instance with the hand's hardware facts (motor ids, angle offset). A
+  // stand-in (a dry run) simulates the plugin's own device: the plugin needs capability stand_in.
+  Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand, const std::map<std::string, std::string>& options,
+        bool stand_in = false);
   ~Robot();  // safe_stop when active, then destroy
   Robot(const Robot&) = delete;
   Robot& operator=(const Robot&) = delete;
@@ -77,7 +79,16 @@ class Robot {
   void safe_stop(const std::string& why);
   std::size_t writes() const { return writes_; }
 
+  // The stand-in's simulated device (dt_robot.h, DT_ROBOT_CAP_STAND_IN); each throws PluginError
+  // on failure, and Error on a robot that is no stand-in.
+  bool is_stand_in() const { return stand_in_; }
+  void stand_in_follow(bool follow);                 // ideal actuators, at their goal at once
+  void stand_in_set_present(const double* positions);  // size() values: what the device reads next
+  void stand_in_goals(double* goals);                // size() values, as received over the wire
+  void stand_in_inject(const std::string& fault);    // none | silent | corrupt | vanish
+
  private:
+  void require_stand_in(const char* what) const;
   void transition(dt_status (*const* fn)(dt_robot*), const char* what, RobotState from, RobotState to);
   std::string last_error() const;
 
@@ -88,6 +99,7 @@ class Robot {
   RobotState state_ = RobotState::unconfigured;
   std::string fault_;
   std::size_t writes_ = 0;
+  bool stand_in_ = false;
 };
 
 }  // namespace dt

@@ -21,8 +21,8 @@ file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not
 
 add_executable(unit_tests
   test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
-  test_sdk_helper.cpp test_tracking.cpp test_dynamixel.cpp test_deploy.cpp test_mining.cpp)
-target_link_libraries(unit_tests PRIVATE dextrack_core dextrack_dynamixel Catch2::Catch2 ${urdfdom_LIBRARIES})
+  test_sdk_helper.cpp test_tracking.cpp test_deploy.cpp test_mining.cpp)
+target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
   DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -69,10 +69,20 @@ foreach(learner ppo_il)
   set_tests_properties(learner_conformance/${learner} PROPERTIES ENVIRONMENT "DEXTRACK_TEST_LEARNER=dextrack.learner.${learner}")
 endforeach()
 
+# A plugin's internals are tested beside it, on its own code alone (no host).
+add_executable(dynamixel_tests test_main.cpp ${PROJECT_SOURCE_DIR}/plugins/robots/leap_dynamixel/test_dynamixel.cpp)
+target_link_libraries(dynamixel_tests PRIVATE dextrack_dynamixel Catch2::Catch2)
+dextrack_warnings(dynamixel_tests)
+catch_discover_tests(dynamixel_tests)
+
 # PPO's own pieces (GAE, the clipped objective, the KL-adaptive step, the imitation term), on the
 # plugin's core library.
-add_executable(ppo_il_tests test_main.cpp test_ppo_il.cpp)
+add_executable(ppo_il_tests test_main.cpp ${PROJECT_SOURCE_DIR}/plugins/learners/ppo_il/test_ppo_il.cpp)
 target_link_libraries(ppo_il_tests PRIVATE dextrack_ppo_core Catch2::Catch2)
 dextrack_warnings(ppo_il_tests)
 catch_discover_tests(ppo_il_tests)
 add_test(NAME viewer/render_view_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:dextrack>)
+
+# --- the walls between the layers, from the includes and the link lines -------------------------
+add_test(NAME layering/walls COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering/self_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py --self-test)

@@ -1,5 +1,7 @@
-// Deployment: the host-enforced limits and lifecycle, the LEAP robot plugin over a simulated
-// Dynamixel bus (with faults), the perception sources, and the deploy loop's safety behaviour.
+// Deployment: the host-enforced limits and lifecycle, the LEAP robot plugin through its stand-in
+// (its own simulated Dynamixel bus, with fault drills), the perception sources, and the deploy
+// loop's safety behaviour. The plugin's wire-level tests live beside it
+// (plugins/robots/leap_dynamixel/test_dynamixel.cpp).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -18,11 +20,9 @@
 #include "core/perception.hpp"
 #include "core/reference_generator.hpp"
 #include "core/robot.hpp"
-#include "plugins/robots/leap_dynamixel/dynamixel_bus.hpp"
 #include "test_support.hpp"
 
 using Catch::Contains;
-namespace dx = dt::dynamixel;
 namespace fs = std::filesystem;
 
 namespace {
@@ -49,43 +49,17 @@ const dt::ReferenceSet& leap_references() {
   return set;
 }
 
-std::vector<std::uint8_t> leap_ids() {
-  std::vector<std::uint8_t> ids;
-  for (std::uint8_t i = 0; i < 16; ++i) ids.push_back(i);
-  return ids;
+// One motor tick of the LEAP hand's Dynamixel motors (4096 per turn), in radians.
+constexpr double kTick = 2 * M_PI / 4096;
+
+dt::Robot leap_stand_in(const dt::Experiment& e, std::map<std::string, std::string> options = {{"timeout_ms", "20"}}) {
+  return dt::Robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, options, true);
 }
 
-std::map<std::string, std::string> port(const dx::SimulatedBus& bus) { return {{"port", bus.path()}, {"timeout_ms", "20"}}; }
-
-// Everything on the wire, once the bus's thread has taken what was sent (it reads the
-// pseudo-terminal on its own thread).
-std::vector<dx::Bytes> settled(const dx::SimulatedBus& bus) {
-  std::size_t seen = bus.written().size();
-  for (int quiet = 0; quiet < 3;) {
-    usleep(10000);
-    const std::size_t now = bus.written().size();
-    quiet = now == seen ? quiet + 1 : 0;
-    seen = now;
-  }
-  return bus.written();
-}
-
-// The goal-position sync writes on the wire, decoded: one vector of 16 ticks per packet.
-std::vector<std::vector<std::int32_t>> goal_writes(const dx::SimulatedBus& bus) {
-  std::vector<std::vector<std::int32_t>> out;
-  for (const dx::Bytes& b : settled(bus)) {
-    dx::Packet p;
-    dx::parse(b.data(), b.size(), p);
-    if (p.instruction != dx::kSyncWrite || (p.parameters[0] | (p.parameters[1] << 8)) != dx::kGoalPosition) continue;
-    std::vector<std::int32_t> ticks;
-    for (std::size_t at = 4; at + 5 <= p.parameters.size(); at += 5) {
-      std::uint32_t v = 0;
-      for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(p.parameters[at + 1 + static_cast<std::size_t>(k)]) << (8 * k);
-      ticks.push_back(static_cast<std::int32_t>(v));
-    }
-    out.push_back(ticks);
-  }
-  return out;
+std::vector<double> goals(dt::Robot& robot) {
+  std::vector<double> g(robot.size());
+  robot.stand_in_goals(g.data());
+  return g;
 }
 
 // A controller that throws the hand around: full-scale random actions, then NaN from `nan_from`.
@@ -150,11 +124,10 @@ TEST_CASE("command limits: every command stays inside the joint limits and the r
   CHECK(out[0] == Approx(1.4));
 }
 
-TEST_CASE("robot lifecycle: nothing reaches the bus before activate; the host refuses writes when inactive",
+TEST_CASE("robot lifecycle: no goal reaches the device before activate; the host refuses writes when inactive",
           "[deploy][dynamixel]") {
   const dt::Experiment e = leap_experiment();
-  dx::SimulatedBus bus(leap_ids());
-  dt::Robot robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, port(bus));
+  dt::Robot robot = leap_stand_in(e);
   CHECK(robot.joint_count() == 16);
   CHECK(robot.wrist_dof() == 0);
   std::vector<double> q(16, 0.0);
@@ -165,64 +138,60 @@ TEST_CASE("robot lifecycle: nothing reaches the bus before activate; the host re
   REQUIRE(robot.read(q.data()));
   for (double v : q) CHECK(v == Approx(0.0).margin(1e-5));  // 2048 ticks = sim 0 (offset 3.14159, not quite pi)
   CHECK_THROWS_WITH(robot.write(q.data()), Contains("write when inactive"));
-  CHECK(goal_writes(bus).empty());
-  CHECK_FALSE(bus.torque(0));
+  CHECK_THROWS_WITH(goals(robot), Contains("no goal was sent yet"));
   robot.activate();
-  settled(bus);
-  CHECK(bus.torque(0));
+  CHECK(goals(robot) == q);  // activate holds where the hand is
   q[1] = 0.5;
   REQUIRE(robot.write(q.data()));
-  // The packet for that command, against bytes computed by hand: goal 2048 for every motor but
-  // motor 1 at 2048 + round(0.5 * 4096 / 2pi) = 2374 = 0x0946.
-  const dx::Bytes expected_params = [] {
-    dx::Bytes p{0x74, 0x00, 0x04, 0x00};
-    for (std::uint8_t id = 0; id < 16; ++id) {
-      const std::uint32_t v = id == 1 ? 0x0946 : 0x0800;
-      p.insert(p.end(), {id, static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8), 0, 0});
-    }
-    return p;
-  }();
-  CHECK(settled(bus).back() == dx::instruction_packet(dx::kBroadcastId, dx::kSyncWrite, expected_params));
-  CHECK(bus.goals().at(1) == 2374);
+  // Motor 1 at 2048 + round(0.5 * 4096 / 2pi) = 2374 ticks: the goal in whole ticks.
+  const std::vector<double> g = goals(robot);
+  CHECK(g[1] == Approx(0.5).margin(kTick / 2));
+  CHECK(g[1] != 0.5);
+  CHECK(g[0] == Approx(0.0).margin(1e-5));
+  robot.stand_in_follow(true);  // ideal motors: the next read is the goal
+  std::vector<double> read(16);
+  REQUIRE(robot.read(read.data()));
+  CHECK(read == g);
   robot.deactivate();
   CHECK_THROWS(robot.write(q.data()));
-  CHECK(goal_writes(bus).size() == 2);  // activate's hold, then the one command
+  CHECK(robot.writes() == 1);
 }
 
 TEST_CASE("robot faults: a timeout, a CRC error or a vanished device send it to its safe state at once",
           "[deploy][dynamixel]") {
   const dt::Experiment e = leap_experiment();
-  for (const auto fault : {dx::SimulatedBus::Fault::silent, dx::SimulatedBus::Fault::corrupt}) {
-    dx::SimulatedBus bus(leap_ids());
-    dt::Robot robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, port(bus));
+  for (const std::string fault : {"silent", "corrupt"}) {
+    dt::Robot robot = leap_stand_in(e);
     robot.configure();
     robot.activate();
     std::vector<double> q(16, 0.1);
     REQUIRE(robot.write(q.data()));
     std::vector<double> read(16);
     REQUIRE(robot.read(read.data()));
-    bus.inject(fault);
-    const std::size_t goals_before = goal_writes(bus).size();
+    robot.stand_in_inject(fault);
     CHECK_FALSE(robot.read(read.data()));
     CHECK(robot.state() == dt::RobotState::fault);
-    CHECK_THAT(robot.fault(), Contains(fault == dx::SimulatedBus::Fault::silent ? "no answer" : "CRC mismatch"));
-    // The safe state holds the last position read (one goal write), then nothing more is sent.
-    const auto goals = goal_writes(bus);
-    REQUIRE(goals.size() == goals_before + 1);
-    CHECK(goals.back() == std::vector<std::int32_t>(16, dx::ticks_from_radians(0.1, e.hand.motor_angle_offset_rad)));
+    CHECK_THAT(robot.fault(), Contains(fault == "silent" ? "no answer" : "CRC mismatch"));
+    // The safe state holds the last position read, then nothing more is sent.
+    for (double g : goals(robot)) CHECK(g == Approx(0.1).margin(kTick));
     CHECK_THROWS(robot.write(q.data()));
-    CHECK(goal_writes(bus).size() == goals_before + 1);
+    CHECK(robot.writes() == 1);
   }
-  dx::SimulatedBus bus(leap_ids());
-  dt::Robot robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, port(bus));
+  dt::Robot robot = leap_stand_in(e);
   robot.configure();
   robot.activate();
-  bus.vanish();
+  robot.stand_in_inject("vanish");
   std::vector<double> q(16, 0.0);
   CHECK_FALSE(robot.read(q.data()));  // every cycle starts with a read: the loss shows there
   CHECK(robot.state() == dt::RobotState::fault);
   CHECK_THAT(robot.fault(), Contains("the device is gone"));
   CHECK_THROWS(robot.write(q.data()));
+  CHECK_THROWS_WITH(robot.stand_in_inject("flood"), Contains("expected none, silent, corrupt or vanish"));
+  // Only a stand-in takes stand-in calls, and only a plugin with the capability can be one.
+  dt::Robot real(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, {{"port", "/dev/null"}});
+  CHECK_THROWS_WITH(goals(real), Contains("no stand-in"));
+  CHECK_THROWS_WITH(dt::Robot(dt::test::host().get("dextrack.robot.simulated_arm", DT_KIND_ROBOT), e.hand, {}, true),
+                    Contains("capability stand_in"));
   // Wrong options are refused by name before any hardware is touched.
   CHECK_THROWS_WITH(dt::Robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand,
                               {{"port", "/dev/null"}, {"speed", "1"}}),
@@ -367,28 +336,28 @@ TEST_CASE("deploy dry run: bus commands stay within joint and rate limits, even 
   dt::DeployOptions o;
   o.dry_run = true;
   o.show_progress = false;
-  o.simulated_bus = std::make_shared<dx::SimulatedBus>(leap_ids());
+  std::vector<std::vector<double>> sent;  // the goals on the wire before each cycle of the sequence
+  o.before_cycle = [&](std::size_t, dt::Robot& robot) { sent.push_back(goals(robot)); };
   const dt::DeployResult r =
       dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), wild, dt::test::host(), temp("deploy_wild"), o);
-  const auto goals = goal_writes(*o.simulated_bus);  // everything on the wire: approach and sequence
   REQUIRE(r.sequences.size() == 1);
   const dt::DeployedSequence& s = r.sequences[0];
   CHECK(s.stopped.empty());
   CHECK(r.robot_fault.empty());
   CHECK(s.cycles == refs.sequences[0].frames() - 1);
-  REQUIRE(goals.size() > 20);
+  REQUIRE(sent.size() > 20);
   const auto lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
-  const double tick = 1.0 / dx::kTicksPerRadian, step = 3.0 / 60.0;
+  const double step = 3.0 / 60.0;
   double max_step = 0;
-  for (std::size_t k = 0; k < goals.size(); ++k)
+  for (std::size_t k = 0; k < sent.size(); ++k)
     for (std::size_t j = 0; j < 16; ++j) {
-      const double q = dx::radians_from_ticks(goals[k][j], e.hand.motor_angle_offset_rad);
-      REQUIRE(q >= lower[6 + j] - tick);
-      REQUIRE(q <= upper[6 + j] + tick);
+      const double q = sent[k][j];
+      REQUIRE(q >= lower[6 + j] - kTick);
+      REQUIRE(q <= upper[6 + j] + kTick);
       if (k > 0) {
-        const double dq = std::abs(q - dx::radians_from_ticks(goals[k - 1][j], e.hand.motor_angle_offset_rad));
+        const double dq = std::abs(q - sent[k - 1][j]);
         max_step = std::max(max_step, dq);
-        REQUIRE(dq <= step + 2 * tick);
+        REQUIRE(dq <= step + 2 * kTick);
       }
     }
   CHECK(max_step > 0.5 * step);  // the controller did push against the limit
@@ -399,16 +368,15 @@ TEST_CASE("deploy dry run: a bus fault mid-sequence stops commanding within the 
   const dt::Experiment e = leap_experiment();
   const auto& refs = leap_references();
   dt::ReplayController replay;
-  for (const auto fault : {dx::SimulatedBus::Fault::silent, dx::SimulatedBus::Fault::corrupt}) {
+  for (const std::string fault : {"silent", "corrupt"}) {
     dt::DeployOptions o;
     o.dry_run = true;
     o.show_progress = false;
-    std::size_t goals_at_fault = 0;
-    const auto bus = o.simulated_bus = std::make_shared<dx::SimulatedBus>(leap_ids());
-    o.before_cycle = [&](std::size_t cycle) {
+    std::size_t writes_at_fault = 0;
+    o.before_cycle = [&](std::size_t cycle, dt::Robot& robot) {
       if (cycle == 20) {
-        bus->inject(fault);
-        goals_at_fault = goal_writes(*bus).size();
+        robot.stand_in_inject(fault);
+        writes_at_fault = robot.writes();
       }
     };
     const dt::DeployResult r =
@@ -416,8 +384,8 @@ TEST_CASE("deploy dry run: a bus fault mid-sequence stops commanding within the 
     REQUIRE(r.sequences.size() == 1);
     CHECK(r.sequences[0].fault_cycle == 20);
     CHECK_THAT(r.sequences[0].stopped, Contains("safe state"));
-    CHECK_THAT(r.robot_fault, Contains(fault == dx::SimulatedBus::Fault::silent ? "no answer" : "CRC mismatch"));
-    CHECK(goal_writes(*bus).size() == goals_at_fault + 1);  // only the safe state's hold
+    CHECK_THAT(r.robot_fault, Contains(fault == "silent" ? "no answer" : "CRC mismatch"));
+    CHECK(r.sequences[0].writes == writes_at_fault);  // the cycle's read failed: nothing more was commanded
   }
   // A controller that produces NaN: the safe state too, before anything non-finite is sent.
   WildController nan_from_10(10);
@@ -445,13 +413,11 @@ TEST_CASE("deploy dry run: a cycle longer than the watchdog sends the robot to i
   dt::DeployOptions o;
   o.dry_run = true;
   o.show_progress = false;
-  o.simulated_bus = std::make_shared<dx::SimulatedBus>(leap_ids());
   const dt::DeployResult r =
       dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), stalling, dt::test::host(), temp("deploy_dog"), o);
   CHECK(r.sequences.at(0).fault_cycle == 14);
   CHECK_THAT(r.robot_fault, Contains("watchdog: a cycle took"));
   CHECK(r.sequences.at(0).cycles == 15);  // no cycle after the one that overran
-  CHECK(o.simulated_bus->torque(0));  // the safe state holds (torque stays on), it does not drop
 }
 
 TEST_CASE("deploy dry run: losing perception holds the hand, then gives the sequence up", "[deploy]") {

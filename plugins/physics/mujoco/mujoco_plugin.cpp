@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mjcf_writer.hpp"
+#include "mujoco_model.hpp"
 
 namespace {
 
@@ -74,39 +75,23 @@ mjModel* guarded_load(const char* file, const mjVFS* vfs, char* error, int error
   return m;
 }
 
-// --- model and world ----------------------------------------------------------------------------
-struct HandDof {
-  int qpos;
-  int qvel;
-  int actuator;
-};
-
-struct ModelDeleter {
-  void operator()(mjModel* m) const { mj_deleteModel(m); }
-};
-
 }  // namespace
 
-struct dt_physics_model {
-  std::unique_ptr<mjModel, ModelDeleter> m;
-  std::string mjcf;
-  std::vector<int> body_ids;        // scene body index -> mjModel body id
-  std::vector<int> scene_body_of;   // mjModel body id -> scene body index (-1 = world)
-  std::vector<int> body_role;       // per scene body
-  std::vector<HandDof> dofs;        // per hand DoF
-  std::vector<double> initial_qpos; // per hand DoF
-  std::vector<double> gravity_compensation;  // xfrc_applied rows (nbody x 6)
-  int object_qpos = -1;
-  int object_qvel = -1;
-  int object_body = -1;  // mjModel id
-  uint32_t state_size = 0;
-};
-
-struct dt_physics_world {
-  dt_physics_model* model;
-  mjData* d;
-  int warnings_seen[mjNWARNING];
-};
+namespace dt::mujoco {
+bool guarded(void (*body)(void*), void* context, std::string& error) {
+  std::jmp_buf jump;
+  std::jmp_buf* previous = t_error_jump;
+  if (setjmp(jump) != 0) {
+    t_error_jump = previous;
+    error = t_error_message;
+    return false;
+  }
+  t_error_jump = &jump;
+  body(context);
+  t_error_jump = previous;
+  return true;
+}
+}  // namespace dt::mujoco
 
 namespace {
 
@@ -244,7 +229,7 @@ dt_status world_reset(dt_physics_world* w, const double* hand_qpos, uint32_t n, 
 dt_status set_targets(dt_physics_world* w, const double* targets, uint32_t n) {
   if (w == nullptr || targets == nullptr) return dt::sdk::fail(DT_ERROR_INVALID_ARGUMENT, "null world or targets");
   if (n != w->model->dofs.size()) return dt::sdk::fail(DT_ERROR_INVALID_ARGUMENT, "wrong number of targets");
-  const std::vector<HandDof>& dofs = w->model->dofs;
+  const std::vector<dt::mujoco::HandDof>& dofs = w->model->dofs;
   for (size_t i = 0; i < dofs.size(); ++i) w->d->ctrl[dofs[i].actuator] = targets[i];
   return DT_OK;
 }
@@ -390,12 +375,14 @@ dt_status export_native(const dt_physics_model* model, const char* path) {
 const dt_physics_vtable kVtable = {
     sizeof(dt_physics_vtable), DT_PHYSICS_VTABLE_VERSION, dt::sdk::last_error, model_create, model_destroy,
     world_create, world_destroy, world_reset, set_targets, step, read_state, state_size, save_state,
-    restore_state, export_native};
+    restore_state, export_native, dt::mujoco::renderer_create, dt::mujoco::renderer_destroy,
+    dt::mujoco::renderer_draw};
 
 const dt_plugin_descriptor kDescriptor = dt::sdk::descriptor(
     DT_KIND_PHYSICS, kName, "1.0.0", "MuJoCo 2.2 (implicit integrator, elliptic cones)",
     DT_PHYSICS_CAP_CONTACTS | DT_PHYSICS_CAP_SAVE_RESTORE | DT_PHYSICS_CAP_CONVEX_MESH |
-        DT_PHYSICS_CAP_CONCURRENT_WORLDS | DT_PHYSICS_CAP_EXPORT_NATIVE | DT_PHYSICS_CAP_BITWISE_RESTORE,
+        DT_PHYSICS_CAP_CONCURRENT_WORLDS | DT_PHYSICS_CAP_EXPORT_NATIVE | DT_PHYSICS_CAP_BITWISE_RESTORE |
+        DT_PHYSICS_CAP_RENDER,
     &kVtable);
 
 const dt_plugin_descriptor* descriptor_with_handlers() {

@@ -1,4 +1,11 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET GLOBAL ode)
+# The engine code, a static library: the plugin's C ABI and the stepping benchmark's raw loop share it.
+add_library(dextrack_physics_ode_engine STATIC ode_world.cpp)
+target_include_directories(dextrack_physics_ode_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dextrack_physics_ode_engine PUBLIC dextrack::sdk PkgConfig::ODE Eigen3::Eigen)
+set_target_properties(dextrack_physics_ode_engine PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+dextrack_warnings(dextrack_physics_ode_engine)
 dextrack_add_plugin(dextrack_physics_ode ode_plugin.cpp)
-target_link_libraries(dextrack_physics_ode PRIVATE PkgConfig::ODE Eigen3::Eigen)
+target_link_libraries(dextrack_physics_ode PRIVATE dextrack_physics_ode_engine)

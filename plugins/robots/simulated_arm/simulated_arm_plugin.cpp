@@ -98,7 +98,8 @@ dt_status write(dt_robot* r, const double* targets, uint32_t count) {
 }
 
 const dt_robot_vtable kVtable = {sizeof(dt_robot_vtable), DT_ROBOT_VTABLE_VERSION, dt::sdk::last_error, create, destroy,
-                                 info, configure, activate, deactivate, cleanup, safe_stop, read, write};
+                                 info, configure, activate, deactivate, cleanup, safe_stop, read, write,
+                                 /*stand_in_*: no stand-in*/ nullptr, nullptr, nullptr, nullptr};
 const dt_plugin_descriptor kDescriptor = dt::sdk::descriptor(
     DT_KIND_ROBOT, "dextrack.robot.simulated_arm", "1.0.0",
     "an ideal arm carrying the hand (the 6 wrist DoF) for dry runs: reports the pose it was sent", 0, &kVtable);

@@ -21,9 +21,11 @@ extern "C" {
 #define DT_PHYSICS_CAP_CONCURRENT_WORLDS (1ull << 3) /* worlds step safely in parallel */
 #define DT_PHYSICS_CAP_EXPORT_NATIVE (1ull << 4)     /* export_native writes the engine's file */
 #define DT_PHYSICS_CAP_BITWISE_RESTORE (1ull << 5)   /* restore + step reproduces bit for bit */
+#define DT_PHYSICS_CAP_RENDER (1ull << 6)            /* renderer_*: offscreen pictures (ABI 1.4) */
 
 typedef struct dt_physics_model dt_physics_model; /* opaque, owned by the plugin */
 typedef struct dt_physics_world dt_physics_world; /* opaque, owned by the plugin */
+typedef struct dt_physics_renderer dt_physics_renderer; /* opaque, owned by the plugin */
 
 /* A hand-object contact: one element of dt_state_view.contacts. */
 #define DT_CONTACT_VERSION 1u
@@ -57,7 +59,27 @@ typedef struct dt_state_view {
   double time_s;           /* out: simulated time */
 } dt_state_view;
 
-#define DT_PHYSICS_VTABLE_VERSION 1u
+/* What one picture shows: configurations (not a world's state), so recorded rollouts and
+ * references of any engine can be drawn. Bodies are coloured by role: the hand blue, the object
+ * orange, everything else sand; the ghost (optional) is drawn translucent green over it. */
+#define DT_RENDER_VIEW_VERSION 1u
+typedef struct dt_render_view {
+  uint32_t struct_size;
+  uint32_t struct_version;
+  uint32_t hand_dof_count;         /* must equal the scene's */
+  uint32_t reserved;
+  const double* hand_qpos;         /* hand_dof_count */
+  const double* object_pose;       /* 7: x, y, z, qw, qx, qy, qz */
+  const double* ghost_hand_qpos;   /* null: no ghost */
+  const double* ghost_object_pose; /* 7; with ghost_hand_qpos */
+  double lookat[3];                /* the camera orbits this point (world frame, m) */
+  double distance;                 /* m */
+  double azimuth_deg;
+  double elevation_deg;
+  const char* label;               /* drawn top-left; null or "" for none */
+} dt_render_view;
+
+#define DT_PHYSICS_VTABLE_VERSION 2u /* 2: the renderer (ABI 1.4) */
 typedef struct dt_physics_vtable {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -88,6 +110,12 @@ typedef struct dt_physics_vtable {
   dt_status (*restore_state)(dt_physics_world* world, const double* buffer, uint32_t size);
   /* OPTIONAL (DT_PHYSICS_CAP_EXPORT_NATIVE): write the engine's own model file (for inspection). */
   dt_status (*export_native)(const dt_physics_model* model, const char* path);
+  /* OPTIONAL (DT_PHYSICS_CAP_RENDER), vtable version 2. An offscreen renderer of the model's
+   * scene, width x height pixels; the model outlives it. One thread uses a renderer at a time. */
+  dt_status (*renderer_create)(dt_physics_model* model, uint32_t width, uint32_t height, dt_physics_renderer** out);
+  void (*renderer_destroy)(dt_physics_renderer* renderer);
+  /* One picture into rgb: width x height x 3 bytes, rows from the top. */
+  dt_status (*renderer_draw)(dt_physics_renderer* renderer, const dt_render_view* view, uint8_t* rgb, uint64_t size);
 } dt_physics_vtable;
 
 #ifdef __cplusplus

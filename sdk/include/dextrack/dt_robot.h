@@ -30,13 +30,20 @@ extern "C" {
 
 typedef struct dt_robot dt_robot; /* opaque, owned by the plugin */
 
+/* Capability (ABI 1.4): the plugin can stand in for its own hardware in a dry run. Created with
+ * DT_ROBOT_STAND_IN in dt_robot_spec.flags, it opens a simulated device that speaks the real wire
+ * protocol (for Dynamixel motors, a pseudo-terminal that answers like them) instead of the port
+ * in its options, and the host's simulated hand plays the motors through the stand_in_* calls. */
+#define DT_ROBOT_CAP_STAND_IN (1ull << 0)
+#define DT_ROBOT_STAND_IN 1u /* dt_robot_spec.flags */
+
 #define DT_ROBOT_SPEC_VERSION 1u
 typedef struct dt_robot_spec {
   uint32_t struct_size;
   uint32_t struct_version;
   /* The hand's hardware facts, from the hand plugin (dt_hand_description): */
   uint32_t joint_count;        /* finger joints */
-  uint32_t reserved;
+  uint32_t flags;              /* DT_ROBOT_STAND_IN, only to a plugin with DT_ROBOT_CAP_STAND_IN; else 0 */
   const int32_t* motor_ids;    /* joint_count ids, DoF order; null when the hand has none */
   double motor_angle_offset_rad;
   uint32_t option_count;
@@ -52,7 +59,7 @@ typedef struct dt_robot_info {
   uint32_t wrist_dof;   /* 0: no arm (the wrist is fixed) | 6: it also drives the floating base */
 } dt_robot_info;
 
-#define DT_ROBOT_VTABLE_VERSION 1u
+#define DT_ROBOT_VTABLE_VERSION 2u /* 2: the stand-in (ABI 1.4) */
 typedef struct dt_robot_vtable {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -75,6 +82,19 @@ typedef struct dt_robot_vtable {
   dt_status (*read)(dt_robot* robot, double* positions, uint32_t count);
   /* REQUIRED. Position targets: joint_count + wrist_dof values. Active only. */
   dt_status (*write)(dt_robot* robot, const double* targets, uint32_t count);
+  /* OPTIONAL (DT_ROBOT_CAP_STAND_IN), vtable version 2; callable only on a robot created with
+   * DT_ROBOT_STAND_IN. follow = 1 (the default): ideal actuators, at their goal at once; 0: the
+   * host reports the present positions with stand_in_set_present. */
+  dt_status (*stand_in_follow)(dt_robot* robot, int32_t follow);
+  /* Where the simulated joints are (joint_count + wrist_dof values): what the device reports
+   * next, at its own resolution (whole motor ticks). */
+  dt_status (*stand_in_set_present)(dt_robot* robot, const double* positions, uint32_t count);
+  /* The goals last sent to the simulated device over its wire: what the actuators were given, at
+   * their resolution (joint_count + wrist_dof values). An error before any was sent. */
+  dt_status (*stand_in_goals)(dt_robot* robot, double* goals, uint32_t count);
+  /* A fault drill: "none", "silent" (the device stops answering), "corrupt" (answers fail their
+   * checksum) or "vanish" (the device disappears). */
+  dt_status (*stand_in_inject)(dt_robot* robot, const char* fault);
 } dt_robot_vtable;
 
 #ifdef __cplusplus

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "plugins/robots/leap_dynamixel/dynamixel_protocol.hpp"
+#include "dynamixel_protocol.hpp"
 
 namespace dx = dt::dynamixel;
 
@@ -86,7 +86,7 @@ TEST_CASE("Dynamixel ticks: the LEAP hand's sim-to-motor offset puts sim 0 at 20
 
 // --- a hand's motors on a simulated bus (a pseudo-terminal served like the LEAP hand's 16 motors) --
 
-#include "plugins/robots/leap_dynamixel/dynamixel_bus.hpp"
+#include "dynamixel_bus.hpp"
 
 namespace {
 
