@@ -1,4 +1,4 @@
-add_executable(dextrack main.cpp render.cpp deploy_cli.cpp mine_cli.cpp flywheel_cli.cpp mpi_ranks.cpp)
+add_executable(dextrack main.cpp render.cpp deploy_cli.cpp mine_cli.cpp mpi_ranks.cpp)
 # `dextrack mine` spreads a mining stage over MPI ranks (OpenMPI from Debian).
 find_package(MPI REQUIRED COMPONENTS C)
 # The app links no engine: render.cpp asks a physics plugin with the render capability to draw.

@@ -6,12 +6,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/atomic_file.hpp"
-#include "core/config.hpp"
-#include "core/deploy.hpp"
-#include "core/progress.hpp"
-#include "core/report.hpp"
-#include "core/viewer.hpp"
+#include "core/common/atomic_file.hpp"
+#include "core/common/progress.hpp"
+#include "core/config/config.hpp"
+#include "core/deploy/deploy.hpp"
+#include "core/report/report.hpp"
+#include "core/report/viewer.hpp"
+#include "core/stages/run_dir.hpp"
 
 namespace dt::cli {
 namespace fs = std::filesystem;
@@ -163,7 +164,7 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
   if (levels_total > 0) progress.finish();
   table << robust.str();
 
-  write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));
+  write_run_config(run_dir.string(), e.config);
   write_file_atomic((run_dir / "deploy.json").string(), json.dump(2) + "\n");
   write_file_atomic((run_dir / "deploy.txt").string(), table.str());
   write_file_atomic((run_dir / "metrics.json").string(), metrics_json(d.eval, e));

@@ -1,9 +1,9 @@
 // `dextrack deploy`: the deployment loop (core/deploy.hpp) with its tables and files.
 #pragma once
 
-#include "core/evaluate.hpp"
-#include "core/experiment.hpp"
-#include "core/plugin_host.hpp"
+#include "core/host/plugin_host.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/evaluate.hpp"
 
 namespace dt::cli {
 

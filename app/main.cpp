@@ -10,33 +10,35 @@
 #include <random>
 #include <sstream>
 
-#include "core/log.hpp"
-#include "core/atomic_file.hpp"
-#include "core/config.hpp"
-#include "core/error.hpp"
-#include "core/experiment.hpp"
-#include "core/plugin_host.hpp"
-#include "core/evaluate.hpp"
-#include "core/encoder.hpp"
-#include "core/progress.hpp"
-#include "core/reference_generator.hpp"
-#include "core/perturbation.hpp"
-#include "core/retarget.hpp"
-#include "core/human_source.hpp"
-#include "core/viewer.hpp"
-#include "core/report.hpp"
+#include "core/common/atomic_file.hpp"
+#include "core/common/error.hpp"
+#include "core/common/log.hpp"
+#include "core/common/progress.hpp"
+#include "core/config/config.hpp"
+#include "core/flywheel/flywheel.hpp"
+#include "core/host/plugin_host.hpp"
+#include "core/learning/features.hpp"
+#include "core/mining/tracking_prior.hpp"
+#include "core/references/human_source.hpp"
+#include "core/references/perturbation.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/references/retarget.hpp"
+#include "core/report/report.hpp"
+#include "core/report/viewer.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/evaluate.hpp"
+#include "core/stages/run_dir.hpp"
 #include "deploy_cli.hpp"
-#include "flywheel_cli.hpp"
 #include "mine_cli.hpp"
 #include "mpi_ranks.hpp"
-#include "core/mining.hpp"
+#include "core/mining/mining.hpp"
 #include "render.hpp"
-#include "core/sampling_tracker.hpp"
-#include "core/scene_builder.hpp"
-#include "core/sim2sim.hpp"
-#include "core/simulate.hpp"
-#include "core/tracking_env.hpp"
-#include "core/train.hpp"
+#include "core/env/tracking_env.hpp"
+#include "core/learning/train.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "core/stages/sim2sim.hpp"
+#include "core/stages/simulate.hpp"
+#include "core/trackers/sampling_tracker.hpp"
 
 namespace {
 
@@ -62,8 +64,29 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
 }
 
 // --seed N: another seed of the same experiment, in a run directory of its own.
-long g_seed_override = -1;
-std::string g_controller_override;  // eval --controller
+// What the command line changes in a config, applied before it is resolved (the config is then
+// never changed again): --seed N trains and evaluates into <run_dir>_seed<N>, --controller into
+// <run_dir>_<controller>; simulate's --worlds, --threads and --duration set simulate.*.
+struct Overrides {
+  long seed = -1;
+  std::string controller;
+  unsigned simulate_worlds = 0, simulate_threads = 0;
+  double simulate_duration = -1;
+
+  void apply(dt::ExperimentConfig& config) const {
+    if (seed >= 0) {
+      config.learner.seed = static_cast<unsigned>(seed);
+      config.run_dir += "_seed" + std::to_string(seed);
+    }
+    if (!controller.empty() && controller != config.eval.controller) {
+      config.eval.controller = controller;
+      config.run_dir += "_" + controller;  // keeps the configured controller's results
+    }
+    if (simulate_worlds > 0) config.simulate.worlds = simulate_worlds;
+    if (simulate_threads > 0) config.simulate.threads = std::min(simulate_threads, config.simulate.worlds);
+    if (simulate_duration >= 0) config.simulate.duration_s = simulate_duration;
+  }
+};
 
 // Loads the plugins a config asks for (its search path and --plugin-path), then the experiment.
 void load_plugins(const dt::ExperimentConfig& config, dt::PluginHost& host, const std::vector<std::string>& extra_paths) {
@@ -78,26 +101,14 @@ dt::Experiment prepare_with_plugins(const dt::ExperimentConfig& config, dt::Plug
   return dt::prepare_experiment(config, host);
 }
 
-dt::Experiment load_experiment(const std::string& config_path, dt::PluginHost& host,
+dt::Experiment load_experiment(const std::string& config_path, const Overrides& overrides, dt::PluginHost& host,
                                const std::vector<std::string>& extra_paths) {
   dt::ExperimentConfig config = dt::load_config(config_path);
-  if (g_seed_override >= 0) {
-    config.learner.seed = static_cast<unsigned>(g_seed_override);
-    config.run_dir += "_seed" + std::to_string(g_seed_override);
-  }
-  if (!g_controller_override.empty() && g_controller_override != config.eval.controller) {
-    config.eval.controller = g_controller_override;
-    config.run_dir += "_" + g_controller_override;  // keeps the configured controller's results
-  }
+  overrides.apply(config);
   return prepare_with_plugins(config, host, extra_paths);
 }
 
 // The eval stage's controller: replay, or a trained policy from its checkpoint.
-struct ControllerChoice {
-  std::unique_ptr<dt::Learner> learner;
-  std::unique_ptr<dt::Controller> controller;
-};
-
 dt::RetargetOptions retarget_options(const dt::RetargetConfig& c) {
   dt::RetargetOptions o;
   o.smoothness = c.smoothness;
@@ -155,18 +166,11 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
             << "per-frame residuals in " << csv_path << "\n";
 }
 
-ControllerChoice make_controller(const dt::Experiment& e, const dt::ReferenceSet& refs) {
-  ControllerChoice c;
-  if (e.config.eval.controller == "replay") {
-    c.controller = std::make_unique<dt::ReplayController>();
-    return c;
-  }
+std::unique_ptr<dt::Controller> make_controller(const dt::Experiment& e) {
+  if (e.config.eval.controller == "replay") return std::make_unique<dt::ReplayController>();
   const std::string path =
       e.config.eval.checkpoint.empty() ? (fs::path(e.config.run_dir) / "best.ckpt").string() : e.config.eval.checkpoint;
-  const dt::TrackingEnv probe(e, refs, 1);
-  c.learner = dt::load_policy(e, path, probe.observation_dim(), probe.dofs());
-  c.controller = std::make_unique<dt::PolicyController>(*c.learner, "policy " + fs::path(path).filename().string());
-  return c;
+  return std::make_unique<dt::LoadedPolicy>(e, path, "policy " + fs::path(path).filename().string());
 }
 
 std::string errors_text(const dt::SequenceMetrics& m) {
@@ -184,6 +188,18 @@ void print_training(const dt::TrainResult& r, std::ostream& out) {
       << "%), learner " << 100 * learner_share << "%\n"
       << "best validation success " << std::setprecision(1) << r.best_success << "% (median T_err "
       << 100 * r.best_translation_error << " cm); " << r.supervised_references << " references supervised\n";
+}
+
+// What one flywheel stage did: its mining, its training, its controller's table.
+void print_flywheel_stage(const dt::Experiment& e, const dt::FlywheelStage& s, std::ostream& out) {
+  out << std::fixed << std::setprecision(1) << "stage " << s.stage << ": mined " << s.mined << " demonstrations with the "
+      << s.tracker << " tracker" << (s.on_prior ? " on the prior" : "") << " in " << s.mining_s << " s: " << s.mined_successful
+      << " successful (" << s.by_path << " through a homotopy path), " << s.passing << " pass the reward threshold "
+      << e.config.train.demonstration_threshold << "; mean episode reward " << s.mean_reward << "; " << s.union_size
+      << " demonstrations so far (" << s.union_successful << " successful)\n";
+  print_training(s.trained, out);
+  dt::print_metrics_table(s.eval, out);
+  out << std::flush;
 }
 
 }  // namespace
@@ -234,9 +250,9 @@ int main(int argc, char** argv) {
   bool resume = false;
   train->add_flag("--resume", resume, "continue from <run_dir>/last.ckpt");
   train->add_option("--seed", seed, "override learner.seed; results go to <run_dir>_seed<N>");
-  auto* flywheel = app.add_subcommand("flywheel", "stage 1: sample training references, mine demonstrations, train, evaluate");
+  auto* flywheel = app.add_subcommand("flywheel", "the data flywheel: stages 1..flywheel.stages of drawing, mining, training, evaluating (resumes)");
   flywheel->add_option("config", config_path, "experiment YAML")->required();
-  flywheel->add_flag("--resume", resume, "reuse mined demonstrations and continue the training");
+  flywheel->add_flag("--resume", resume, "accepted; a flywheel always resumes from its run directory");
   flywheel->add_option("--seed", seed, "override learner.seed; results go to <run_dir>_seed<N>");
   std::string demonstrations_from;
   flywheel->add_option("--demonstrations", demonstrations_from, "reuse this demonstrations file instead of mining");
@@ -260,10 +276,10 @@ int main(int argc, char** argv) {
   render->add_option("--frames", render_frames, "frames for the PNGs and the contact sheet (default: 6 evenly spaced)")
       ->delimiter(',');
   render->add_flag("--no-video", render_no_video, "skip the MP4");
-  auto* deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: simulated bus and perception");
+  auto* deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: the robot plugin's stand-in, simulated perception");
   deploy->add_option("config", config_path, "experiment YAML")->required();
   bool dry_run = false;
-  deploy->add_flag("--dry-run", dry_run, "run against a simulated Dynamixel bus, the simulated arm and simulated perception");
+  deploy->add_flag("--dry-run", dry_run, "run against the robot plugin's stand-in for its device, deploy.dry_run_arm and deploy.dry_run_perception");
   deploy->add_option("--seed", seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   auto* mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
   mine_cmd->add_option("config", config_path, "experiment YAML")->required();
@@ -275,8 +291,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    g_seed_override = seed;
-    g_controller_override = controller_choice;
+    const Overrides overrides{seed, controller_choice, worlds, threads, duration};
     dt::PluginHost host;
     if (plugins->parsed()) {
       std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
@@ -290,19 +305,15 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (validate->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       std::cout << config_path << ": OK (" << e.physics->name << ", " << e.hand_plugin->name << ", "
                 << e.scene.bodies.size() << " bodies, " << e.scene.dof_count() << " hand DoF)\n";
       return 0;
     }
     if (simulate->parsed()) {
-      dt::Experiment e = load_experiment(config_path, host, plugin_paths);
-      if (worlds > 0) e.config.simulate.worlds = worlds;
-      if (threads > 0) e.config.simulate.threads = std::min(threads, e.config.simulate.worlds);
-      if (duration >= 0) e.config.simulate.duration_s = duration;
-      e = dt::prepare_experiment(e.config, host);  // re-check capabilities for the overrides
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const fs::path run_dir(e.config.run_dir);
-      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+      dt::write_run_config(run_dir.string(), e.config);
       const dt::SimulateSummary s = dt::run_simulate(e);
       dt::print_summary(s, std::cout);
       dt::write_file_atomic((run_dir / "simulate.json").string(), dt::summary_json(s));
@@ -310,7 +321,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (generate->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       dt::GenerateReport report;
       const bool human = e.config.generate.source == "human";
       if (human && e.config.retarget.input.empty())
@@ -338,11 +349,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (eval->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       const auto sequences = dt::select_splits(refs, e.config);
-      ControllerChoice choice = make_controller(e, refs);
-      dt::Controller& replay = *choice.controller;
+      const std::unique_ptr<dt::Controller> chosen_controller = make_controller(e);
+      dt::Controller& replay = *chosen_controller;
       const fs::path run_dir(e.config.run_dir);
       if (!e.config.eval.perturbation.empty()) {
         // Robustness: the same evaluation at every noise level of one perturbation.
@@ -364,7 +375,7 @@ int main(int argc, char** argv) {
         }
         json["perturbation"] = e.config.eval.perturbation;
         json["controller"] = replay.name();
-        dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+        dt::write_run_config(run_dir.string(), e.config);
         dt::write_file_atomic((run_dir / "robustness.json").string(), json.dump(2) + "\n");
         dt::write_file_atomic((run_dir / "robustness.txt").string(), table.str());
         dt::write_report(run_dir.string());
@@ -372,12 +383,11 @@ int main(int argc, char** argv) {
         return 0;
       }
       const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
-      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
-      dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
+      dt::write_run_config(run_dir.string(), e.config);
+      dt::write_run_metrics(run_dir.string(), result, e);
       dt::write_run_recording(run_dir.string(), result, refs, sequences);
       std::ostringstream table;
       dt::print_metrics_table(result, table);
-      dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
       dt::write_viewer(e, run_dir.string());
       dt::write_report(run_dir.string());
       std::cout << table.str() << "results in " << run_dir.string()
@@ -385,10 +395,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (deploy->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      ControllerChoice choice = make_controller(e, refs);
-      return dt::cli::deploy_command(e, *choice.controller, host, dry_run);
+      const std::unique_ptr<dt::Controller> controller = make_controller(e);
+      return dt::cli::deploy_command(e, *controller, host, dry_run);
     }
     if (sim2sim->parsed()) {
       const dt::ExperimentConfig config = dt::load_config(config_path);
@@ -397,14 +407,14 @@ int main(int argc, char** argv) {
       std::ostringstream table;
       dt::print_sim2sim(result, table);
       const fs::path run_dir(config.run_dir);
-      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(config));
+      dt::write_run_config(run_dir.string(), config);
       dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
       dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
       std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
       return 0;
     }
     if (train->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       dt::TrainRun run;
       run.references = dt::training_references(e, refs);
@@ -416,7 +426,7 @@ int main(int argc, char** argv) {
         demos = dt::read_demonstrations(e.config.train.demonstrations);
         run.demonstrations = &demos;
       }
-      dt::write_file_atomic((fs::path(run.run_dir) / "config.yaml").string(), dt::to_yaml(e.config));
+      dt::write_run_config(run.run_dir, e.config);
       const dt::TrainResult r = dt::train_policy(e, refs, run);
       print_training(r, std::cout);
       dt::write_report(run.run_dir);
@@ -424,7 +434,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (features->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       const dt::FeaturesReport r = dt::compute_features(e, refs);
       std::cout << std::fixed << std::setprecision(3) << "encoded " << r.objects << " objects ("
@@ -435,63 +445,26 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (flywheel->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
-      if (e.config.flywheel.stages > 1) return dt::cli::flywheel_stages_command(e, host);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      const fs::path run_dir(e.config.run_dir);
-      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
-      if (e.config.track.tracker == "both")
-        throw dt::ConfigError(e.config.where("track.tracker") + ": the flywheel mines with one tracker: sampling or rl");
-      // 1. Sample training references uniformly (seeded) and mine a demonstration for each.
-      std::vector<const dt::Reference*> pool = dt::training_references(e, refs);
-      std::mt19937_64 rng(e.config.flywheel.seed);
-      std::shuffle(pool.begin(), pool.end(), rng);
-      std::vector<const dt::Reference*> sampled(pool.begin(), pool.begin() + std::min<long>(static_cast<long>(pool.size()), e.config.flywheel.samples));
-      const std::string demo_path = (run_dir / "demonstrations.h5").string();
-      if (!demonstrations_from.empty()) {
-        fs::create_directories(run_dir);
-        fs::copy_file(demonstrations_from, demo_path, fs::copy_options::overwrite_existing);
-      } else if (!(resume && fs::exists(demo_path))) {
-        dt::cli::Prior prior = dt::cli::load_prior(e, refs);
-        const auto demos = dt::cli::mine_all(e, refs, sampled, e.config.track.tracker, prior.controller.get(),
-                                             (run_dir / "rl").string());
-        dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos);
+      dt::FlywheelOptions options;
+      options.demonstrations_from = demonstrations_from;
+      options.on_stage = [&](const dt::FlywheelStage& s) { print_flywheel_stage(e, s, std::cout); };
+      const std::vector<dt::FlywheelStage> stages = dt::run_flywheel(e, refs, host, options);
+      // The last stage's rollouts, for the viewer and the report.
+      const dt::FlywheelStage& last = stages.back();
+      dt::write_run_recording(last.dir, last.eval, refs, dt::select_splits(refs, e.config));
+      dt::write_viewer(e, last.dir);
+      dt::write_report(last.dir);
+      if (stages.size() > 1) {
+        print_flywheel_table(stages, std::cout);
+        std::cout << "(succ%: success at the two thresholds per split, of the stage's controller)\n";
       }
-      const dt::DemonstrationSet demos = dt::read_demonstrations(demo_path);
-      std::size_t kept = 0, passing = 0;
-      double wall = 0;
-      for (const auto& [name, d] : demos.by_reference) {
-        kept += d.success;
-        passing += d.episode_reward >= e.config.train.demonstration_threshold;
-        wall += d.wall_s;
-      }
-      std::cout << std::fixed << std::setprecision(1) << "mined " << demos.by_reference.size() << " demonstrations with the "
-                << e.config.track.tracker << " tracker in " << wall << " s: " << kept << " successful, " << passing
-                << " pass the reward threshold " << e.config.train.demonstration_threshold << " (" << demo_path << ")\n";
-      // 2. Train the generalist on the whole training split, supervised where a demonstration passes.
-      dt::TrainRun run;
-      run.references = dt::training_references(e, refs);
-      run.validation = dt::validation_references(e, refs);
-      run.demonstrations = &demos;
-      run.run_dir = run_dir.string();
-      run.resume = resume;
-      const dt::TrainResult r = dt::train_policy(e, refs, run);
-      print_training(r, std::cout);
-      // 3. Evaluate the best checkpoint on eval.splits.
-      const dt::TrackingEnv probe(e, refs, 1);
-      auto learner = dt::load_policy(e, r.best_checkpoint, probe.observation_dim(), probe.dofs());
-      dt::PolicyController controller(*learner, "flywheel stage 1 (best.ckpt)");
-      const std::vector<const dt::Reference*> evaluated = dt::select_splits(refs, e.config);
-      const dt::EvalResult result = dt::evaluate(e, refs, evaluated, controller, /*record=*/true);
-      dt::write_file_atomic((run_dir / "metrics.json").string(), dt::metrics_json(result, e));
-      std::ostringstream table;
-      dt::print_metrics_table(result, table);
-      dt::write_file_atomic((run_dir / "metrics.txt").string(), table.str());
-      dt::write_run_recording(run_dir.string(), result, refs, evaluated);
-      dt::write_viewer(e, run_dir.string());
-      dt::write_report(run_dir.string());
-      std::cout << table.str() << "results in " << run_dir.string()
-                << "/ (report.html, viewer.html, demonstrations.h5, train.csv, best.ckpt, metrics.json, metrics.txt)\n";
+      std::cout << "results in " << e.config.run_dir
+                << (stages.size() > 1 ? "/ (flywheel.txt, flywheel.json, stage*/: demonstrations.h5, best.ckpt, metrics.json; "
+                                        "the last stage's report.html, viewer.html)\n"
+                                      : "/ (report.html, viewer.html, demonstrations.h5, train.csv, best.ckpt, metrics.json, "
+                                        "metrics.txt, flywheel.txt)\n");
       return 0;
     }
     if (render->parsed()) {
@@ -549,7 +522,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (retarget->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       if (e.config.retarget.input.empty())
         throw dt::ConfigError(e.config.where("retarget.input") + ": name the human reference file to retarget");
       dt::ReadOptions options;
@@ -560,7 +533,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (track->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       const dt::ReferenceSet refs = dt::load_experiment_references(e);
       const std::vector<const dt::Reference*> chosen = dt::select_track_references(e, refs);
       const dt::TrackConfig& tc = e.config.track;
@@ -568,7 +541,7 @@ int main(int argc, char** argv) {
       const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
       const dt::EvalResult floor = dt::static_object_floor(chosen);
       const fs::path run_dir(e.config.run_dir);
-      dt::cli::Prior prior = dt::cli::load_prior(e, refs);
+      const std::unique_ptr<dt::LoadedPolicy> prior = dt::load_tracking_prior(e);
       // Each tracker from the plain reference and, with track.prior, on the prior's rollout.
       struct Variant {
         std::string tracker, label;
@@ -582,7 +555,7 @@ int main(int argc, char** argv) {
       }
       std::vector<std::vector<dt::Demonstration>> demos;
       for (const Variant& v : variants)
-        demos.push_back(dt::cli::mine_all(e, refs, chosen, v.tracker, v.prior ? prior.controller.get() : nullptr,
+        demos.push_back(dt::cli::mine_all(e, refs, chosen, v.tracker, v.prior ? prior.get() : nullptr,
                                           (run_dir / (v.prior ? "rl_prior" : "rl")).string()));
       std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "floor T/R err"
                 << std::setw(5) << "ok" << std::setw(18) << "replay T/R err" << std::setw(5) << "ok";
@@ -602,7 +575,7 @@ int main(int argc, char** argv) {
         }
         std::cout << "\n";
       }
-      dt::write_file_atomic((run_dir / "config.yaml").string(), dt::to_yaml(e.config));
+      dt::write_run_config(run_dir.string(), e.config);
       const auto succeeded = [](const dt::EvalResult& r) {
         return std::count_if(r.sequences.begin(), r.sequences.end(), [](const dt::SequenceMetrics& m) { return m.success[0]; });
       };
@@ -633,11 +606,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (homotopy->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       return dt::cli::homotopy_command(e, host);
     }
     if (mine_cmd->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, host, plugin_paths);
+      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
       return dt::cli::mine_command(e, ranks);
     }
   } catch (const dt::Error& e) {

@@ -7,26 +7,20 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/atomic_file.hpp"
-#include "core/config.hpp"
-#include "core/error.hpp"
-#include "core/homotopy.hpp"
-#include "core/mining.hpp"
-#include "core/progress.hpp"
-#include "core/scene_builder.hpp"
-#include "core/tracking_env.hpp"
+#include "core/common/atomic_file.hpp"
+#include "core/common/error.hpp"
+#include "core/common/progress.hpp"
+#include "core/config/config.hpp"
+#include "core/env/tracking_env.hpp"
+#include "core/mining/homotopy.hpp"
+#include "core/mining/mining.hpp"
+#include "core/mining/tracking_prior.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "core/stages/run_dir.hpp"
 
 namespace dt::cli {
 namespace fs = std::filesystem;
 
-Prior load_prior(const Experiment& e, const ReferenceSet& refs) {
-  Prior p;
-  if (e.config.track.prior.empty()) return p;
-  const TrackingEnv probe(e, refs, 1);
-  p.learner = load_policy(e, e.config.track.prior, probe.observation_dim(), probe.dofs());
-  p.controller = std::make_unique<PolicyController>(*p.learner, "prior " + fs::path(e.config.track.prior).filename().string());
-  return p;
-}
 
 std::vector<Demonstration> mine_all(const Experiment& e, const ReferenceSet& refs,
                                     const std::vector<const Reference*>& chosen, const std::string& tracker,
@@ -50,7 +44,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
     throw ConfigError(e.config.where("track.tracker") + ": a mining stage uses one tracker: sampling or rl");
   const fs::path run_dir(e.config.run_dir);
   const MiningStage stage((run_dir / "mine").string(), e.hand.plugin_name, dof_names(e.hand));
-  Prior prior = load_prior(e, refs);
+  const std::unique_ptr<LoadedPolicy> prior = load_tracking_prior(e);
 
   std::vector<const Reference*> mine_here;
   std::size_t already = 0;
@@ -68,7 +62,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   try {
     for (const Reference* r : mine_here) {
       // Atomic: a task is either mined or not.
-      stage.save(mine_with_prior(e, refs, *r, tracker, prior.controller.get(), (run_dir / "mine" / "rl").string()));
+      stage.save(mine_with_prior(e, refs, *r, tracker, prior.get(), (run_dir / "mine" / "rl").string()));
       progress.update(++done);
     }
   } catch (const std::exception& error) {
@@ -92,7 +86,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   std::size_t succeeded = 0;
   double task_seconds = 0;
   for (const Demonstration& d : all) succeeded += d.success, task_seconds += d.wall_s;
-  write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));
+  write_run_config(run_dir.string(), e.config);
   std::cout << std::setprecision(1) << "stage: " << all.size() << " tasks, " << succeeded << " succeeded, "
             << task_seconds / static_cast<double>(all.size()) << " s of mining per task; this run " << slowest << " s on "
             << ranks.size() << " rank" << (ranks.size() > 1 ? "s" : "") << "; demonstrations in " << out << "\n";
@@ -196,7 +190,7 @@ int homotopy_command(const Experiment& e, const PluginHost& host) {
                              {"searched_round_1", first_round ? static_cast<double>(first_effective) / static_cast<double>(first_round) : 0.0},
                              {"random", random ? static_cast<double>(random_effective) / static_cast<double>(random) : 0.0}};
   json["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  write_file_atomic((run_dir / "config.yaml").string(), to_yaml(e.config));
+  write_run_config(run_dir.string(), e.config);
   write_file_atomic((run_dir / "homotopy.json").string(), json.dump(2) + "\n");
   write_file_atomic((run_dir / "homotopy.txt").string(), table.str());
   const std::string demo_path = (run_dir / e.config.track.demonstrations).string();

@@ -1,27 +1,18 @@
-// `dextrack mine` (a mining stage, resumable, spread over MPI ranks) and the tracking prior the
-// `track` and `mine` commands share.
+// `dextrack mine` (a mining stage, resumable, spread over MPI ranks) and `dextrack homotopy`.
 #pragma once
 
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "core/demonstrations.hpp"
-#include "core/experiment.hpp"
-#include "core/learner.hpp"
-#include "core/plugin_host.hpp"
-#include "core/train.hpp"
+#include "core/adapters/learner.hpp"
+#include "core/data/demonstrations.hpp"
+#include "core/host/plugin_host.hpp"
+#include "core/learning/train.hpp"
+#include "core/setup/experiment.hpp"
 #include "mpi_ranks.hpp"
 
 namespace dt::cli {
-
-// track.prior's generalist, or empty when track.prior is ''.
-struct Prior {
-  std::unique_ptr<Learner> learner;
-  std::unique_ptr<PolicyController> controller;
-  explicit operator bool() const { return controller != nullptr; }
-};
-Prior load_prior(const Experiment& experiment, const ReferenceSet& references);
 
 // Mines each reference with one tracker, from the plain reference or on the prior's rollout.
 std::vector<Demonstration> mine_all(const Experiment& experiment, const ReferenceSet& references,

@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <memory>
 
-#include "core/error.hpp"
-#include "core/log.hpp"
-#include "core/physics.hpp"
-#include "core/pose.hpp"
-#include "core/scene_builder.hpp"
+#include "core/adapters/physics.hpp"
+#include "core/common/error.hpp"
+#include "core/common/log.hpp"
+#include "core/common/pose.hpp"
+#include "core/scene/scene_builder.hpp"
 
 namespace fs = std::filesystem;
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/experiment.hpp"
-#include "core/plugin_host.hpp"
-#include "core/reference.hpp"
+#include "core/data/reference.hpp"
+#include "core/host/plugin_host.hpp"
+#include "core/setup/experiment.hpp"
 
 namespace dt {
 

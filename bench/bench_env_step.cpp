@@ -13,12 +13,12 @@
 #include <filesystem>
 
 #include "bench/mujoco_plugin_state.hpp"
-#include "core/config.hpp"
-#include "core/experiment.hpp"
-#include "core/physics.hpp"
-#include "core/reference_generator.hpp"
-#include "core/scene_builder.hpp"
-#include "core/tracking_env.hpp"
+#include "core/adapters/physics.hpp"
+#include "core/config/config.hpp"
+#include "core/env/tracking_env.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "core/setup/experiment.hpp"
 
 namespace {
 

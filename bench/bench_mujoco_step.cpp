@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "bench/mujoco_plugin_state.hpp"
-#include "core/config.hpp"
-#include "core/experiment.hpp"
-#include "core/physics.hpp"
-#include "core/plugin_host.hpp"
-#include "core/target_script.hpp"
+#include "core/adapters/physics.hpp"
+#include "core/config/config.hpp"
+#include "core/host/plugin_host.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/target_script.hpp"
 
 namespace {
 

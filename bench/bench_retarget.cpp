@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <map>
 
-#include "core/config.hpp"
-#include "core/experiment.hpp"
-#include "core/human_source.hpp"
-#include "core/reference_generator.hpp"
-#include "core/retarget.hpp"
+#include "core/config/config.hpp"
+#include "core/references/human_source.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/references/retarget.hpp"
+#include "core/setup/experiment.hpp"
 
 int main(int argc, char** argv) {
   const std::string config_path = argc > 1 ? argv[1] : "configs/quickstart_human.yaml";

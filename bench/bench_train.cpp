@@ -9,12 +9,12 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "core/config.hpp"
-#include "core/evaluate.hpp"
-#include "core/experiment.hpp"
-#include "core/reference_generator.hpp"
-#include "core/tracking_env.hpp"
-#include "core/train.hpp"
+#include "core/config/config.hpp"
+#include "core/env/tracking_env.hpp"
+#include "core/learning/train.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/evaluate.hpp"
 
 int main(int argc, char** argv) {
   const std::string config_path = argc > 1 ? argv[1] : "configs/flywheel.yaml";

@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "core/config.hpp"
-#include "core/experiment.hpp"
-#include "core/physics.hpp"
-#include "core/target_script.hpp"
+#include "core/adapters/physics.hpp"
+#include "core/config/config.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/target_script.hpp"
 
 // Raw must provide: static dt_physics_world* create(dt_physics_model*), destroy(world),
 // reset(world, qpos), step(world, targets, substeps), object_z(world); and model(const dt_scene*).

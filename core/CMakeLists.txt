@@ -1,9 +1,23 @@
-# The host and the domain. Knows no engine, hand or learner by name.
+# The host and the domain, one folder per room, each including only the rooms listed above it
+# (tests/layering_test.py checks it). Knows no engine, hand or learner by name.
 add_library(dextrack_core STATIC
-  atomic_file.cpp config.cpp demonstrations.cpp encoder.cpp hdf5_writer.cpp evaluate.cpp experiment.cpp hand.cpp hand_points.cpp kinematics.cpp learner.cpp log.cpp mesh.cpp metrics.cpp
-  object_catalog.cpp object_model.cpp human_source.cpp object_points.cpp page.cpp viewer.cpp report.cpp object_sdf.cpp perturbation.cpp physics.cpp plugin_host.cpp progress.cpp reference.cpp
-  reference_generator.cpp residual_action.cpp retarget.cpp reward.cpp sampling_tracker.cpp scene.cpp sim2sim.cpp scene_builder.cpp simulate.cpp
-  target_script.cpp tracking_env.cpp train.cpp robot.cpp perception.cpp deploy.cpp mining.cpp homotopy.cpp generator.cpp)
+  common/log.cpp common/atomic_file.cpp common/progress.cpp common/statistics.cpp
+  host/plugin_host.cpp
+  config/config.cpp
+  scene/mesh.cpp scene/object_model.cpp scene/object_catalog.cpp scene/object_points.cpp scene/object_sdf.cpp scene/scene.cpp scene/kinematics.cpp scene/scene_builder.cpp
+  task/reward.cpp task/residual_action.cpp task/metrics.cpp
+  data/hdf5_writer.cpp data/reference.cpp data/demonstrations.cpp data/checkpoint.cpp data/object_features.cpp data/static_floor.cpp
+  adapters/physics.cpp adapters/hand.cpp adapters/learner.cpp adapters/encoder.cpp adapters/generator.cpp adapters/perception.cpp adapters/robot.cpp
+  setup/experiment.cpp setup/experiment_references.cpp
+  references/reference_generator.cpp references/human_source.cpp references/retarget.cpp references/perturbation.cpp
+  env/tracking_env.cpp env/control_step.cpp env/hand_points.cpp env/controller.cpp
+  stages/evaluate.cpp stages/run_dir.cpp stages/sim2sim.cpp stages/simulate.cpp stages/target_script.cpp
+  trackers/sampling_tracker.cpp
+  learning/train.cpp learning/policy_controller.cpp learning/features.cpp
+  mining/mining.cpp mining/tracking_prior.cpp mining/homotopy.cpp
+  flywheel/flywheel.cpp
+  deploy/deploy.cpp
+  report/report.cpp report/viewer.cpp report/page.cpp)
 target_include_directories(dextrack_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dextrack_core
   PUBLIC dextrack::sdk Eigen3::Eigen nlohmann_json::nlohmann_json

@@ -4,7 +4,9 @@
   core/ and app/ include no plugin header, no engine header and no torch header, and link no
   plugin target and no engine library;
   plugins/ include nothing of core/ or app/ (a plugin depends on sdk/ only);
-  bench/ includes no .cpp file.
+  bench/ includes no .cpp file;
+  inside core/, a room includes only itself and the rooms on the floors below it (CORE_FLOORS):
+  the house drawn from its includes has no arrow back up a layer.
 
   layering_test.py SOURCE_DIR      check the tree; every break is printed as file:line
   layering_test.py --self-test     check that each rule catches a break planted in a scratch tree
@@ -25,6 +27,27 @@ PLUGIN_TARGETS = re.compile(
     r"\b(dextrack_(physics|hand|learner|encoder|generator|robot|perception)\w*|dextrack_dynamixel|dextrack_ppo_core|"
     r"mujoco::mujoco|PkgConfig::(ODE|BULLET|OSMESA|EGL)|\$\{TORCH_LIBRARIES\}|torch)\b")
 LINK = re.compile(r"target_link_libraries\s*\(([^)]*)\)", re.S)
+# core/'s rooms, from the ground floor up. A room may include its own floor's and the floors below.
+CORE_FLOORS = [
+    ["common"],      # error, log, pose, atomic_file, progress
+    ["host"],        # the plugin host
+    ["config"],      # every config struct: a leaf of the domain
+    ["scene"],       # the neutral scene, objects, the hand description
+    ["task"],        # reward, residual action, metrics
+    ["data"],        # files: references, demonstrations, checkpoints, object features
+    ["adapters"],    # C++ over each plugin kind's vtable
+    ["setup"],       # the experiment: config + plugins + scene, and its references
+    ["references"],  # making references: generator, human sources, retargeting, perturbation
+    ["env"],         # the batched tracking environment, controllers
+    ["stages"],      # eval, sim2sim, simulate
+    ["trackers"],    # per-trajectory trackers
+    ["learning"],    # training, object features
+    ["mining"],      # the tracking prior, mining, homotopy
+    ["flywheel"],    # the data flywheel: stages 1..K
+    ["deploy"],      # the real-hand loop
+    ["report"],      # report.html, viewer.html
+]
+CORE_INCLUDE = re.compile(r"^core/([a-z_]+)/")
 
 
 def files_under(root, top, suffixes):
@@ -72,6 +95,23 @@ def check(root):
                 for target in PLUGIN_TARGETS.finditer(m.group(1)):
                     line = text.count("\n", 0, m.start(1) + target.start()) + 1
                     breaks.append(f"{rel(path)}:{line}: links {target.group(0)}: {top}/ links no plugin and no engine")
+    floor_of = {room: i for i, rooms in enumerate(CORE_FLOORS) for room in rooms}
+    for path in files_under(root, "core", SOURCES):
+        parts = os.path.relpath(path, os.path.join(root, "core")).split(os.sep)
+        if len(parts) != 2:
+            breaks.append(f"{rel(path)}: every core source lives in one room (core/<room>/<file>)")
+            continue
+        room = parts[0]
+        if room not in floor_of:
+            breaks.append(f"{rel(path)}: core/{room}/ is no room of CORE_FLOORS (tests/layering_test.py)")
+            continue
+        for line, _, header in includes(path):
+            m = CORE_INCLUDE.match(header)
+            if m and m.group(1) in floor_of and floor_of[m.group(1)] > floor_of[room]:
+                breaks.append(f"{rel(path)}:{line}: #include {header}: core/{room}/ includes a room above it "
+                              f"(core/{m.group(1)}/)")
+            elif m and m.group(1) not in floor_of:
+                breaks.append(f"{rel(path)}:{line}: #include {header}: no such room")
     for path in files_under(root, "plugins", SOURCES):
         for line, _, header in includes(path):
             if header.startswith(("core/", "app/")):
@@ -85,16 +125,18 @@ def check(root):
 
 def self_test():
     planted = {
-        "core/a.cpp": '#include "plugins/robots/x/bus.hpp"\n',
-        "core/b.cpp": '#include "bus.hpp"\n',
-        "core/c.cpp": "#include <mujoco/mujoco.h>\n",
+        "core/common/a.cpp": '#include "plugins/robots/x/bus.hpp"\n',
+        "core/common/b.cpp": '#include "bus.hpp"\n',
+        "core/common/c.cpp": "#include <mujoco/mujoco.h>\n",
+        "core/scene/up.cpp": '#include "core/config/config.hpp"\n#include "core/env/tracking_env.hpp"\n',
         "app/d.cpp": "#include <torch/torch.h>\n",
         "app/CMakeLists.txt": "target_link_libraries(dextrack PRIVATE dextrack_core\n  mujoco::mujoco)\n",
         "core/CMakeLists.txt": "target_link_libraries(dextrack_core PRIVATE dextrack_dynamixel)\n",
         "plugins/robots/x/bus.hpp": "#pragma once\n",
         "plugins/robots/x/p.cpp": '#include "core/log.hpp"\n#include "bus.hpp"\n',
         "bench/e.cpp": '#include "plugins/physics/ode/ode_plugin.cpp"\n',
-        "core/fine.cpp": '#include "core/log.hpp"\n#include <dextrack/dt_abi.h>\n#include <Eigen/Core>\n',
+        "core/env/fine.cpp": '#include "core/common/log.hpp"\n#include "core/env/controller.hpp"\n'
+                             '#include <dextrack/dt_abi.h>\n#include <Eigen/Core>\n',
     }
     with tempfile.TemporaryDirectory() as root:
         for path, text in planted.items():
@@ -102,7 +144,8 @@ def self_test():
             with open(os.path.join(root, path), "w") as f:
                 f.write(text)
         found = check(root)
-    expected = ["core/a.cpp:1", "core/b.cpp:1", "core/c.cpp:1", "app/d.cpp:1", "app/CMakeLists.txt:2",
+    expected = ["core/common/a.cpp:1", "core/common/b.cpp:1", "core/common/c.cpp:1", "core/scene/up.cpp:2",
+                "app/d.cpp:1", "app/CMakeLists.txt:2",
                 "core/CMakeLists.txt:1", "plugins/robots/x/p.cpp:1", "bench/e.cpp:1"]
     missed = [e for e in expected if not any(b.startswith(e + ":") for b in found)]
     extra = [b for b in found if not any(b.startswith(e + ":") for e in expected)]
@@ -129,7 +172,7 @@ def main():
         print(f"{len(breaks)} break(s) of the layering rules")
         return 1
     print("layering: core/ and app/ include and link no plugin and no engine; plugins include nothing of core/; "
-          "benches include no source")
+          f"benches include no source; core/'s {len(CORE_FLOORS)} rooms include no room above them")
     return 0
 
 

@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "core/error.hpp"
-#include "core/learner.hpp"
+#include "core/adapters/learner.hpp"
+#include "core/common/error.hpp"
 #include "test_support.hpp"
 
 namespace {

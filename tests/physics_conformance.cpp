@@ -8,9 +8,9 @@
 #include <cstring>
 #include <thread>
 
-#include "core/error.hpp"
-#include "core/physics.hpp"
-#include "core/scene.hpp"
+#include "core/adapters/physics.hpp"
+#include "core/common/error.hpp"
+#include "core/scene/scene.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -1,9 +1,9 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "core/config.hpp"
-#include "core/error.hpp"
-#include "core/experiment.hpp"
+#include "core/common/error.hpp"
+#include "core/config/config.hpp"
+#include "core/setup/experiment.hpp"
 #include "test_support.hpp"
 
 using Catch::Contains;

@@ -15,11 +15,11 @@
 #include <random>
 #include <sstream>
 
-#include "core/deploy.hpp"
-#include "core/error.hpp"
-#include "core/perception.hpp"
-#include "core/reference_generator.hpp"
-#include "core/robot.hpp"
+#include "core/adapters/perception.hpp"
+#include "core/adapters/robot.hpp"
+#include "core/common/error.hpp"
+#include "core/deploy/deploy.hpp"
+#include "core/references/reference_generator.hpp"
 #include "test_support.hpp"
 
 using Catch::Contains;

@@ -7,16 +7,16 @@
 #include <filesystem>
 #include <functional>
 
-#include "core/config.hpp"
-#include "core/experiment.hpp"
-#include "core/kinematics.hpp"
-#include "core/metrics.hpp"
-#include "core/object_model.hpp"
-#include "core/evaluate.hpp"
-#include "core/physics.hpp"
-#include "core/reference_generator.hpp"
-#include "core/scene_builder.hpp"
-#include "core/simulate.hpp"
+#include "core/adapters/physics.hpp"
+#include "core/config/config.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/scene/kinematics.hpp"
+#include "core/scene/object_model.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/evaluate.hpp"
+#include "core/stages/simulate.hpp"
+#include "core/task/metrics.hpp"
 #include "test_support.hpp"
 
 namespace {

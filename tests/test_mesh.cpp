@@ -2,8 +2,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.hpp"
-#include "core/mesh.hpp"
+#include "core/common/error.hpp"
+#include "core/scene/mesh.hpp"
 
 namespace {
 

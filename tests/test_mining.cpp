@@ -4,14 +4,14 @@
 #include <fstream>
 #include <set>
 
-#include "core/error.hpp"
-#include "core/generator.hpp"
-#include "core/homotopy.hpp"
-#include "core/mining.hpp"
-#include "core/reference_generator.hpp"
-#include "core/sampling_tracker.hpp"
-#include "core/scene_builder.hpp"
-#include "core/train.hpp"
+#include "core/adapters/generator.hpp"
+#include "core/common/error.hpp"
+#include "core/learning/train.hpp"
+#include "core/mining/homotopy.hpp"
+#include "core/mining/mining.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/scene/scene_builder.hpp"
+#include "core/trackers/sampling_tracker.hpp"
 #include "test_support.hpp"
 
 using Catch::Contains;

@@ -5,10 +5,10 @@
 #include <cstdlib>
 #include <new>
 
-#include "core/config.hpp"
-#include "core/experiment.hpp"
-#include "core/reference_generator.hpp"
-#include "core/tracking_env.hpp"
+#include "core/config/config.hpp"
+#include "core/env/tracking_env.hpp"
+#include "core/references/reference_generator.hpp"
+#include "core/setup/experiment.hpp"
 #include "test_support.hpp"
 
 namespace {

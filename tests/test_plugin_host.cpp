@@ -2,9 +2,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "core/error.hpp"
-#include "core/hand.hpp"
-#include "core/plugin_host.hpp"
+#include "core/adapters/hand.hpp"
+#include "core/common/error.hpp"
+#include "core/host/plugin_host.hpp"
 #include "test_support.hpp"
 
 namespace {

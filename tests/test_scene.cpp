@@ -1,9 +1,9 @@
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
-#include "core/error.hpp"
-#include "core/hand.hpp"
-#include "core/scene_builder.hpp"
+#include "core/adapters/hand.hpp"
+#include "core/common/error.hpp"
+#include "core/scene/scene_builder.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-#include "core/log.hpp"
-#include "core/plugin_host.hpp"
+#include "core/common/log.hpp"
+#include "core/host/plugin_host.hpp"
 
 namespace dt::test {
 

@@ -1,0 +1,40 @@
+// The C++ adapter over an encoder plugin (object geometry features): features.hpp trains it,
+// object_features.hpp is the file of its latents.
+#pragma once
+
+#include <dextrack/dt_encoder.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/adapters/learner.hpp"
+
+namespace dt {
+
+class Encoder {
+ public:
+  Encoder(std::shared_ptr<const Plugin> plugin, std::size_t points, std::size_t latent, uint64_t seed,
+          const LearnerOptions& options);
+  ~Encoder();
+  Encoder(const Encoder&) = delete;
+  Encoder& operator=(const Encoder&) = delete;
+
+  std::size_t points() const { return points_; }
+  std::size_t latent_dim() const { return latent_; }
+  double train(const std::vector<double>& clouds, std::size_t steps);  // returns the last loss
+  std::vector<double> encode(const std::vector<double>& clouds);
+  std::vector<double> reconstruct(const std::vector<double>& clouds);
+  std::string save() const;
+  void load(const std::string& bytes);
+
+ private:
+  void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }
+  std::shared_ptr<const Plugin> plugin_;
+  dt_encoder_vtable vt_{};
+  dt_encoder* handle_ = nullptr;
+  std::size_t points_, latent_;
+};
+
+}  // namespace dt

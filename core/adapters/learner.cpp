@@ -1,0 +1,113 @@
+#include "core/adapters/learner.hpp"
+
+#include <vector>
+
+#include "core/common/error.hpp"
+
+namespace dt {
+namespace {
+
+int32_t append_bytes(void* context, const void* data, uint64_t size) {
+  try {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), size);
+    return 1;
+  } catch (...) {
+    return 0;
+  }
+}
+
+}  // namespace
+
+Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim,
+                 uint64_t seed, const LearnerOptions& options)
+    : plugin_(std::move(plugin)), observation_dim_(observation_dim), action_dim_(action_dim), options_(options) {
+  if (plugin_->kind != DT_KIND_LEARNER) throw ConfigError("plugin '" + plugin_->name + "' is not a learner plugin");
+  std::memcpy(&vt_, plugin_->vtable, std::min<std::size_t>(sizeof(vt_), static_cast<const dt_learner_vtable*>(plugin_->vtable)->struct_size));
+  std::vector<dt_option> list;
+  for (const auto& [k, v] : options_) list.push_back({k.c_str(), v.c_str()});
+  dt_learner_spec spec{};
+  spec.struct_size = sizeof(spec);
+  spec.struct_version = DT_LEARNER_SPEC_VERSION;
+  spec.observation_dim = static_cast<uint32_t>(observation_dim);
+  spec.action_dim = static_cast<uint32_t>(action_dim);
+  spec.seed = seed;
+  spec.option_count = static_cast<uint32_t>(list.size());
+  spec.options = list.data();
+  check(vt_.create(&spec, &handle_), "create");
+}
+
+Learner::~Learner() {
+  if (handle_) vt_.destroy(handle_);
+}
+
+void Learner::act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
+                  double* log_probs, double* values) {
+  check(vt_.act(handle_, observations, static_cast<uint32_t>(count), deterministic ? 1 : 0, actions, means, log_probs,
+                values),
+        "act");
+}
+
+dt_learner_stats Learner::update(const RolloutBatch& b) {
+  dt_learner_batch batch{};
+  batch.struct_size = sizeof(batch);
+  batch.struct_version = DT_LEARNER_BATCH_VERSION;
+  batch.steps = static_cast<uint32_t>(b.steps);
+  batch.envs = static_cast<uint32_t>(b.envs);
+  batch.observations = b.observations;
+  batch.actions = b.actions;
+  batch.log_probs = b.log_probs;
+  batch.values = b.values;
+  batch.rewards = b.rewards;
+  batch.dones = b.dones;
+  batch.last_values = b.last_values;
+  batch.expert_actions = b.expert_actions;
+  batch.expert_mask = b.expert_mask;
+  dt_learner_stats stats{};
+  stats.struct_size = sizeof(stats);
+  stats.struct_version = DT_LEARNER_STATS_VERSION;
+  check(vt_.update(handle_, &batch, &stats), "update");
+  return stats;
+}
+
+std::string Learner::save() const {
+  std::string bytes;
+  check(vt_.save(handle_, append_bytes, &bytes), "save");
+  return bytes;
+}
+
+void Learner::load(const std::string& bytes) { check(vt_.load(handle_, bytes.data(), bytes.size()), "load"); }
+
+nlohmann::json checkpoint_metadata(const Learner& learner, uint64_t seed) {
+  nlohmann::json j;
+  j["learner"] = learner.plugin().name;
+  j["learner_version"] = learner.plugin().version;
+  j["observation_dim"] = learner.observation_dim();
+  j["action_dim"] = learner.action_dim();
+  j["seed"] = seed;
+  j["options"] = learner.options();
+  return j;
+}
+
+void write_checkpoint(const std::string& path, const Learner& learner, const nlohmann::json& meta) {
+  write_checkpoint_bytes(path, meta, learner.save());
+}
+
+std::unique_ptr<Learner> load_learner(const std::string& path, const PluginHost& host, nlohmann::json* meta_out) {
+  std::string bytes;
+  const nlohmann::json meta = read_checkpoint(path, &bytes);
+  for (const char* key : {"learner", "observation_dim", "action_dim"})
+    if (!meta.contains(key)) throw InputError("checkpoint " + path + ": not a learner's (metadata lacks '" + key + "')");
+  auto plugin = host.get(meta["learner"].get<std::string>(), DT_KIND_LEARNER);
+  auto learner = std::make_unique<Learner>(plugin, meta["observation_dim"].get<std::size_t>(),
+                                           meta["action_dim"].get<std::size_t>(), meta["seed"].get<uint64_t>(),
+                                           meta["options"].get<LearnerOptions>());
+  try {
+    learner->load(bytes);
+  } catch (const PluginError& e) {
+    throw InputError("checkpoint " + path + ": " + e.what());
+  }
+  if (meta_out) *meta_out = meta;
+  return learner;
+}
+
+}  // namespace dt

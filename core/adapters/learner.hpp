@@ -1,0 +1,63 @@
+// The C++ adapter over a learner plugin's vtable, and a learner's checkpoints (the envelope is
+// checkpoint.hpp's).
+#pragma once
+
+#include <dextrack/dt_learner.h>
+
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/data/checkpoint.hpp"
+#include "core/host/plugin_host.hpp"
+
+namespace dt {
+
+using LearnerOptions = std::map<std::string, std::string>;
+
+// Caller-owned rollout buffers, rows = steps x envs (row = t * envs + n).
+struct RolloutBatch {
+  std::size_t steps = 0, envs = 0;
+  const double *observations = nullptr, *actions = nullptr, *log_probs = nullptr, *values = nullptr,
+               *rewards = nullptr, *last_values = nullptr, *expert_actions = nullptr, *expert_mask = nullptr;
+  const uint8_t* dones = nullptr;
+};
+
+class Learner {
+ public:
+  Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim, uint64_t seed,
+          const LearnerOptions& options);
+  ~Learner();
+  Learner(const Learner&) = delete;
+  Learner& operator=(const Learner&) = delete;
+
+  std::size_t observation_dim() const { return observation_dim_; }
+  std::size_t action_dim() const { return action_dim_; }
+  const Plugin& plugin() const { return *plugin_; }
+  const LearnerOptions& options() const { return options_; }
+
+  // Null outputs are not computed.
+  void act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means = nullptr,
+           double* log_probs = nullptr, double* values = nullptr);
+  dt_learner_stats update(const RolloutBatch& batch);
+  std::string save() const;
+  void load(const std::string& bytes);
+
+ private:
+  void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }
+
+  std::shared_ptr<const Plugin> plugin_;
+  dt_learner_vtable vt_{};
+  dt_learner* handle_ = nullptr;
+  std::size_t observation_dim_, action_dim_;
+  LearnerOptions options_;
+};
+
+// The metadata every checkpoint carries (`meta` may add more: the training loop's state).
+nlohmann::json checkpoint_metadata(const Learner& learner, uint64_t seed);
+void write_checkpoint(const std::string& path, const Learner& learner, const nlohmann::json& meta);
+// A learner as the checkpoint describes it, loaded with its state.
+std::unique_ptr<Learner> load_learner(const std::string& path, const PluginHost& host, nlohmann::json* meta = nullptr);
+
+}  // namespace dt

@@ -1,0 +1,41 @@
+#include "core/common/progress.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace dt {
+
+Progress::Progress(std::string label, long total, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total > 0 ? total : 1), tty_(isatty(2) != 0),
+      start_(std::chrono::steady_clock::now()), last_print_(start_) {}
+
+void Progress::update(long done) {
+  const auto now = std::chrono::steady_clock::now();
+  // A terminal is redrawn 10 times a second; a log gets a line per 10 %, at most every 2 s.
+  const int decile = static_cast<int>(10 * done / total_);
+  if (tty_ ? now - last_print_ < std::chrono::milliseconds(100)
+           : decile == last_decile_ || now - last_print_ < std::chrono::seconds(2))
+    return;
+  last_print_ = now;
+  last_decile_ = decile;
+  print(done, false);
+}
+
+void Progress::finish() { print(total_, true); }
+
+void Progress::print(long done, bool final_line) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+  const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0.0;
+  const int width = 30;
+  const int filled = static_cast<int>(width * done / total_);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(width, '.');
+  std::fprintf(stderr, "%s%s [%s] %3d%%  %ld/%ld %s  %.*f %s/s  ETA %.1fs%s%s%s", tty_ ? "\r" : "", label_.c_str(),
+               bar.c_str(), static_cast<int>(100 * done / total_), done, total_, unit_.c_str(), rate < 10 ? 2 : 0, rate,
+               unit_.c_str(), eta, note_.empty() ? "" : "  ", note_.c_str(), (final_line || !tty_) ? "\n" : "\x1b[K");
+  std::fflush(stderr);
+}
+
+}  // namespace dt

@@ -1,0 +1,235 @@
+#include "core/data/reference.hpp"
+
+#include <dextrack/dt_scene.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/common/error.hpp"
+#include "core/common/log.hpp"
+#include "core/data/hdf5_reader.hpp"
+#include "core/data/hdf5_writer.hpp"
+
+namespace dt {
+namespace {
+
+using namespace hdf5;
+
+constexpr const char* kSchema = "dextrack.references";
+constexpr int kSchemaVersion = 1;
+
+
+}  // namespace
+
+Pose Reference::object_pose(std::size_t t) const {
+  const double* p = object_pos.data() + 3 * t;
+  const double* q = object_quat.data() + 4 * t;
+  return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
+}
+
+const ObjectModel& ReferenceSet::object(const std::string& id) const {
+  const auto it = objects.find(id);
+  if (it == objects.end()) throw InputError("no object '" + id + "' in the reference set");
+  return it->second;
+}
+
+std::vector<const Reference*> ReferenceSet::split(const std::string& name) const {
+  std::vector<const Reference*> out;
+  for (const Reference& r : sequences)
+    if (r.split == name) out.push_back(&r);
+  return out;
+}
+
+const Reference* ReferenceSet::find(const std::string& name) const {
+  for (const Reference& r : sequences)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+std::vector<std::string> ReferenceSet::split_names() const {
+  std::vector<std::string> out;
+  for (const Reference& r : sequences)
+    if (std::find(out.begin(), out.end(), r.split) == out.end()) out.push_back(r.split);
+  return out;
+}
+
+void write_references(const std::string& path, const ReferenceSet& set) {
+  quiet();
+  for (const Reference& r : set.sequences) {
+    const std::size_t T = r.frames();
+    auto check = [&](const char* field, std::size_t size, std::size_t width) {
+      if (size != T * width)
+        throw Error(path + ": sequence '" + r.name + "': " + field + " has " + std::to_string(size / width) +
+                    " frames, hand_qpos " + std::to_string(T));
+    };
+    if (set.hand == kHumanHand && r.mano.size() != T * 63)
+      throw Error(path + ": sequence '" + r.name + "': human references need mano_keypoints (T x 21 x 3)");
+    if (r.dofs != set.dof_names.size() || r.hand_qpos.size() != T * r.dofs)
+      throw Error(path + ": sequence '" + r.name + "': hand_qpos does not match the " +
+                  std::to_string(set.dof_names.size()) + " DoF names");
+    check("object_pos", r.object_pos.size(), 3);
+    check("object_quat", r.object_quat.size(), 4);
+    if (!r.mano.empty()) check("mano_keypoints", r.mano.size(), 63);
+    if (!r.contacts.empty()) check("contacts", r.contacts.size(), 1);
+  }
+  write_atomically(path, [&](hid_t file) {
+    write_attr(file, "schema", std::string(kSchema));
+    write_attr(file, "version", static_cast<double>(kSchemaVersion));
+    write_attr(file, "hand", set.hand);
+    if (set.hand != kHumanHand) write_attr(file, "dof_names", set.dof_names);  // human references have none
+    Handle objects = create_group(file, "objects");
+    for (const auto& [id, o] : set.objects) {
+      Handle g = create_group(objects.get(), id);
+      write_attr(g.get(), "category", o.category);
+      write_attr(g.get(), "density", o.density);
+      write_attr(g.get(), "friction", o.friction);
+      std::vector<double> parts;
+      for (const ObjectPart& p : o.parts) {
+        const Eigen::Quaterniond& q = p.pose.rotation;
+        parts.insert(parts.end(), {static_cast<double>(p.type), p.size[0], p.size[1], p.size[2], p.pose.position[0],
+                                   p.pose.position[1], p.pose.position[2], q.w(), q.x(), q.y(), q.z()});
+      }
+      write_dataset(g.get(), "parts", parts, {o.parts.size(), 11});
+      if (!o.mesh_vertices.empty()) {
+        write_dataset(g.get(), "mesh_vertices", o.mesh_vertices, {o.mesh_vertices.size() / 3, 3});
+        write_dataset(g.get(), "mesh_faces", o.mesh_faces, {o.mesh_faces.size() / 3, 3});
+      }
+    }
+    Handle sequences = create_group(file, "sequences");
+    for (const Reference& r : set.sequences) {
+      Handle g = create_group(sequences.get(), r.name);
+      write_attr(g.get(), "object_id", r.object_id);
+      write_attr(g.get(), "motion", r.motion);
+      write_attr(g.get(), "split", r.split);
+      write_attr(g.get(), "fps", r.fps);
+      const hsize_t T = r.frames();
+      if (r.dofs > 0) write_dataset(g.get(), "hand_qpos", r.hand_qpos, {T, r.dofs});
+      write_dataset(g.get(), "object_pos", r.object_pos, {T, 3});
+      write_dataset(g.get(), "object_quat", r.object_quat, {T, 4});
+      if (!r.mano.empty()) write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3});
+      if (!r.contacts.empty()) write_dataset(g.get(), "contacts", r.contacts, {T});
+    }
+  });
+}
+
+ReferenceSet read_references(const std::string& path, const ReadOptions& options) {
+  quiet();
+  const Reader rd(path);
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such reference file");
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw InputError(path + ": not an HDF5 file");
+  const std::string schema = rd.attr_string(file.get(), "schema", "/");
+  if (schema != kSchema) rd.fail("/", "schema is '" + schema + "', expected '" + kSchema + "'");
+  const double version = rd.attr_double(file.get(), "version", "/");
+  if (version != kSchemaVersion)
+    rd.fail("/", "schema version " + std::to_string(version) + ", this reader knows version " +
+                     std::to_string(kSchemaVersion));
+  ReferenceSet set;
+  set.hand = rd.attr_string(file.get(), "hand", "/");
+  if (!options.expected_hand.empty() && set.hand != options.expected_hand)
+    rd.fail("/", "references are for hand '" + set.hand + "', the experiment uses '" + options.expected_hand + "'");
+  const bool human = set.hand == kHumanHand;  // human references: keypoints instead of joints
+  if (!human || rd.has_attr(file.get(), "dof_names")) set.dof_names = rd.attr_strings(file.get(), "dof_names", "/");
+  const std::size_t dofs = set.dof_names.size();
+  if (options.limits && options.limits->lower.size() != dofs)
+    rd.fail("/", "dof_names has " + std::to_string(dofs) + " entries, the hand has " +
+                     std::to_string(options.limits->lower.size()) + " DoF");
+
+  if (H5Lexists(file.get(), "objects", H5P_DEFAULT) <= 0) rd.fail("/", "missing group 'objects'");
+  Handle objects(H5Gopen2(file.get(), "objects", H5P_DEFAULT), H5Gclose);
+  for (const std::string& id : rd.children(objects.get())) {
+    const std::string where = "object '" + id + "'";
+    Handle g(H5Gopen2(objects.get(), id.c_str(), H5P_DEFAULT), H5Gclose);
+    ObjectModel o;
+    o.id = id;
+    o.category = rd.attr_string(g.get(), "category", where);
+    o.density = rd.attr_double(g.get(), "density", where);
+    o.friction = rd.attr_double(g.get(), "friction", where);
+    if (!(o.density > 0)) rd.fail(where, "density must be positive");
+    hsize_t rows = 0;
+    const std::vector<double> parts = rd.dataset(g.get(), "parts", {11}, rows, where);
+    for (hsize_t i = 0; i < rows; ++i) {
+      const double* p = parts.data() + 11 * i;
+      ObjectPart part;
+      part.type = static_cast<int>(p[0]);
+      if (part.type < DT_GEOM_SPHERE || part.type > DT_GEOM_CYLINDER)
+        rd.fail(where, "parts row " + std::to_string(i) + ": unknown primitive type " + std::to_string(p[0]));
+      part.size = Eigen::Vector3d(p[1], p[2], p[3]);
+      part.pose.position = Eigen::Vector3d(p[4], p[5], p[6]);
+      part.pose.rotation = Eigen::Quaterniond(p[7], p[8], p[9], p[10]).normalized();
+      o.parts.push_back(part);
+    }
+    hsize_t nv = 0, nf = 0;
+    o.mesh_vertices = rd.dataset(g.get(), "mesh_vertices", {3}, nv, where, false);
+    const std::vector<double> faces = rd.dataset(g.get(), "mesh_faces", {3}, nf, where, !o.mesh_vertices.empty());
+    for (double f : faces) {
+      if (f < 0 || f >= static_cast<double>(nv)) rd.fail(where, "mesh_faces: index out of range");
+      o.mesh_faces.push_back(static_cast<int>(f));
+    }
+    if (o.parts.empty() && o.mesh_vertices.empty()) rd.fail(where, "has neither parts nor a mesh");
+    set.objects[id] = std::move(o);
+  }
+
+  if (H5Lexists(file.get(), "sequences", H5P_DEFAULT) <= 0) rd.fail("/", "missing group 'sequences'");
+  Handle sequences(H5Gopen2(file.get(), "sequences", H5P_DEFAULT), H5Gclose);
+  for (const std::string& name : rd.children(sequences.get())) {
+    const std::string where = "sequence '" + name + "'";
+    Handle g(H5Gopen2(sequences.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    Reference r;
+    r.name = name;
+    r.dofs = dofs;
+    r.object_id = rd.attr_string(g.get(), "object_id", where);
+    if (!set.objects.count(r.object_id)) rd.fail(where, "object_id '" + r.object_id + "' is not in /objects");
+    r.motion = rd.has_attr(g.get(), "motion") ? rd.attr_string(g.get(), "motion", where) : "";
+    r.split = rd.has_attr(g.get(), "split") ? rd.attr_string(g.get(), "split", where) : "all";
+    r.fps = rd.attr_double(g.get(), "fps", where);
+    if (std::abs(r.fps - options.fps) > 1e-9)
+      rd.fail(where, "fps is " + std::to_string(r.fps) + ", the experiment runs at " + std::to_string(options.fps) +
+                         " (resample the references)");
+    hsize_t T = 0, t2 = 0, t3 = 0, t4 = 0;
+    if (!human) r.hand_qpos = rd.dataset(g.get(), "hand_qpos", {dofs}, T, where);
+    r.object_pos = rd.dataset(g.get(), "object_pos", {3}, t2, where);
+    r.object_quat = rd.dataset(g.get(), "object_quat", {4}, t3, where);
+    r.mano = rd.dataset(g.get(), "mano_keypoints", {21, 3}, t4, where, human);
+    if (human) T = t4;
+    if (T < 2) rd.fail(where, "needs at least 2 frames");
+    hsize_t t5 = 0;
+    r.contacts = rd.dataset(g.get(), "contacts", {}, t5, where, false);
+    if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T) || (!r.contacts.empty() && t5 != T))
+      rd.fail(where, "datasets disagree on the number of frames (hand_qpos has " + std::to_string(T) + ")");
+    for (hsize_t t = 0; t < T; ++t) {
+      double* q = r.object_quat.data() + 4 * t;
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      if (std::abs(norm - 1.0) > 1e-3)
+        rd.fail(where, "object_quat: frame " + std::to_string(t) + " is not a unit quaternion (norm " +
+                           std::to_string(norm) + ")");
+      for (int k = 0; k < 4; ++k) q[k] /= norm;
+    }
+    if (options.limits) {
+      // Policy: values outside the hand's limits are clamped, with one warning per sequence.
+      std::size_t clamped = 0;
+      std::string first;
+      for (hsize_t t = 0; t < T; ++t)
+        for (std::size_t d = 0; d < dofs; ++d) {
+          double& v = r.hand_qpos[t * dofs + d];
+          const double c = std::clamp(v, options.limits->lower[d], options.limits->upper[d]);
+          if (c != v && clamped++ == 0)
+            first = "frame " + std::to_string(t) + " " + set.dof_names[d] + " = " + std::to_string(v);
+          v = c;
+        }
+      if (clamped > 0)
+        log::write(log::Level::warning, "references",
+                   path + ": " + where + ": hand_qpos: clamped " + std::to_string(clamped) +
+                       " value(s) into the joint limits (first: " + first + ")");
+    }
+    set.sequences.push_back(std::move(r));
+  }
+  return set;
+}
+
+}  // namespace dt

@@ -1,0 +1,276 @@
+#include "core/env/tracking_env.hpp"
+
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <chrono>
+
+#include "core/common/error.hpp"
+#include "core/data/object_features.hpp"
+#include "core/scene/scene_builder.hpp"
+
+namespace dt {
+
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 6 * dofs + 13 * fingertips + 29; }
+
+std::size_t observation_dim(const Experiment& e) {
+  const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size());
+  return e.config.env.object_features ? base + read_object_features(features_path(e.config)).latent_dim : base;
+}
+
+struct TrackingEnv::Slot {
+  std::unique_ptr<World> world;
+  std::string object_id;
+  const Reference* reference = nullptr;
+  const double* baseline = nullptr;  // frames x dofs
+  const double* feature = nullptr;   // the object's geometry feature (env.object_features)
+  std::size_t t = 0, start = 0;  // the current and the first frame of the episode
+  bool done = true;
+  std::vector<double> cum, target, previous_action, reset_qpos;
+  WorldState state{0, 0};
+  std::vector<Eigen::Vector3d> tips, previous_tips;
+  std::vector<Eigen::Quaterniond> tip_rotations, previous_tip_rotations;
+  Eigen::Vector3d palm = Eigen::Vector3d::Zero();
+  MetricsAccumulator metrics;
+  double episode_reward = 0;
+  std::vector<double> recorded_object, recorded_qpos, recorded_contacts;
+  bool object_observed = false;  // observe_object(): the observation's object comes from outside
+  double observed_pose[7] = {0, 0, 0, 1, 0, 0, 0}, observed_velocity[6] = {0, 0, 0, 0, 0, 0};
+  std::chrono::steady_clock::duration physics_time{}, step_time{};
+};
+
+TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& references, std::size_t worlds)
+    : experiment_(experiment),
+      references_(references),
+      config_(experiment.config.env),
+      dofs_(experiment.scene.dof_count()),
+      obs_dim_(observation_size(dofs_, experiment.hand.fingertips.size())),
+      control_dt_(experiment.scene.timestep_s * experiment.scene.substeps),
+      substeps_(experiment.scene.substeps),
+      action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()),
+      points_(experiment.scene, experiment.hand),
+      control_step_(action_rule_, points_, config_.reward, substeps_) {
+  const Scene& scene = experiment.scene;
+  if (config_.object_features) {
+    const std::string path = features_path(experiment.config);
+    for (auto& [id, v] : read_object_features(path).by_object) features_[id] = std::move(v);
+    feature_dim_ = features_.empty() ? 0 : features_.begin()->second.size();
+    obs_dim_ += feature_dim_;
+    for (const auto& [id, object] : references.objects)
+      if (!features_.count(id))
+        throw InputError(path + ": no feature for object '" + id + "' of " + experiment.config.references.path +
+                         " (run `dextrack features` on these references)");
+  }
+  slots_.resize(worlds > 0 ? worlds : config_.worlds);
+  for (Slot& s : slots_) {
+    s.cum.assign(dofs_, 0.0);
+    s.target.assign(dofs_, 0.0);
+    s.previous_action.assign(dofs_, 0.0);
+    s.reset_qpos.assign(dofs_, 0.0);
+    s.state = WorldState(dofs_, scene.bodies.size());
+    s.tips.assign(points_.fingertips(), Eigen::Vector3d::Zero());
+    s.previous_tips = s.tips;
+    s.tip_rotations.assign(points_.fingertips(), Eigen::Quaterniond::Identity());
+    s.previous_tip_rotations = s.tip_rotations;
+  }
+  observations_.assign(slots_.size() * obs_dim_, 0.0);
+  rewards_.assign(slots_.size(), 0.0);
+  arena_ = std::make_unique<oneapi::tbb::task_arena>(static_cast<int>(std::max(1u, config_.threads)));
+}
+
+TrackingEnv::~TrackingEnv() = default;
+
+std::size_t TrackingEnv::worlds() const { return slots_.size(); }
+bool TrackingEnv::done(std::size_t world) const { return slots_[world].done; }
+bool TrackingEnv::active(std::size_t world) const { return slots_[world].reference != nullptr; }
+const Reference* TrackingEnv::reference(std::size_t world) const { return slots_[world].reference; }
+std::size_t TrackingEnv::frame(std::size_t world) const { return slots_[world].t; }
+double TrackingEnv::episode_reward(std::size_t world) const { return slots_[world].episode_reward; }
+const WorldState& TrackingEnv::state(std::size_t world) const { return slots_[world].state; }
+const double* TrackingEnv::cumulative_residual(std::size_t world) const { return slots_[world].cum.data(); }
+const double* TrackingEnv::baseline(std::size_t world) const { return slots_[world].baseline; }
+const double* TrackingEnv::targets(std::size_t world) const { return slots_[world].target.data(); }
+
+TrackingEnv::Timing TrackingEnv::timing() const {
+  Timing t;
+  for (const Slot& s : slots_) {
+    t.physics_s += std::chrono::duration<double>(s.physics_time).count();
+    t.step_s += std::chrono::duration<double>(s.step_time).count();
+  }
+  return t;
+}
+
+const std::vector<double>& TrackingEnv::recorded_object(std::size_t world) const { return slots_[world].recorded_object; }
+const std::vector<double>& TrackingEnv::recorded_qpos(std::size_t world) const { return slots_[world].recorded_qpos; }
+const std::vector<double>& TrackingEnv::recorded_contacts(std::size_t world) const { return slots_[world].recorded_contacts; }
+
+std::shared_ptr<PhysicsModel> TrackingEnv::model_for(const std::string& object_id) {
+  auto it = models_.find(object_id);
+  if (it != models_.end()) return it->second;
+  const ObjectModel& object = references_.object(object_id);
+  const Scene scene = build_scene(experiment_.hand, experiment_.config.scene, object, Pose{});
+  auto model = PhysicsModel::compile(experiment_.physics, scene);
+  models_[object_id] = model;
+  return model;
+}
+
+void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, const double* baseline) {
+  Slot& s = slots_.at(i);
+  if (ref.dofs != dofs_) throw Error("reference '" + ref.name + "' has " + std::to_string(ref.dofs) + " DoF, the hand " + std::to_string(dofs_));
+  if (frame + 1 >= ref.frames()) throw Error("reference '" + ref.name + "': cannot start at its last frame");
+  if (!s.world || s.object_id != ref.object_id) {
+    s.world.reset();
+    s.world = model_for(ref.object_id)->create_world();
+    s.object_id = ref.object_id;
+  }
+  if (feature_dim_ > 0) s.feature = features_.at(ref.object_id).data();
+  s.reference = &ref;
+  s.baseline = baseline ? baseline : ref.hand_qpos.data();
+  s.t = frame;
+  s.start = frame;
+  s.done = false;
+  s.episode_reward = 0;
+  s.object_observed = false;
+  s.metrics = MetricsAccumulator::for_table(experiment_.config.scene.table.enabled, experiment_.config.scene.table.height);
+  std::fill(s.cum.begin(), s.cum.end(), 0.0);
+  std::fill(s.previous_action.begin(), s.previous_action.end(), 0.0);
+  std::copy(ref.qpos(frame), ref.qpos(frame) + dofs_, s.reset_qpos.begin());
+  double object[7];
+  pose_to7(ref.object_pose(frame), object);
+  s.world->reset(s.reset_qpos, object);
+  s.recorded_object.clear();
+  s.recorded_qpos.clear();
+  s.recorded_contacts.clear();
+  if (recording_) {
+    s.recorded_object.reserve(7 * ref.frames());
+    s.recorded_qpos.reserve(dofs_ * ref.frames());
+    s.recorded_contacts.reserve(ref.frames());
+  }
+  s.world->read(s.state, false);
+  update_tips(s, true);
+  observe(s, observations_.data() + i * obs_dim_);
+  rewards_[i] = 0;
+}
+
+void TrackingEnv::update_tips(Slot& s, bool first) {
+  std::swap(s.previous_tips, s.tips);
+  std::swap(s.previous_tip_rotations, s.tip_rotations);
+  points_.compute(s.state, s.tips.data(), s.tip_rotations.data(), s.palm);
+  if (first) {
+    s.previous_tips = s.tips;
+    s.previous_tip_rotations = s.tip_rotations;
+  }
+}
+
+void TrackingEnv::step(const double* actions) {
+  arena_->execute([&] {
+    oneapi::tbb::parallel_for(std::size_t{0}, slots_.size(), [&](std::size_t i) {
+      Slot& s = slots_[i];
+      if (s.done || s.reference == nullptr) {
+        rewards_[i] = 0;
+        return;
+      }
+      step_world(s, actions + i * dofs_);
+    });
+  });
+}
+
+void TrackingEnv::step_world(Slot& s, const double* action) {
+  const auto started = std::chrono::steady_clock::now();
+  const Reference& ref = *s.reference;
+  const std::size_t next = s.t + 1;
+  std::copy(action, action + dofs_, s.previous_action.begin());
+  std::swap(s.previous_tips, s.tips);  // the tips' velocities in the observation
+  std::swap(s.previous_tip_rotations, s.tip_rotations);
+  const RewardTerms r = control_step_(*s.world, {s.state, s.cum.data(), s.target.data(), s.tips.data(), s.tip_rotations.data(), s.palm},
+                                      ref, next, s.baseline + next * dofs_, action, recording_, &s.physics_time);
+  const Pose object = pose_from7(s.state.object_pose);
+  const Pose object_ref = ref.object_pose(next);
+  const double reward = r.total();
+  s.episode_reward += reward;
+  s.metrics.add(object, object_ref, s.state.hand_qpos.data(), ref.qpos(next), dofs_);
+  if (recording_) {
+    s.recorded_object.insert(s.recorded_object.end(), s.state.object_pose, s.state.object_pose + 7);
+    s.recorded_qpos.insert(s.recorded_qpos.end(), s.state.hand_qpos.begin(), s.state.hand_qpos.end());
+    const std::size_t held = std::min(s.state.contact_count, s.state.contacts.size());
+    int touching = 0;
+    for (std::size_t c = 0; c < held; ++c) touching += s.state.contacts[c].other_body == experiment_.scene.object_body;
+    s.recorded_contacts.push_back(touching);
+  }
+  s.t = next;
+  s.done = episode_over(config_, next, ref.frames(), s.metrics, r);
+  const std::size_t i = static_cast<std::size_t>(&s - slots_.data());
+  observe(s, observations_.data() + i * obs_dim_);
+  rewards_[i] = reward;
+  s.step_time += std::chrono::steady_clock::now() - started;
+}
+
+void TrackingEnv::observe(Slot& s, double* o) const {
+  const Reference& ref = *s.reference;
+  const WorldState& st = s.state;
+  const std::size_t next = std::min(s.t + 1, ref.frames() - 1);
+  const double* ref_next = ref.qpos(next);
+  const double inv_dt = 1.0 / control_dt_;
+  auto put = [&](double v) { *o++ = v; };
+  auto put3 = [&](const Eigen::Vector3d& v) {
+    put(v.x());
+    put(v.y());
+    put(v.z());
+  };
+  auto put4 = [&](const Eigen::Quaterniond& q) {
+    put(q.w());
+    put(q.x());
+    put(q.y());
+    put(q.z());
+  };
+  for (std::size_t d = 0; d < dofs_; ++d) put(st.hand_qpos[d]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(0.2 * st.hand_qvel[d]);
+  for (std::size_t k = 0; k < s.tips.size(); ++k) {
+    put3(s.tips[k]);
+    put4(s.tip_rotations[k]);
+    put3((s.tips[k] - s.previous_tips[k]) * inv_dt);
+    put3(2.0 * inv_dt * (s.tip_rotations[k] * s.previous_tip_rotations[k].conjugate()).vec());
+  }
+  put3(s.palm);
+  for (int k = 3; k < 6; ++k) put(st.hand_qpos[static_cast<std::size_t>(k)]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(s.previous_action[d]);
+  const double* object_pose = s.object_observed ? s.observed_pose : st.object_pose;
+  const double* object_velocity = s.object_observed ? s.observed_velocity : st.object_velocity;
+  const Pose object = pose_from7(object_pose);
+  put3(object.position);
+  put4(object.rotation);
+  put3(Eigen::Vector3d(object_velocity[0], object_velocity[1], object_velocity[2]));
+  put3(0.2 * Eigen::Vector3d(object_velocity[3], object_velocity[4], object_velocity[5]));
+  put3(ref.object_pose(next).position - object.position);
+  put3(Eigen::Vector3d(ref_next[0] - st.hand_qpos[0], ref_next[1] - st.hand_qpos[1], ref_next[2] - st.hand_qpos[2]));
+  put4(quat_from_wrist_euler(ref_next[3], ref_next[4], ref_next[5]) *
+       quat_from_wrist_euler(st.hand_qpos[3], st.hand_qpos[4], st.hand_qpos[5]).conjugate());
+  for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d] - st.hand_qpos[d]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d]);
+  for (std::size_t d = 0; d < dofs_; ++d) put(s.cum[d]);
+  for (std::size_t k = 0; k < feature_dim_; ++k) put(s.feature[k]);
+}
+
+void TrackingEnv::observe_object(std::size_t world, const double* pose7, const double* velocity6) {
+  Slot& s = slots_.at(world);
+  s.object_observed = true;
+  std::copy(pose7, pose7 + 7, s.observed_pose);
+  std::copy(velocity6, velocity6 + 6, s.observed_velocity);
+  if (s.reference) observe(s, observations_.data() + world * obs_dim_);
+}
+
+SequenceMetrics TrackingEnv::metrics(std::size_t world) const {
+  const Slot& s = slots_.at(world);
+  // A finished episode is scored over its whole reference: frames it never reached count as failed.
+  const std::size_t reference_frames = s.reference && s.done ? s.reference->frames() - 1 - s.start : 0;
+  SequenceMetrics m = s.metrics.finish(default_thresholds(), reference_frames);
+  if (s.reference) {
+    m.name = s.reference->name;
+    m.split = s.reference->split;
+    m.object = s.reference->object_id;
+    m.motion = s.reference->motion;
+  }
+  return m;
+}
+
+}  // namespace dt

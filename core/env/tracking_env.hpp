@@ -1,0 +1,128 @@
+// The batched tracking environment: B worlds, each tracking one reference, stepped in parallel
+// with oneTBB. Per control step and world: the cumulative residual action on the baseline
+// (residual_action.hpp), the physics substeps, the tracking reward (reward.hpp), the termination
+// rules, the metrics' frame errors (metrics.hpp) and the next observation. Nothing in step()
+// allocates.
+//
+// Observation of one world (D = hand DoF, F = fingertips; 213 values for Allegro, D = 22, F = 4),
+// in this order:
+//   hand qpos                        D
+//   0.2 * hand qvel                  D
+//   fingertip states                 13 F  (per tip: position 3, quaternion 4, linear velocity 3,
+//                                           angular velocity 3; velocities by finite differences)
+//   palm centre position             3
+//   palm Euler angles (the wrist's)  3
+//   previous action                  D
+//   object position                  3
+//   object quaternion                4
+//   object linear velocity           3
+//   0.2 * object angular velocity    3
+//   goal - object position           3     (reference object position at t+1)
+//   delta target wrist position      3     (reference wrist at t+1 - wrist)
+//   delta target wrist rotation      4     (quaternion q_ref * q^-1)
+//   delta qpos                       D     (reference qpos at t+1 - qpos)
+//   next reference qpos              D
+//   cumulative residual              D
+//   object feature                   0, or the encoder's latent (256) with env.object_features
+#pragma once
+
+#include <oneapi/tbb/task_arena.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/adapters/physics.hpp"
+#include "core/data/reference.hpp"
+#include "core/env/control_step.hpp"
+#include "core/env/hand_points.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/task/metrics.hpp"
+#include "core/task/residual_action.hpp"
+#include "core/task/reward.hpp"
+
+
+namespace dt {
+
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips);
+// The environment's observation size for an experiment, without building one (with
+// env.object_features, the latent size of the object features file).
+std::size_t observation_dim(const Experiment& experiment);
+
+class TrackingEnv {
+ public:
+  // worlds = 0: env.worlds of the config.
+  TrackingEnv(const Experiment& experiment, const ReferenceSet& references, std::size_t worlds = 0);
+  ~TrackingEnv();
+  TrackingEnv(const TrackingEnv&) = delete;
+  TrackingEnv& operator=(const TrackingEnv&) = delete;
+
+  std::size_t worlds() const;
+  std::size_t dofs() const { return dofs_; }
+  std::size_t observation_dim() const { return obs_dim_; }
+
+  // Puts world i at frame `frame` of `reference` with a zero residual. The baseline (frames x
+  // dofs) defaults to the reference's own hand trajectory. Allocates only when the world changes
+  // object (a new physics world of that object's model).
+  void reset(std::size_t world, const Reference& reference, std::size_t frame = 0, const double* baseline = nullptr);
+  // One control step of every world that is not done; actions: worlds x dofs in [-1, 1].
+  void step(const double* actions);
+
+  const double* observations() const { return observations_.data(); }
+  const double* rewards() const { return rewards_.data(); }
+  bool done(std::size_t world) const;
+  bool active(std::size_t world) const;
+  const Reference* reference(std::size_t world) const;
+  std::size_t frame(std::size_t world) const;
+  double episode_reward(std::size_t world) const;
+  SequenceMetrics metrics(std::size_t world) const;  // of the episode so far
+  const WorldState& state(std::size_t world) const;
+  // The residual action's state: what an expert label is computed against.
+  const ResidualAction& action_rule() const { return action_rule_; }
+  const double* cumulative_residual(std::size_t world) const;
+  const double* baseline(std::size_t world) const;  // frames x dofs
+  const double* targets(std::size_t world) const;   // the PD targets of the last step
+  // Deployment: world i's observation shows this object state (a perception estimate: pose 7,
+  // velocity 6) instead of its simulated object's, until reset. Rewrites the current observation.
+  void observe_object(std::size_t world, const double* pose7, const double* velocity6);
+
+  // CPU seconds spent in every world's physics and in the whole of its steps, since construction.
+  struct Timing {
+    double physics_s = 0, step_s = 0;
+  };
+  Timing timing() const;
+
+  // Keep every frame's object pose (7) and hand qpos (dofs) of each episode, for sim-to-sim
+  // comparisons. Buffers are reserved at reset, so recording does not allocate in step().
+  void set_recording(bool on) { recording_ = on; }
+  const std::vector<double>& recorded_object(std::size_t world) const;
+  const std::vector<double>& recorded_qpos(std::size_t world) const;
+  const std::vector<double>& recorded_contacts(std::size_t world) const;  // hand-object contacts per frame
+
+ private:
+  struct Slot;
+  void step_world(Slot& s, const double* action);
+  void observe(Slot& s, double* out) const;
+  void update_tips(Slot& s, bool first);
+  std::shared_ptr<PhysicsModel> model_for(const std::string& object_id);
+
+  const Experiment& experiment_;
+  const ReferenceSet& references_;
+  EnvConfig config_;
+  std::size_t dofs_, obs_dim_;
+  double control_dt_;
+  unsigned substeps_;
+  ResidualAction action_rule_;
+  HandPoints points_;
+  ControlStep control_step_;
+  std::map<std::string, std::shared_ptr<PhysicsModel>> models_;
+  std::vector<Slot> slots_;
+  std::vector<double> observations_, rewards_;
+  std::unique_ptr<oneapi::tbb::task_arena> arena_;
+  std::map<std::string, std::vector<double>> features_;  // by object id
+  std::size_t feature_dim_ = 0;
+  bool recording_ = false;
+};
+
+}  // namespace dt

@@ -1,0 +1,333 @@
+#include "core/learning/train.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "core/common/atomic_file.hpp"
+#include "core/common/error.hpp"
+#include "core/common/log.hpp"
+#include "core/common/progress.hpp"
+#include "core/env/tracking_env.hpp"
+
+namespace dt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+const char* kCsvHeader =
+    "iteration,transitions,wall_s,transitions_per_s,env_s,learner_s,mean_reward,episodes,episode_reward,"
+    "episode_success,policy_loss,value_loss,imitation_loss,kl,learning_rate,sigma,val_success,val_T_err_cm";
+
+// Success rate (first threshold, %) and median T_err (m) of a validation.
+std::pair<double, double> validate(const Experiment& e, const ReferenceSet& refs,
+                                   const std::vector<const Reference*>& sequences, Learner& learner,
+                                   const Baselines* baselines) {
+  PolicyController controller(learner);
+  const EvalResult r = evaluate(e, refs, sequences, controller, false, false, baselines);
+  const SplitMetrics& all = r.splits.back();
+  return {all.success_rate.empty() ? 0.0 : all.success_rate[0], all.translation_error};
+}
+
+bool better(double success, double t_err, double best_success, double best_t_err) {
+  return success > best_success || (success == best_success && t_err < best_t_err);
+}
+
+std::vector<std::string> read_csv_rows(const std::string& path, unsigned up_to_iteration) {
+  std::vector<std::string> rows;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return rows;  // header
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const unsigned it = static_cast<unsigned>(std::stoul(line.substr(0, line.find(','))));
+    if (it <= up_to_iteration) rows.push_back(line);
+  }
+  return rows;
+}
+
+std::string csv_text(const std::vector<std::string>& rows) {
+  std::string out = std::string(kCsvHeader) + "\n";
+  for (const auto& r : rows) out += r + "\n";
+  return out;
+}
+
+}  // namespace
+
+std::unique_ptr<Learner> make_learner(const Experiment& e, std::size_t observation_dim, std::size_t dofs) {
+  require_learner(e);
+  try {
+    return std::make_unique<Learner>(e.learner, observation_dim, dofs, e.config.learner.seed, e.config.learner.options);
+  } catch (const PluginError& error) {
+    throw ConfigError(e.config.where("learner.options") + ": " + error.what());
+  }
+}
+
+std::vector<const Reference*> training_references(const Experiment& e, const ReferenceSet& refs) {
+  const TrainConfig& c = e.config.train;
+  std::vector<const Reference*> out;
+  for (const std::string& name : c.sequences) {
+    const Reference* r = refs.find(name);
+    if (!r) throw ConfigError(e.config.where("train.sequences") + ": no sequence '" + name + "' in " + e.config.references.path);
+    out.push_back(r);
+  }
+  if (out.empty()) out = refs.split(c.split);
+  if (out.empty()) throw ConfigError(e.config.where("train.split") + ": no sequence in split '" + c.split + "' of " + e.config.references.path);
+  if (c.mode == "tracker") out.resize(1);
+  return out;
+}
+
+std::vector<const Reference*> validation_references(const Experiment& e, const ReferenceSet& refs) {
+  const TrainConfig& c = e.config.train;
+  std::vector<const Reference*> out = refs.split(c.validation_split);
+  if (out.empty())
+    throw ConfigError(e.config.where("train.validation_split") + ": no sequence in split '" + c.validation_split + "'");
+  if (out.size() > c.validation_count) out.resize(c.validation_count);
+  return out;
+}
+
+TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const TrainRun& run) {
+  const TrainConfig& c = e.config.train;
+  if (run.references.empty()) throw Error("train: no references to train on");
+  std::filesystem::create_directories(run.run_dir);
+  const std::string last_path = run.run_dir + "/last.ckpt", best_path = run.run_dir + "/best.ckpt",
+                    csv_path = run.run_dir + "/train.csv";
+  TrackingEnv env(e, refs);
+  const std::size_t B = env.worlds(), D = env.dofs(), O = env.observation_dim(), H = c.horizon, rows = B * H;
+  const unsigned iterations = run.iterations ? run.iterations : c.iterations;
+
+  // The learner, fresh or resumed with the loop's counters.
+  std::unique_ptr<Learner> learner;
+  TrainResult result;
+  unsigned start = 0;
+  std::vector<std::string> csv_rows;
+  if (run.resume && std::filesystem::exists(last_path)) {
+    learner = load_policy(e, last_path, O, D);
+    const nlohmann::json meta = read_checkpoint(last_path);
+    start = meta.at("iteration").get<unsigned>();
+    result.transitions = meta.at("transitions").get<long>();
+    result.best_success = meta.at("best_success").get<double>();
+    result.best_translation_error = meta.at("best_T_err_m").get<double>();
+    csv_rows = read_csv_rows(csv_path, start);
+    log::write(log::Level::info, "train", "resuming " + run.run_dir + " at iteration " + std::to_string(start));
+  } else {
+    learner = make_learner(e, O, D);
+  }
+  auto meta_now = [&](unsigned iteration) {
+    nlohmann::json m = checkpoint_metadata(*learner, e.config.learner.seed);
+    m["iteration"] = iteration;
+    m["transitions"] = result.transitions;
+    m["best_success"] = result.best_success;
+    m["best_T_err_m"] = result.best_translation_error;
+    m["references"] = e.config.references.path;
+    m["mode"] = c.mode;
+    return m;
+  };
+
+  // Which references a demonstration supervises.
+  std::map<const Reference*, const Demonstration*> supervised;
+  if (run.demonstrations) {
+    for (const Reference* r : run.references) {
+      auto it = run.demonstrations->by_reference.find(r->name);
+      if (it != run.demonstrations->by_reference.end() && it->second.episode_reward >= c.demonstration_threshold &&
+          it->second.dofs == D)
+        supervised[r] = &it->second;
+    }
+  }
+  result.supervised_references = supervised.size();
+
+  std::mt19937_64 rng(e.config.learner.seed * 1000003ull + start);
+  // A demonstrated reference starts at frame 0, as its demonstration did: the labels are relative
+  // to the cumulative residual, and a mid-reference start (residual 0, the demonstration's not)
+  // would label a jump back onto the demonstration's accumulated targets, clamped at +-1.
+  auto reset_world = [&](std::size_t w) {
+    const Reference& r = *run.references[std::uniform_int_distribution<std::size_t>(0, run.references.size() - 1)(rng)];
+    const bool random_start = c.random_start && !supervised.count(&r);
+    const std::size_t frame =
+        random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng) : std::size_t{0};
+    const double* baseline = nullptr;
+    if (run.baselines) {
+      const auto it = run.baselines->find(r.name);
+      if (it != run.baselines->end()) baseline = it->second.data();
+    }
+    env.reset(w, r, frame, baseline);
+  };
+  for (std::size_t w = 0; w < B; ++w) reset_world(w);
+
+  std::vector<double> obs(rows * O), act(rows * D), logp(rows), value(rows), reward(rows), last(B), expert(rows * D),
+      mask(rows), clamped(B * D), scratch(B * D);
+  std::vector<uint8_t> done(rows);
+  const bool with_experts = !supervised.empty();
+
+  // The untrained policy (a near-zero residual: replay) is the first candidate for best.ckpt, so
+  // training can only improve on it in validation.
+  if (start == 0 && !run.validation.empty()) {
+    std::tie(result.best_success, result.best_translation_error) = validate(e, refs, run.validation, *learner, run.baselines);
+    write_checkpoint(best_path, *learner, meta_now(0));
+  }
+  Progress progress(run.label, iterations, "it");
+  const auto started = Clock::now();
+  double env_s = 0, learner_s = 0;
+  for (unsigned it = start; it < iterations; ++it) {
+    const auto it_start = Clock::now();
+    double reward_sum = 0, episode_reward_sum = 0;
+    int episodes = 0, successes = 0;
+    for (std::size_t t = 0; t < H; ++t) {
+      const std::size_t row = t * B;
+      std::copy(env.observations(), env.observations() + B * O, obs.begin() + static_cast<long>(row * O));
+      auto t0 = Clock::now();
+      learner->act(&obs[row * O], B, false, &act[row * D], nullptr, &logp[row], &value[row]);
+      learner_s += seconds_since(t0);
+      for (std::size_t w = 0; w < B; ++w) {
+        double* label = &expert[(row + w) * D];
+        mask[row + w] = 0;
+        std::fill(label, label + D, 0.0);
+        if (!with_experts) continue;
+        auto s = supervised.find(env.reference(w));
+        const std::size_t f = env.frame(w);
+        if (s == supervised.end() || f >= s->second->frames()) continue;
+        // The paper's label: the residual that reproduces the demonstration's targets from here.
+        env.action_rule().expert_action(env.baseline(w) + (f + 1) * D, &s->second->targets[f * D],
+                                        env.cumulative_residual(w), label);
+        for (std::size_t d = 0; d < D; ++d) label[d] = std::clamp(label[d], -1.0, 1.0);
+        mask[row + w] = 1;
+      }
+      for (std::size_t i = 0; i < B * D; ++i) clamped[i] = std::clamp(act[row * D + i], -1.0, 1.0);
+      t0 = Clock::now();
+      env.step(clamped.data());
+      env_s += seconds_since(t0);
+      for (std::size_t w = 0; w < B; ++w) {
+        reward[row + w] = env.rewards()[w];
+        reward_sum += env.rewards()[w];
+        done[row + w] = env.done(w) ? 1 : 0;
+        if (!env.done(w)) continue;
+        ++episodes;
+        episode_reward_sum += env.episode_reward(w);
+        const SequenceMetrics m = env.metrics(w);
+        successes += !m.success.empty() && m.success[0];
+        reset_world(w);
+      }
+    }
+    auto t0 = Clock::now();
+    learner->act(env.observations(), B, false, scratch.data(), nullptr, nullptr, last.data());
+    RolloutBatch batch;
+    batch.steps = H;
+    batch.envs = B;
+    batch.observations = obs.data();
+    batch.actions = act.data();
+    batch.log_probs = logp.data();
+    batch.values = value.data();
+    batch.rewards = reward.data();
+    batch.dones = done.data();
+    batch.last_values = last.data();
+    if (with_experts) {
+      batch.expert_actions = expert.data();
+      batch.expert_mask = mask.data();
+    }
+    const dt_learner_stats s = learner->update(batch);
+    learner_s += seconds_since(t0);
+    result.transitions += static_cast<long>(rows);
+
+    const unsigned done_iterations = it + 1;
+    const bool final_iteration = done_iterations == iterations;
+    double val_success = std::nan(""), val_t_err = std::nan("");
+    if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
+      std::tie(val_success, val_t_err) = validate(e, refs, run.validation, *learner, run.baselines);
+      if (better(val_success, val_t_err, result.best_success, result.best_translation_error)) {
+        result.best_success = val_success;
+        result.best_translation_error = val_t_err;
+        write_checkpoint(best_path, *learner, meta_now(done_iterations));
+      }
+    }
+    const double wall = seconds_since(it_start);
+    std::ostringstream row;
+    row << std::setprecision(6) << done_iterations << ',' << result.transitions << ',' << wall << ','
+        << static_cast<double>(rows) / wall << ',' << env_s << ',' << learner_s << ',' << reward_sum / static_cast<double>(rows)
+        << ',' << episodes << ',' << (episodes ? episode_reward_sum / episodes : std::nan("")) << ','
+        << (episodes ? 100.0 * successes / episodes : std::nan("")) << ',' << s.policy_loss << ',' << s.value_loss
+        << ',' << s.imitation_loss << ',' << s.kl << ',' << s.learning_rate << ',' << s.sigma << ',' << val_success
+        << ',' << 100.0 * val_t_err;
+    csv_rows.push_back(row.str());
+    if (done_iterations % c.checkpoint_every == 0 || final_iteration) {
+      write_checkpoint(last_path, *learner, meta_now(done_iterations));
+      write_file_atomic(csv_path, csv_text(csv_rows));
+    }
+    if (run.show_progress) {
+      std::ostringstream note;
+      note << std::fixed << std::setprecision(0) << static_cast<double>(rows) / wall << " trans/s  r/step "
+           << std::setprecision(3) << reward_sum / static_cast<double>(rows);
+      if (episodes) note << "  succ " << std::setprecision(0) << 100.0 * successes / episodes << "%";
+      if (result.best_success >= 0) note << "  best val " << std::setprecision(0) << result.best_success << "%";
+      progress.note(note.str());
+      progress.update(done_iterations);
+    }
+    result.iterations = done_iterations;
+  }
+  if (run.show_progress) progress.finish();
+  result.wall_s = seconds_since(started);
+  result.env_s = env_s;
+  result.learner_s = learner_s;
+  const TrackingEnv::Timing timing = env.timing();
+  result.physics_cpu_s = timing.physics_s;
+  result.env_cpu_s = timing.step_s;
+  result.best_checkpoint = best_path;
+  result.last_checkpoint = last_path;
+  return result;
+}
+
+Demonstration rollout_demonstration(const Experiment& e, const ReferenceSet& refs, const Reference& ref,
+                                    Controller& controller, const std::vector<double>* baseline) {
+  TrackingEnv env(e, refs, 1);
+  const std::size_t D = env.dofs();
+  if (baseline && baseline->size() != ref.frames() * D)
+    throw Error("baseline for '" + ref.name + "': " + std::to_string(baseline->size()) + " values, expected frames x dofs");
+  env.reset(0, ref, 0, baseline ? baseline->data() : nullptr);
+  Demonstration demo;
+  demo.reference = ref.name;
+  demo.dofs = D;
+  std::vector<double> action(D);
+  while (!env.done(0)) {
+    controller.act(env.observations(), 1, env.observation_dim(), action.data(), D);
+    env.step(action.data());
+    const WorldState& s = env.state(0);
+    demo.qpos.insert(demo.qpos.end(), s.hand_qpos.begin(), s.hand_qpos.end());
+    demo.object.insert(demo.object.end(), s.object_pose, s.object_pose + 7);
+    demo.targets.insert(demo.targets.end(), env.targets(0), env.targets(0) + D);
+    demo.actions.insert(demo.actions.end(), action.begin(), action.end());
+    demo.rewards.push_back(env.rewards()[0]);
+  }
+  demo.episode_reward = env.episode_reward(0);
+  demo.metrics = env.metrics(0);
+  demo.success = !demo.metrics.success.empty() && demo.metrics.success[0];
+  return demo;
+}
+
+Demonstration track_rl(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const std::string& run_dir,
+                       const std::vector<double>* baseline) {
+  const auto started = Clock::now();
+  Baselines baselines;
+  if (baseline) baselines[ref.name] = *baseline;
+  TrainRun run;
+  run.baselines = baseline ? &baselines : nullptr;
+  run.references = {&ref};
+  run.validation = {&ref};
+  run.run_dir = run_dir + "/" + ref.name;
+  run.iterations = e.config.track.rl_iterations;
+  run.label = "rl " + ref.name;
+  const TrainResult trained = train_policy(e, refs, run);
+  LoadedPolicy controller(e, trained.best_checkpoint, "policy");
+  Demonstration demo = rollout_demonstration(e, refs, ref, controller, baseline);
+  demo.tracker = "rl";
+  demo.wall_s = seconds_since(started);
+  return demo;
+}
+
+}  // namespace dt

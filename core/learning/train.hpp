@@ -1,0 +1,66 @@
+// The training loop (`dextrack train`), the RL per-trajectory tracker and the controller that
+// runs a trained policy. The host collects rollouts from the batched environment; the learner
+// plugin updates from them. One loop serves both modes: a generalist (episodes sample many
+// references) and a per-trajectory tracker (one reference).
+//
+// A run directory holds train.csv (one row per iteration, rewritten atomically), last.ckpt (every
+// train.checkpoint_every iterations: learner state + the loop's counters, so --resume continues)
+// and best.ckpt (the best validation so far: success rate, then median T_err).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/adapters/learner.hpp"
+#include "core/data/demonstrations.hpp"
+#include "core/data/reference.hpp"
+#include "core/learning/policy_controller.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/evaluate.hpp"
+
+namespace dt {
+
+struct TrainRun {
+  std::vector<const Reference*> references;  // episodes sample these uniformly
+  std::vector<const Reference*> validation;  // evaluated every train.eval_every iterations
+  const DemonstrationSet* demonstrations = nullptr;
+  const Baselines* baselines = nullptr;  // residuals on these instead of the references (tracking prior)
+  std::string run_dir;
+  unsigned iterations = 0;  // 0 = train.iterations
+  bool resume = false;
+  bool show_progress = true;
+  std::string label = "train";
+};
+
+struct TrainResult {
+  unsigned iterations = 0;
+  long transitions = 0;
+  double wall_s = 0;
+  double env_s = 0, physics_cpu_s = 0, env_cpu_s = 0, learner_s = 0;  // where the time went
+  double best_success = -1, best_translation_error = 0;               // of the validation
+  std::size_t supervised_references = 0;
+  std::string best_checkpoint, last_checkpoint;
+};
+
+TrainResult train_policy(const Experiment& experiment, const ReferenceSet& references, const TrainRun& run);
+
+// train.split / train.sequences, resolved (throws ConfigError naming the key).
+std::vector<const Reference*> training_references(const Experiment& experiment, const ReferenceSet& references);
+std::vector<const Reference*> validation_references(const Experiment& experiment, const ReferenceSet& references);
+
+// A new learner for the experiment's environment (learner.*).
+std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t observation_dim, std::size_t dofs);
+
+// One deterministic rollout of `reference` with the controller, as a demonstration (the residuals
+// on `baseline`, frames x dofs, when given).
+Demonstration rollout_demonstration(const Experiment& experiment, const ReferenceSet& references,
+                                    const Reference& reference, Controller& controller,
+                                    const std::vector<double>* baseline = nullptr);
+
+// The RL per-trajectory tracker: PPO on the one reference for track.rl_iterations iterations
+// (run directory <run_dir>/<reference name>), then the best policy's deterministic rollout.
+Demonstration track_rl(const Experiment& experiment, const ReferenceSet& references, const Reference& reference,
+                       const std::string& run_dir, const std::vector<double>* baseline = nullptr);
+
+}  // namespace dt

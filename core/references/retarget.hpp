@@ -1,0 +1,90 @@
+// Retargeting: per frame, the hand's DoF that put the robot's keypoint links (the hand plugin's
+// MANO correspondences) on the 21 human keypoints. A bounded nonlinear least-squares problem
+// solved with Ceres (Levenberg-Marquardt, automatic derivatives through our own kinematics):
+//   sum_i w_i |p_i(q) - s * k_i|^2  +  lambda |q - q_previous|^2
+//     + mu sum_i max(0, clearance - sdf(p_i(q)))^2,      lower <= q <= upper
+// warm-started from the previous frame. The human keypoints are scaled by `scale` about the
+// wrist keypoint (robot hands are larger than human ones); the last term, where the object is
+// known, keeps the robot's keypoint links out of it (sdf: core/object_sdf.hpp).
+#pragma once
+
+#include <vector>
+
+#include "core/data/reference.hpp"
+#include "core/scene/hand_description.hpp"
+#include "core/scene/object_sdf.hpp"
+#include "core/scene/scene.hpp"
+#include "core/setup/experiment.hpp"
+
+namespace dt {
+
+struct RetargetOptions {
+  double smoothness = 1e-3;  // lambda, per DoF (rad^2 or m^2 against m^2 of keypoint error)
+  double scale = 1.0;        // human keypoints scaled about the wrist keypoint (retarget_references: 0 = auto)
+  double penetration = 10.0;  // mu, against m^2 of keypoint error; 0 = no penetration term
+  double clearance = 0.0;     // m the keypoint links keep from the object's surface
+  int max_iterations = 50;
+};
+
+// The object during a sequence, for the penetration term: its distance field and its pose per
+// frame (frames x 3 positions, frames x 4 quaternions w, x, y, z).
+struct RetargetObject {
+  const ObjectSdf* sdf = nullptr;
+  const double* position = nullptr;
+  const double* quaternion = nullptr;
+};
+
+struct RetargetResult {
+  std::vector<double> qpos;       // frames x dofs
+  std::vector<double> residuals;  // frames x correspondences: keypoint distance (m)
+  std::vector<double> penetration;  // frames: deepest keypoint link inside the object (m; 0 = none)
+  double seconds = 0;
+};
+
+class Retargeter {
+ public:
+  Retargeter(const Scene& scene, const HandDescription& hand, RetargetOptions options = {});
+  ~Retargeter();
+  Retargeter(const Retargeter&) = delete;
+  Retargeter& operator=(const Retargeter&) = delete;
+
+  // keypoints: frames x 21 x 3 (manopth/MediaPipe order, world, m); initial: the first frame's
+  // starting guess (dofs values; empty = the scene's initial configuration).
+  RetargetResult solve(const std::vector<double>& keypoints, const std::vector<double>& initial = {},
+                       const RetargetObject& object = {}) const;
+  // The robot's keypoint positions for q (correspondences x 3), by the same kinematics.
+  std::vector<double> robot_keypoints(const double* q) const;
+  std::size_t correspondences() const;
+  const std::vector<int>& keypoint_indices() const;
+
+  struct Chain;  // the kinematic tree (defined in retarget.cpp)
+
+ private:
+  std::unique_ptr<Chain> chain_;
+  RetargetOptions options_;
+};
+
+struct RetargetReport {
+  std::string sequence;
+  std::size_t frames = 0;
+  double seconds = 0;
+  std::vector<std::pair<int, double>> median_residual;  // (MANO keypoint, median distance m)
+  double max_penetration = 0;                           // m, over the frames
+  double scale = 1;                                     // the scale used
+  std::vector<double> residuals;    // frames x correspondences (m), in median_residual's order
+  std::vector<double> penetration;  // frames (m)
+};
+
+// Wrist (keypoint 0) to middle fingertip (keypoint 12) of the robot hand at its initial
+// configuration, by its MANO keypoint links (m; 0 if it declares either not).
+double robot_hand_length(const Experiment& experiment);
+// The human hand's wrist-to-middle-fingertip length along its bones (pose-invariant), at frame 0.
+double human_middle_finger_length(const Reference& human);
+
+// Human references (hand kHumanHand) to robot references for the experiment's hand: the objects
+// and their trajectories are kept, the hand DoF come from retargeting the keypoints. options.scale
+// 0 scales each sequence by robot_hand_length / human_middle_finger_length.
+ReferenceSet retarget_references(const Experiment& experiment, const ReferenceSet& human, const RetargetOptions& options,
+                                 std::vector<RetargetReport>* reports = nullptr);
+
+}  // namespace dt

@@ -1,0 +1,37 @@
+#include "core/setup/experiment_references.hpp"
+
+#include <algorithm>
+
+#include "core/common/error.hpp"
+
+namespace dt {
+
+ReferenceSet load_experiment_references(const Experiment& e) {
+  const JointLimits limits{e.scene.dof_lower(), e.scene.dof_upper()};
+  ReadOptions options;
+  options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
+  options.limits = &limits;
+  options.expected_hand = e.hand.plugin_name;
+  return read_references(e.config.references.path, options);
+}
+
+std::vector<const Reference*> select_splits(const ReferenceSet& refs, const ExperimentConfig& config) {
+  std::vector<const Reference*> out;
+  if (config.eval.splits.empty()) {
+    for (const Reference& r : refs.sequences) out.push_back(&r);
+    return out;
+  }
+  const std::vector<std::string> known = refs.split_names();
+  for (const std::string& split : config.eval.splits) {
+    if (std::find(known.begin(), known.end(), split) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw ConfigError(config.where("eval.splits") + ": no split '" + split + "' in " + config.references.path +
+                        " (it has: " + list + ")");
+    }
+    for (const Reference* r : refs.split(split)) out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace dt

@@ -1,0 +1,18 @@
+// An experiment's references: the file of references.path, checked against the experiment's
+// hand, frame rate and joint limits, and the sequences of its eval.splits.
+#pragma once
+
+#include <vector>
+
+#include "core/config/config.hpp"
+#include "core/data/reference.hpp"
+#include "core/setup/experiment.hpp"
+
+namespace dt {
+
+ReferenceSet load_experiment_references(const Experiment& experiment);
+
+// The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
+std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);
+
+}  // namespace dt

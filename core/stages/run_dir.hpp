@@ -1,0 +1,19 @@
+// What a stage leaves in its run directory, written in one place (atomically, creating the
+// directory): the resolved config and the evaluation's metrics. The recorded rollouts are the
+// viewer's (report/viewer.hpp: write_run_recording).
+#pragma once
+
+#include <string>
+
+#include "core/config/config.hpp"
+#include "core/setup/experiment.hpp"
+#include "core/stages/evaluate.hpp"
+
+namespace dt {
+
+// <run_dir>/config.yaml: the config the stage ran with, every key resolved.
+void write_run_config(const std::string& run_dir, const ExperimentConfig& config);
+// <run_dir>/metrics.json and metrics.txt (the table, a floor row under each split).
+void write_run_metrics(const std::string& run_dir, const EvalResult& result, const Experiment& experiment);
+
+}  // namespace dt
