@@ -202,6 +202,478 @@ void print_flywheel_stage(const dt::Experiment& e, const dt::FlywheelStage& s, s
   out << std::flush;
 }
 
+// Every option of the command line, as parsed.
+struct Args {
+  long seed = -1;
+  std::vector<std::string> plugin_paths;
+  std::string config_path;
+  unsigned worlds = 0;
+  unsigned threads = 0;
+  double duration = -1;
+  std::string controller_choice;
+  bool resume = false;
+  std::string demonstrations_from;
+  std::vector<std::string> view_dirs;
+  std::vector<std::string> view_sequences;
+  std::size_t view_max = 12;
+  std::string view_out;
+  std::string render_path;
+  std::string render_sequence_name;
+  std::vector<std::size_t> render_frames;
+  bool render_no_video = false;
+  bool dry_run = false;
+};
+
+// The subcommands, to dispatch on.
+struct Commands {
+  CLI::App *plugins = nullptr, *schema = nullptr, *validate = nullptr, *simulate = nullptr, *generate = nullptr,
+           *eval = nullptr, *sim2sim = nullptr, *track = nullptr, *train = nullptr, *flywheel = nullptr,
+           *features = nullptr, *view = nullptr, *render = nullptr, *deploy = nullptr, *mine_cmd = nullptr,
+           *homotopy = nullptr, *retarget = nullptr;
+};
+
+Commands define_commands(CLI::App& app, Args& a) {
+  Commands c;
+  app.add_option("--plugin-path", a.plugin_paths, "extra plugin directory or library (repeatable)");
+
+  c.plugins = app.add_subcommand("plugins", "list the plugins found, loaded and refused (and why)");
+  c.schema = app.add_subcommand("schema", "print every config key with its default and documentation");
+
+  c.validate = app.add_subcommand("validate", "check a config against the schema and the plugins");
+  c.validate->add_option("config", a.config_path, "experiment YAML")->required();
+
+  c.simulate = app.add_subcommand("simulate", "step the scene with scripted targets and summarise");
+  c.simulate->add_option("config", a.config_path, "experiment YAML")->required();
+  c.simulate->add_option("--worlds", a.worlds, "override simulate.worlds");
+  c.simulate->add_option("--threads", a.threads, "override simulate.threads");
+  c.simulate->add_option("--duration", a.duration, "override simulate.duration_s");
+
+  c.generate = app.add_subcommand("generate", "write the synthetic benchmark to references.path");
+  c.generate->add_option("config", a.config_path, "experiment YAML")->required();
+  c.eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
+  c.eval->add_option("config", a.config_path, "experiment YAML")->required();
+  c.eval->add_option("--seed", a.seed, "evaluate the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
+  c.eval->add_option("--controller", a.controller_choice, "override eval.controller; results go to <run_dir>_<controller>")
+      ->check(CLI::IsMember({"replay", "policy"}));
+
+  c.sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
+  c.sim2sim->add_option("config", a.config_path, "experiment YAML")->required();
+
+  c.track = app.add_subcommand("track", "track references one by one (track.tracker); write demonstrations");
+  c.track->add_option("config", a.config_path, "experiment YAML")->required();
+
+  c.train = app.add_subcommand("train", "train a policy with the learner (PPO + imitation); train.csv, checkpoints");
+  c.train->add_option("config", a.config_path, "experiment YAML")->required();
+  c.train->add_flag("--resume", a.resume, "continue from <run_dir>/last.ckpt");
+  c.train->add_option("--seed", a.seed, "override learner.seed; results go to <run_dir>_seed<N>");
+  c.flywheel = app.add_subcommand("flywheel", "the data flywheel: stages 1..flywheel.stages of drawing, mining, training, evaluating (resumes)");
+  c.flywheel->add_option("config", a.config_path, "experiment YAML")->required();
+  c.flywheel->add_flag("--resume", a.resume, "accepted; a flywheel always resumes from its run directory");
+  c.flywheel->add_option("--seed", a.seed, "override learner.seed; results go to <run_dir>_seed<N>");
+  c.flywheel->add_option("--demonstrations", a.demonstrations_from, "reuse this demonstrations file instead of mining");
+  c.features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
+  c.features->add_option("config", a.config_path, "experiment YAML")->required();
+  c.view = app.add_subcommand("view", "write RUN_DIR/viewer.html: a self-contained browser replay of an eval run");
+  c.view->add_option("run_dirs", a.view_dirs, "run directories of `dextrack eval` (several: methods side by side)")->required();
+  c.view->add_option("--out", a.view_out, "where to write the page (default: <first run_dir>/viewer.html)");
+  c.view->add_option("--sequences", a.view_sequences, "sequences to include, by name (default: the first --max)");
+  c.view->add_option("--max", a.view_max, "how many sequences when --sequences is not given");
+  c.render = app.add_subcommand("render", "PNG frames, a contact sheet and an MP4 of a run's rollout or of a reference file");
+  c.render->add_option("path", a.render_path, "a run directory of `dextrack eval`, or a reference file (HDF5)")->required();
+  c.render->add_option("--sequence", a.render_sequence_name, "which sequence (default: the first)");
+  c.render->add_option("--frames", a.render_frames, "frames for the PNGs and the contact sheet (default: 6 evenly spaced)")
+      ->delimiter(',');
+  c.render->add_flag("--no-video", a.render_no_video, "skip the MP4");
+  c.deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: the robot plugin's stand-in, simulated perception");
+  c.deploy->add_option("config", a.config_path, "experiment YAML")->required();
+  c.deploy->add_flag("--dry-run", a.dry_run, "run against the robot plugin's stand-in for its device, deploy.dry_run_arm and deploy.dry_run_perception");
+  c.deploy->add_option("--seed", a.seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
+  c.mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
+  c.mine_cmd->add_option("config", a.config_path, "experiment YAML")->required();
+  c.homotopy = app.add_subcommand("homotopy", "homotopy path search over track.* references (homotopy.*): paths, effective parents");
+  c.homotopy->add_option("config", a.config_path, "experiment YAML")->required();
+  c.retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
+  c.retarget->add_option("config", a.config_path, "experiment YAML")->required();
+  return c;
+}
+
+int run_plugins(const Args& a, const Overrides&, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
+  for (const auto& p : dt::PluginHost::default_search_path()) path.push_back(p);
+  host.load_from(path);
+  print_plugins(host, std::cout);
+  return 0;
+}
+
+int run_schema(const Args&, const Overrides&, dt::PluginHost&, const dt::cli::Ranks&) {
+  std::cout << dt::config_schema();
+  return 0;
+}
+
+int run_validate(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  std::cout << config_path << ": OK (" << e.physics->name << ", " << e.hand_plugin->name << ", "
+            << e.scene.bodies.size() << " bodies, " << e.scene.dof_count() << " hand DoF)\n";
+  return 0;
+}
+
+int run_simulate(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const fs::path run_dir(e.config.run_dir);
+  dt::write_run_config(run_dir.string(), e.config);
+  const dt::SimulateSummary s = dt::run_simulate(e);
+  dt::print_summary(s, std::cout);
+  dt::write_file_atomic((run_dir / "simulate.json").string(), dt::summary_json(s));
+  std::cout << "results in " << run_dir.string() << "/ (config.yaml, simulate.json)\n";
+  return 0;
+}
+
+int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  dt::GenerateReport report;
+  const bool human = e.config.generate.source == "human";
+  if (human && e.config.retarget.input.empty())
+    throw dt::ConfigError(e.config.where("retarget.input") +
+                          ": generate.source human writes the human references there; name a file");
+  const dt::ReferenceSet robot = dt::generate_benchmark(e, &report);
+  const dt::ReferenceSet set = human ? dt::human_references(e, robot) : robot;
+  const std::string& path = human ? e.config.retarget.input : e.config.references.path;
+  dt::write_references(path, set);
+  std::cout << "wrote " << path << ": " << report.sequences << (human ? " human" : "") << " sequences of "
+            << set.objects.size() << " objects (" << report.rejected_objects << " of " << report.objects
+            << " drawn objects redrawn: no grasp) in " << std::fixed << std::setprecision(1) << report.seconds << " s\n";
+  if (!report.redrawn_motions.empty()) {
+    std::cout << "motions drawn again:";
+    for (const auto& [why, n] : report.redrawn_motions) std::cout << " " << n << " (" << why << ")";
+    std::cout << "\n";
+  }
+  dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);
+  if (human) {
+    std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()
+              << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e)
+              << " m (retarget.scale 0 uses their ratio)\n";
+    retarget_and_write(e, set);  // the robot references every later stage reads
+  }
+  return 0;
+}
+
+int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  const auto sequences = dt::select_splits(refs, e.config);
+  const std::unique_ptr<dt::Controller> chosen_controller = make_controller(e);
+  dt::Controller& replay = *chosen_controller;
+  const fs::path run_dir(e.config.run_dir);
+  if (!e.config.eval.perturbation.empty()) {
+    // Robustness: the same evaluation at every noise level of one perturbation.
+    std::ostringstream table;
+    nlohmann::json json;
+    table << "controller: " << replay.name() << ", perturbation: " << e.config.eval.perturbation << "\n"
+          << std::setw(10) << "level" << std::setw(8) << "seqs" << std::setw(11) << "T_err(cm)" << std::setw(9)
+          << "R_err" << std::setw(12) << "succ 20deg" << std::setw(12) << "succ 40deg\n" << std::fixed;
+    for (double level : e.config.eval.levels) {
+      const dt::ReferenceSet noisy = dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
+                                                 e.scene, e.hand.palm_normal);
+      const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config), replay);
+      const dt::SplitMetrics s = dt::summarise("all", r.sequences);
+      table << std::setprecision(4) << std::setw(10) << level << std::setw(8) << s.sequences << std::setprecision(2)
+            << std::setw(11) << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.rotation_error
+            << std::setprecision(2) << std::setw(12) << s.success_rate[0] << std::setw(11) << s.success_rate[1] << "\n";
+      json["levels"].push_back({{"level", level}, {"T_err_cm", 100 * s.translation_error},
+                                {"R_err_rad", s.rotation_error}, {"success_percent", s.success_rate}});
+    }
+    json["perturbation"] = e.config.eval.perturbation;
+    json["controller"] = replay.name();
+    dt::write_run_config(run_dir.string(), e.config);
+    dt::write_file_atomic((run_dir / "robustness.json").string(), json.dump(2) + "\n");
+    dt::write_file_atomic((run_dir / "robustness.txt").string(), table.str());
+    dt::write_report(run_dir.string());
+    std::cout << table.str() << "results in " << run_dir.string() << "/ (report.html, robustness.json, robustness.txt)\n";
+    return 0;
+  }
+  const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
+  dt::write_run_config(run_dir.string(), e.config);
+  dt::write_run_metrics(run_dir.string(), result, e);
+  dt::write_run_recording(run_dir.string(), result, refs, sequences);
+  std::ostringstream table;
+  dt::print_metrics_table(result, table);
+  dt::write_viewer(e, run_dir.string());
+  dt::write_report(run_dir.string());
+  std::cout << table.str() << "results in " << run_dir.string()
+            << "/ (report.html, viewer.html, metrics.json, metrics.txt, rollouts.h5, references.h5, config.yaml)\n";
+  return 0;
+}
+
+int run_deploy(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const auto& dry_run = a.dry_run;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  const std::unique_ptr<dt::Controller> controller = make_controller(e);
+  return dt::cli::deploy_command(e, *controller, host, dry_run);
+}
+
+int run_sim2sim(const Args& a, const Overrides&, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::ExperimentConfig config = dt::load_config(config_path);
+  load_plugins(config, host, plugin_paths);
+  const dt::Sim2SimResult result = dt::run_sim2sim(config, host);
+  std::ostringstream table;
+  dt::print_sim2sim(result, table);
+  const fs::path run_dir(config.run_dir);
+  dt::write_run_config(run_dir.string(), config);
+  dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
+  dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
+  std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
+  return 0;
+}
+
+int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const auto& resume = a.resume;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  dt::TrainRun run;
+  run.references = dt::training_references(e, refs);
+  run.validation = dt::validation_references(e, refs);
+  run.run_dir = e.config.run_dir;
+  run.resume = resume;
+  dt::DemonstrationSet demos;
+  if (!e.config.train.demonstrations.empty()) {
+    demos = dt::read_demonstrations(e.config.train.demonstrations);
+    run.demonstrations = &demos;
+  }
+  dt::write_run_config(run.run_dir, e.config);
+  const dt::TrainResult r = dt::train_policy(e, refs, run);
+  print_training(r, std::cout);
+  dt::write_report(run.run_dir);
+  std::cout << "results in " << run.run_dir << "/ (report.html, config.yaml, train.csv, last.ckpt, best.ckpt)\n";
+  return 0;
+}
+
+int run_features(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  const dt::FeaturesReport r = dt::compute_features(e, refs);
+  std::cout << std::fixed << std::setprecision(3) << "encoded " << r.objects << " objects ("
+            << e.config.features.latent_dim << "-d latent, " << e.config.features.points << " points each) in "
+            << std::setprecision(1) << r.wall_s << " s: reconstruction Chamfer " << std::setprecision(2)
+            << 1e6 * r.loss << " mm^2, between different objects " << 1e6 * r.between_objects << " mm^2\n"
+            << "wrote " << r.path << " and " << r.path << ".encoder.ckpt\n";
+  return 0;
+}
+
+int run_flywheel(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const auto& demonstrations_from = a.demonstrations_from;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  dt::FlywheelOptions options;
+  options.demonstrations_from = demonstrations_from;
+  options.on_stage = [&](const dt::FlywheelStage& s) { print_flywheel_stage(e, s, std::cout); };
+  const std::vector<dt::FlywheelStage> stages = dt::run_flywheel(e, refs, host, options);
+  // The last stage's rollouts, for the viewer and the report.
+  const dt::FlywheelStage& last = stages.back();
+  dt::write_run_recording(last.dir, last.eval, refs, dt::select_splits(refs, e.config));
+  dt::write_viewer(e, last.dir);
+  dt::write_report(last.dir);
+  if (stages.size() > 1) {
+    print_flywheel_table(stages, std::cout);
+    std::cout << "(succ%: success at the two thresholds per split, of the stage's controller)\n";
+  }
+  std::cout << "results in " << e.config.run_dir
+            << (stages.size() > 1 ? "/ (flywheel.txt, flywheel.json, stage*/: demonstrations.h5, best.ckpt, metrics.json; "
+                                    "the last stage's report.html, viewer.html)\n"
+                                  : "/ (report.html, viewer.html, demonstrations.h5, train.csv, best.ckpt, metrics.json, "
+                                    "metrics.txt, flywheel.txt)\n");
+  return 0;
+}
+
+int run_render(const Args& a, const Overrides&, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& render_path = a.render_path;
+  const auto& render_sequence_name = a.render_sequence_name;
+  const auto& render_frames = a.render_frames;
+  const auto& render_no_video = a.render_no_video;
+  // A run directory: its rollout, the reference ghosted; a reference file: the reference alone.
+  const bool run = fs::is_directory(render_path);
+  dt::ExperimentConfig config;
+  if (run) {
+    const fs::path c = fs::path(render_path) / "config.yaml";
+    if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + render_path + " a run directory of `dextrack eval`?");
+    config = dt::load_config(c.string());
+  } else {
+    if (!fs::exists(render_path)) throw dt::InputError(render_path + ": no such run directory or reference file");
+    config.plugins.hand = dt::read_references(render_path, dt::ReadOptions{}).hand;
+  }
+  load_plugins(config, host, plugin_paths);
+  config.plugins.physics = dt::render_engine(host, config.plugins.physics);  // whichever engine ran
+  const dt::Experiment e = dt::prepare_experiment(config, host);
+  const dt::ReferenceSet shown =
+      dt::read_run_references(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path, e);
+  const dt::ReferenceSet ghosts =
+      run ? dt::read_run_references((fs::path(render_path) / "references.h5").string(), e) : dt::ReferenceSet{};
+  if (shown.sequences.empty()) throw dt::InputError(render_path + ": holds no sequence");
+  const dt::Reference* s = render_sequence_name.empty() ? &shown.sequences.front() : shown.find(render_sequence_name);
+  if (!s) throw dt::InputError(render_path + ": no sequence '" + render_sequence_name + "'");
+  dt::RenderOptions ro;
+  ro.out_dir = run ? (fs::path(render_path) / "frames").string() : (fs::path(render_path).parent_path() / (fs::path(render_path).stem().string() + "_frames")).string();
+  ro.frames = render_frames;
+  ro.video = !render_no_video;
+  ro.fps = static_cast<int>(std::lround(1.0 / (e.scene.timestep_s * e.scene.substeps)));
+  const dt::RenderOutput out = dt::render_sequence(e, shown, *s, run ? ghosts.find(s->name) : nullptr, ro);
+  std::cout << "rendered '" << s->name << "': " << out.frames.size() << " frames in " << ro.out_dir << "/" << s->name
+            << "/, contact sheet " << out.contact_sheet << (out.video.empty() ? "" : ", video " + out.video) << "\n";
+  if (run) dt::write_report(render_path);  // links the frames
+  return 0;
+}
+
+int run_view(const Args& a, const Overrides&, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& view_dirs = a.view_dirs;
+  const auto& view_sequences = a.view_sequences;
+  const auto& view_max = a.view_max;
+  const auto& view_out = a.view_out;
+  std::vector<dt::ExperimentConfig> configs;
+  for (const std::string& dir : view_dirs) {
+    const fs::path c = fs::path(dir) / "config.yaml";
+    if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + dir + " a run directory of `dextrack eval`?");
+    configs.push_back(dt::load_config(c.string()));
+  }
+  load_plugins(configs.front(), host, plugin_paths);
+  std::vector<dt::Experiment> experiments;
+  experiments.reserve(configs.size());
+  for (const dt::ExperimentConfig& c : configs) experiments.push_back(dt::prepare_experiment(c, host));
+  std::vector<dt::ViewedRun> runs;
+  for (std::size_t i = 0; i < view_dirs.size(); ++i) runs.push_back({&experiments[i], view_dirs[i]});
+  dt::ViewOptions options;
+  options.sequences = view_sequences;
+  options.max_sequences = view_max;
+  const std::string out =
+      dt::write_viewer(runs, options, view_out.empty() ? (fs::path(view_dirs.front()) / "viewer.html").string() : view_out);
+  std::cout << "wrote " << out << " (" << fs::file_size(out) / 1024 << " KiB, self-contained: open it in a browser)\n";
+  return 0;
+}
+
+int run_retarget(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  if (e.config.retarget.input.empty())
+    throw dt::ConfigError(e.config.where("retarget.input") + ": name the human reference file to retarget");
+  dt::ReadOptions options;
+  options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
+  options.expected_hand = dt::kHumanHand;
+  const dt::ReferenceSet human = dt::read_references(e.config.retarget.input, options);
+  retarget_and_write(e, human);
+  return 0;
+}
+
+int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  const std::vector<const dt::Reference*> chosen = dt::select_track_references(e, refs);
+  const dt::TrackConfig& tc = e.config.track;
+  dt::ReplayController replay;
+  const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
+  const dt::EvalResult floor = dt::static_object_floor(chosen);
+  const fs::path run_dir(e.config.run_dir);
+  const std::unique_ptr<dt::LoadedPolicy> prior = dt::load_tracking_prior(e);
+  // Each tracker from the plain reference and, with track.prior, on the prior's rollout.
+  struct Variant {
+    std::string tracker, label;
+    bool prior;
+  };
+  std::vector<Variant> variants;
+  for (const std::string& t : tc.tracker == "both" ? std::vector<std::string>{"sampling", "rl"}
+                                                     : std::vector<std::string>{tc.tracker}) {
+    variants.push_back({t, t, false});
+    if (prior) variants.push_back({t, t + "+prior", true});
+  }
+  std::vector<std::vector<dt::Demonstration>> demos;
+  for (const Variant& v : variants)
+    demos.push_back(dt::cli::mine_all(e, refs, chosen, v.tracker, v.prior ? prior.get() : nullptr,
+                                      (run_dir / (v.prior ? "rl_prior" : "rl")).string()));
+  std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "floor T/R err"
+            << std::setw(5) << "ok" << std::setw(18) << "replay T/R err" << std::setw(5) << "ok";
+  for (const Variant& v : variants)
+    std::cout << std::setw(24) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
+  std::cout << "\n" << std::fixed;
+  for (std::size_t i = 0; i < chosen.size(); ++i) {
+    const dt::SequenceMetrics& b = before.sequences[i];
+    const dt::SequenceMetrics& f = floor.sequences[i];
+    std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(f)
+              << std::setw(5) << (f.success[0] ? "yes" : "no") << std::setw(18) << errors_text(b) << std::setw(5)
+              << (b.success[0] ? "yes" : "no");
+    for (std::size_t k = 0; k < variants.size(); ++k) {
+      const dt::Demonstration& d = demos[k][i];
+      std::cout << std::setw(24) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
+                << std::setw(9) << std::setprecision(1) << d.wall_s;
+    }
+    std::cout << "\n";
+  }
+  dt::write_run_config(run_dir.string(), e.config);
+  const auto succeeded = [](const dt::EvalResult& r) {
+    return std::count_if(r.sequences.begin(), r.sequences.end(), [](const dt::SequenceMetrics& m) { return m.success[0]; });
+  };
+  std::cout << "floor (static object) succeeded on " << succeeded(floor) << " of " << chosen.size()
+            << ", replay on " << succeeded(before) << " of " << chosen.size() << "\n";
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    const fs::path file(tc.demonstrations);
+    const std::string name = variants.size() == 1 ? file.string()
+                                                  : (file.stem().string() + "_" + variants[k].label + file.extension().string());
+    const std::string demo_path = (run_dir / name).string();
+    dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[k]);
+    double wall = 0, reward = 0;
+    std::vector<double> t_err;
+    std::size_t kept = 0;
+    for (const auto& d : demos[k]) {
+      kept += d.success ? 1 : 0;
+      wall += d.wall_s;
+      reward += d.episode_reward;
+      t_err.push_back(d.metrics.translation_error);
+    }
+    std::sort(t_err.begin(), t_err.end());
+    const double n = static_cast<double>(chosen.size());
+    std::cout << std::setprecision(1) << std::left << std::setw(15) << (variants[k].label + ":") << std::right
+              << " succeeded on " << kept << " of " << chosen.size() << ", mean episode reward " << reward / n
+              << ", median T_err " << 100 * t_err[t_err.size() / 2] << " cm, " << wall / n
+              << " s per reference; demonstrations in " << demo_path << "\n";
+  }
+  return 0;
+}
+
+int run_homotopy(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  return dt::cli::homotopy_command(e, host);
+}
+
+int run_mine_cmd(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks& ranks) {
+  const auto& plugin_paths = a.plugin_paths;
+  const auto& config_path = a.config_path;
+  const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  return dt::cli::mine_command(e, ranks);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -211,408 +683,34 @@ int main(int argc, char** argv) {
     dt::log::set_min_level(dt::log::Level::info);
   CLI::App app{"dextrack: learn a neural tracking controller for dexterous hands from human references"};
   app.require_subcommand(1);
-  long seed = -1;
-  std::vector<std::string> plugin_paths;
-  app.add_option("--plugin-path", plugin_paths, "extra plugin directory or library (repeatable)");
-
-  auto* plugins = app.add_subcommand("plugins", "list the plugins found, loaded and refused (and why)");
-  auto* schema = app.add_subcommand("schema", "print every config key with its default and documentation");
-
-  std::string config_path;
-  auto* validate = app.add_subcommand("validate", "check a config against the schema and the plugins");
-  validate->add_option("config", config_path, "experiment YAML")->required();
-
-  auto* simulate = app.add_subcommand("simulate", "step the scene with scripted targets and summarise");
-  simulate->add_option("config", config_path, "experiment YAML")->required();
-  unsigned worlds = 0, threads = 0;
-  double duration = -1;
-  simulate->add_option("--worlds", worlds, "override simulate.worlds");
-  simulate->add_option("--threads", threads, "override simulate.threads");
-  simulate->add_option("--duration", duration, "override simulate.duration_s");
-
-  auto* generate = app.add_subcommand("generate", "write the synthetic benchmark to references.path");
-  generate->add_option("config", config_path, "experiment YAML")->required();
-  auto* eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
-  eval->add_option("config", config_path, "experiment YAML")->required();
-  eval->add_option("--seed", seed, "evaluate the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
-  std::string controller_choice;
-  eval->add_option("--controller", controller_choice, "override eval.controller; results go to <run_dir>_<controller>")
-      ->check(CLI::IsMember({"replay", "policy"}));
-
-  auto* sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
-  sim2sim->add_option("config", config_path, "experiment YAML")->required();
-
-  auto* track = app.add_subcommand("track", "track references one by one (track.tracker); write demonstrations");
-  track->add_option("config", config_path, "experiment YAML")->required();
-
-  auto* train = app.add_subcommand("train", "train a policy with the learner (PPO + imitation); train.csv, checkpoints");
-  train->add_option("config", config_path, "experiment YAML")->required();
-  bool resume = false;
-  train->add_flag("--resume", resume, "continue from <run_dir>/last.ckpt");
-  train->add_option("--seed", seed, "override learner.seed; results go to <run_dir>_seed<N>");
-  auto* flywheel = app.add_subcommand("flywheel", "the data flywheel: stages 1..flywheel.stages of drawing, mining, training, evaluating (resumes)");
-  flywheel->add_option("config", config_path, "experiment YAML")->required();
-  flywheel->add_flag("--resume", resume, "accepted; a flywheel always resumes from its run directory");
-  flywheel->add_option("--seed", seed, "override learner.seed; results go to <run_dir>_seed<N>");
-  std::string demonstrations_from;
-  flywheel->add_option("--demonstrations", demonstrations_from, "reuse this demonstrations file instead of mining");
-  auto* features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
-  features->add_option("config", config_path, "experiment YAML")->required();
-  auto* view = app.add_subcommand("view", "write RUN_DIR/viewer.html: a self-contained browser replay of an eval run");
-  std::vector<std::string> view_dirs;
-  std::vector<std::string> view_sequences;
-  std::size_t view_max = 12;
-  std::string view_out;
-  view->add_option("run_dirs", view_dirs, "run directories of `dextrack eval` (several: methods side by side)")->required();
-  view->add_option("--out", view_out, "where to write the page (default: <first run_dir>/viewer.html)");
-  view->add_option("--sequences", view_sequences, "sequences to include, by name (default: the first --max)");
-  view->add_option("--max", view_max, "how many sequences when --sequences is not given");
-  auto* render = app.add_subcommand("render", "PNG frames, a contact sheet and an MP4 of a run's rollout or of a reference file");
-  std::string render_path, render_sequence_name;
-  std::vector<std::size_t> render_frames;
-  bool render_no_video = false;
-  render->add_option("path", render_path, "a run directory of `dextrack eval`, or a reference file (HDF5)")->required();
-  render->add_option("--sequence", render_sequence_name, "which sequence (default: the first)");
-  render->add_option("--frames", render_frames, "frames for the PNGs and the contact sheet (default: 6 evenly spaced)")
-      ->delimiter(',');
-  render->add_flag("--no-video", render_no_video, "skip the MP4");
-  auto* deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: the robot plugin's stand-in, simulated perception");
-  deploy->add_option("config", config_path, "experiment YAML")->required();
-  bool dry_run = false;
-  deploy->add_flag("--dry-run", dry_run, "run against the robot plugin's stand-in for its device, deploy.dry_run_arm and deploy.dry_run_perception");
-  deploy->add_option("--seed", seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
-  auto* mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
-  mine_cmd->add_option("config", config_path, "experiment YAML")->required();
-  auto* homotopy = app.add_subcommand("homotopy", "homotopy path search over track.* references (homotopy.*): paths, effective parents");
-  homotopy->add_option("config", config_path, "experiment YAML")->required();
-  auto* retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
-  retarget->add_option("config", config_path, "experiment YAML")->required();
-
+  Args a;
+  const Commands c = define_commands(app, a);
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const Overrides overrides{seed, controller_choice, worlds, threads, duration};
+    const Overrides overrides{a.seed, a.controller_choice, a.worlds, a.threads, a.duration};
     dt::PluginHost host;
-    if (plugins->parsed()) {
-      std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
-      for (const auto& p : dt::PluginHost::default_search_path()) path.push_back(p);
-      host.load_from(path);
-      print_plugins(host, std::cout);
-      return 0;
-    }
-    if (schema->parsed()) {
-      std::cout << dt::config_schema();
-      return 0;
-    }
-    if (validate->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      std::cout << config_path << ": OK (" << e.physics->name << ", " << e.hand_plugin->name << ", "
-                << e.scene.bodies.size() << " bodies, " << e.scene.dof_count() << " hand DoF)\n";
-      return 0;
-    }
-    if (simulate->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const fs::path run_dir(e.config.run_dir);
-      dt::write_run_config(run_dir.string(), e.config);
-      const dt::SimulateSummary s = dt::run_simulate(e);
-      dt::print_summary(s, std::cout);
-      dt::write_file_atomic((run_dir / "simulate.json").string(), dt::summary_json(s));
-      std::cout << "results in " << run_dir.string() << "/ (config.yaml, simulate.json)\n";
-      return 0;
-    }
-    if (generate->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      dt::GenerateReport report;
-      const bool human = e.config.generate.source == "human";
-      if (human && e.config.retarget.input.empty())
-        throw dt::ConfigError(e.config.where("retarget.input") +
-                              ": generate.source human writes the human references there; name a file");
-      const dt::ReferenceSet robot = dt::generate_benchmark(e, &report);
-      const dt::ReferenceSet set = human ? dt::human_references(e, robot) : robot;
-      const std::string& path = human ? e.config.retarget.input : e.config.references.path;
-      dt::write_references(path, set);
-      std::cout << "wrote " << path << ": " << report.sequences << (human ? " human" : "") << " sequences of "
-                << set.objects.size() << " objects (" << report.rejected_objects << " of " << report.objects
-                << " drawn objects redrawn: no grasp) in " << std::fixed << std::setprecision(1) << report.seconds << " s\n";
-      if (!report.redrawn_motions.empty()) {
-        std::cout << "motions drawn again:";
-        for (const auto& [why, n] : report.redrawn_motions) std::cout << " " << n << " (" << why << ")";
-        std::cout << "\n";
-      }
-      dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);
-      if (human) {
-        std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()
-                  << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e)
-                  << " m (retarget.scale 0 uses their ratio)\n";
-        retarget_and_write(e, set);  // the robot references every later stage reads
-      }
-      return 0;
-    }
-    if (eval->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      const auto sequences = dt::select_splits(refs, e.config);
-      const std::unique_ptr<dt::Controller> chosen_controller = make_controller(e);
-      dt::Controller& replay = *chosen_controller;
-      const fs::path run_dir(e.config.run_dir);
-      if (!e.config.eval.perturbation.empty()) {
-        // Robustness: the same evaluation at every noise level of one perturbation.
-        std::ostringstream table;
-        nlohmann::json json;
-        table << "controller: " << replay.name() << ", perturbation: " << e.config.eval.perturbation << "\n"
-              << std::setw(10) << "level" << std::setw(8) << "seqs" << std::setw(11) << "T_err(cm)" << std::setw(9)
-              << "R_err" << std::setw(12) << "succ 20deg" << std::setw(12) << "succ 40deg\n" << std::fixed;
-        for (double level : e.config.eval.levels) {
-          const dt::ReferenceSet noisy = dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
-                                                     e.scene, e.hand.palm_normal);
-          const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config), replay);
-          const dt::SplitMetrics s = dt::summarise("all", r.sequences);
-          table << std::setprecision(4) << std::setw(10) << level << std::setw(8) << s.sequences << std::setprecision(2)
-                << std::setw(11) << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.rotation_error
-                << std::setprecision(2) << std::setw(12) << s.success_rate[0] << std::setw(11) << s.success_rate[1] << "\n";
-          json["levels"].push_back({{"level", level}, {"T_err_cm", 100 * s.translation_error},
-                                    {"R_err_rad", s.rotation_error}, {"success_percent", s.success_rate}});
-        }
-        json["perturbation"] = e.config.eval.perturbation;
-        json["controller"] = replay.name();
-        dt::write_run_config(run_dir.string(), e.config);
-        dt::write_file_atomic((run_dir / "robustness.json").string(), json.dump(2) + "\n");
-        dt::write_file_atomic((run_dir / "robustness.txt").string(), table.str());
-        dt::write_report(run_dir.string());
-        std::cout << table.str() << "results in " << run_dir.string() << "/ (report.html, robustness.json, robustness.txt)\n";
-        return 0;
-      }
-      const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
-      dt::write_run_config(run_dir.string(), e.config);
-      dt::write_run_metrics(run_dir.string(), result, e);
-      dt::write_run_recording(run_dir.string(), result, refs, sequences);
-      std::ostringstream table;
-      dt::print_metrics_table(result, table);
-      dt::write_viewer(e, run_dir.string());
-      dt::write_report(run_dir.string());
-      std::cout << table.str() << "results in " << run_dir.string()
-                << "/ (report.html, viewer.html, metrics.json, metrics.txt, rollouts.h5, references.h5, config.yaml)\n";
-      return 0;
-    }
-    if (deploy->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      const std::unique_ptr<dt::Controller> controller = make_controller(e);
-      return dt::cli::deploy_command(e, *controller, host, dry_run);
-    }
-    if (sim2sim->parsed()) {
-      const dt::ExperimentConfig config = dt::load_config(config_path);
-      load_plugins(config, host, plugin_paths);
-      const dt::Sim2SimResult result = dt::run_sim2sim(config, host);
-      std::ostringstream table;
-      dt::print_sim2sim(result, table);
-      const fs::path run_dir(config.run_dir);
-      dt::write_run_config(run_dir.string(), config);
-      dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
-      dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
-      std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
-      return 0;
-    }
-    if (train->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      dt::TrainRun run;
-      run.references = dt::training_references(e, refs);
-      run.validation = dt::validation_references(e, refs);
-      run.run_dir = e.config.run_dir;
-      run.resume = resume;
-      dt::DemonstrationSet demos;
-      if (!e.config.train.demonstrations.empty()) {
-        demos = dt::read_demonstrations(e.config.train.demonstrations);
-        run.demonstrations = &demos;
-      }
-      dt::write_run_config(run.run_dir, e.config);
-      const dt::TrainResult r = dt::train_policy(e, refs, run);
-      print_training(r, std::cout);
-      dt::write_report(run.run_dir);
-      std::cout << "results in " << run.run_dir << "/ (report.html, config.yaml, train.csv, last.ckpt, best.ckpt)\n";
-      return 0;
-    }
-    if (features->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      const dt::FeaturesReport r = dt::compute_features(e, refs);
-      std::cout << std::fixed << std::setprecision(3) << "encoded " << r.objects << " objects ("
-                << e.config.features.latent_dim << "-d latent, " << e.config.features.points << " points each) in "
-                << std::setprecision(1) << r.wall_s << " s: reconstruction Chamfer " << std::setprecision(2)
-                << 1e6 * r.loss << " mm^2, between different objects " << 1e6 * r.between_objects << " mm^2\n"
-                << "wrote " << r.path << " and " << r.path << ".encoder.ckpt\n";
-      return 0;
-    }
-    if (flywheel->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      dt::FlywheelOptions options;
-      options.demonstrations_from = demonstrations_from;
-      options.on_stage = [&](const dt::FlywheelStage& s) { print_flywheel_stage(e, s, std::cout); };
-      const std::vector<dt::FlywheelStage> stages = dt::run_flywheel(e, refs, host, options);
-      // The last stage's rollouts, for the viewer and the report.
-      const dt::FlywheelStage& last = stages.back();
-      dt::write_run_recording(last.dir, last.eval, refs, dt::select_splits(refs, e.config));
-      dt::write_viewer(e, last.dir);
-      dt::write_report(last.dir);
-      if (stages.size() > 1) {
-        print_flywheel_table(stages, std::cout);
-        std::cout << "(succ%: success at the two thresholds per split, of the stage's controller)\n";
-      }
-      std::cout << "results in " << e.config.run_dir
-                << (stages.size() > 1 ? "/ (flywheel.txt, flywheel.json, stage*/: demonstrations.h5, best.ckpt, metrics.json; "
-                                        "the last stage's report.html, viewer.html)\n"
-                                      : "/ (report.html, viewer.html, demonstrations.h5, train.csv, best.ckpt, metrics.json, "
-                                        "metrics.txt, flywheel.txt)\n");
-      return 0;
-    }
-    if (render->parsed()) {
-      // A run directory: its rollout, the reference ghosted; a reference file: the reference alone.
-      const bool run = fs::is_directory(render_path);
-      dt::ExperimentConfig config;
-      if (run) {
-        const fs::path c = fs::path(render_path) / "config.yaml";
-        if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + render_path + " a run directory of `dextrack eval`?");
-        config = dt::load_config(c.string());
-      } else {
-        if (!fs::exists(render_path)) throw dt::InputError(render_path + ": no such run directory or reference file");
-        config.plugins.hand = dt::read_references(render_path, dt::ReadOptions{}).hand;
-      }
-      load_plugins(config, host, plugin_paths);
-      config.plugins.physics = dt::render_engine(host, config.plugins.physics);  // whichever engine ran
-      const dt::Experiment e = dt::prepare_experiment(config, host);
-      const dt::ReferenceSet shown =
-          dt::read_run_references(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path, e);
-      const dt::ReferenceSet ghosts =
-          run ? dt::read_run_references((fs::path(render_path) / "references.h5").string(), e) : dt::ReferenceSet{};
-      if (shown.sequences.empty()) throw dt::InputError(render_path + ": holds no sequence");
-      const dt::Reference* s = render_sequence_name.empty() ? &shown.sequences.front() : shown.find(render_sequence_name);
-      if (!s) throw dt::InputError(render_path + ": no sequence '" + render_sequence_name + "'");
-      dt::RenderOptions ro;
-      ro.out_dir = run ? (fs::path(render_path) / "frames").string() : (fs::path(render_path).parent_path() / (fs::path(render_path).stem().string() + "_frames")).string();
-      ro.frames = render_frames;
-      ro.video = !render_no_video;
-      ro.fps = static_cast<int>(std::lround(1.0 / (e.scene.timestep_s * e.scene.substeps)));
-      const dt::RenderOutput out = dt::render_sequence(e, shown, *s, run ? ghosts.find(s->name) : nullptr, ro);
-      std::cout << "rendered '" << s->name << "': " << out.frames.size() << " frames in " << ro.out_dir << "/" << s->name
-                << "/, contact sheet " << out.contact_sheet << (out.video.empty() ? "" : ", video " + out.video) << "\n";
-      if (run) dt::write_report(render_path);  // links the frames
-      return 0;
-    }
-    if (view->parsed()) {
-      std::vector<dt::ExperimentConfig> configs;
-      for (const std::string& dir : view_dirs) {
-        const fs::path c = fs::path(dir) / "config.yaml";
-        if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + dir + " a run directory of `dextrack eval`?");
-        configs.push_back(dt::load_config(c.string()));
-      }
-      load_plugins(configs.front(), host, plugin_paths);
-      std::vector<dt::Experiment> experiments;
-      experiments.reserve(configs.size());
-      for (const dt::ExperimentConfig& c : configs) experiments.push_back(dt::prepare_experiment(c, host));
-      std::vector<dt::ViewedRun> runs;
-      for (std::size_t i = 0; i < view_dirs.size(); ++i) runs.push_back({&experiments[i], view_dirs[i]});
-      dt::ViewOptions options;
-      options.sequences = view_sequences;
-      options.max_sequences = view_max;
-      const std::string out =
-          dt::write_viewer(runs, options, view_out.empty() ? (fs::path(view_dirs.front()) / "viewer.html").string() : view_out);
-      std::cout << "wrote " << out << " (" << fs::file_size(out) / 1024 << " KiB, self-contained: open it in a browser)\n";
-      return 0;
-    }
-    if (retarget->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      if (e.config.retarget.input.empty())
-        throw dt::ConfigError(e.config.where("retarget.input") + ": name the human reference file to retarget");
-      dt::ReadOptions options;
-      options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
-      options.expected_hand = dt::kHumanHand;
-      const dt::ReferenceSet human = dt::read_references(e.config.retarget.input, options);
-      retarget_and_write(e, human);
-      return 0;
-    }
-    if (track->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      const dt::ReferenceSet refs = dt::load_experiment_references(e);
-      const std::vector<const dt::Reference*> chosen = dt::select_track_references(e, refs);
-      const dt::TrackConfig& tc = e.config.track;
-      dt::ReplayController replay;
-      const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);
-      const dt::EvalResult floor = dt::static_object_floor(chosen);
-      const fs::path run_dir(e.config.run_dir);
-      const std::unique_ptr<dt::LoadedPolicy> prior = dt::load_tracking_prior(e);
-      // Each tracker from the plain reference and, with track.prior, on the prior's rollout.
-      struct Variant {
-        std::string tracker, label;
-        bool prior;
-      };
-      std::vector<Variant> variants;
-      for (const std::string& t : tc.tracker == "both" ? std::vector<std::string>{"sampling", "rl"}
-                                                         : std::vector<std::string>{tc.tracker}) {
-        variants.push_back({t, t, false});
-        if (prior) variants.push_back({t, t + "+prior", true});
-      }
-      std::vector<std::vector<dt::Demonstration>> demos;
-      for (const Variant& v : variants)
-        demos.push_back(dt::cli::mine_all(e, refs, chosen, v.tracker, v.prior ? prior.get() : nullptr,
-                                          (run_dir / (v.prior ? "rl_prior" : "rl")).string()));
-      std::cout << std::left << std::setw(34) << "sequence" << std::right << std::setw(18) << "floor T/R err"
-                << std::setw(5) << "ok" << std::setw(18) << "replay T/R err" << std::setw(5) << "ok";
-      for (const Variant& v : variants)
-        std::cout << std::setw(24) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
-      std::cout << "\n" << std::fixed;
-      for (std::size_t i = 0; i < chosen.size(); ++i) {
-        const dt::SequenceMetrics& b = before.sequences[i];
-        const dt::SequenceMetrics& f = floor.sequences[i];
-        std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(f)
-                  << std::setw(5) << (f.success[0] ? "yes" : "no") << std::setw(18) << errors_text(b) << std::setw(5)
-                  << (b.success[0] ? "yes" : "no");
-        for (std::size_t k = 0; k < variants.size(); ++k) {
-          const dt::Demonstration& d = demos[k][i];
-          std::cout << std::setw(24) << errors_text(d.metrics) << std::setw(5) << (d.success ? "yes" : "no")
-                    << std::setw(9) << std::setprecision(1) << d.wall_s;
-        }
-        std::cout << "\n";
-      }
-      dt::write_run_config(run_dir.string(), e.config);
-      const auto succeeded = [](const dt::EvalResult& r) {
-        return std::count_if(r.sequences.begin(), r.sequences.end(), [](const dt::SequenceMetrics& m) { return m.success[0]; });
-      };
-      std::cout << "floor (static object) succeeded on " << succeeded(floor) << " of " << chosen.size()
-                << ", replay on " << succeeded(before) << " of " << chosen.size() << "\n";
-      for (std::size_t k = 0; k < variants.size(); ++k) {
-        const fs::path file(tc.demonstrations);
-        const std::string name = variants.size() == 1 ? file.string()
-                                                      : (file.stem().string() + "_" + variants[k].label + file.extension().string());
-        const std::string demo_path = (run_dir / name).string();
-        dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[k]);
-        double wall = 0, reward = 0;
-        std::vector<double> t_err;
-        std::size_t kept = 0;
-        for (const auto& d : demos[k]) {
-          kept += d.success ? 1 : 0;
-          wall += d.wall_s;
-          reward += d.episode_reward;
-          t_err.push_back(d.metrics.translation_error);
-        }
-        std::sort(t_err.begin(), t_err.end());
-        const double n = static_cast<double>(chosen.size());
-        std::cout << std::setprecision(1) << std::left << std::setw(15) << (variants[k].label + ":") << std::right
-                  << " succeeded on " << kept << " of " << chosen.size() << ", mean episode reward " << reward / n
-                  << ", median T_err " << 100 * t_err[t_err.size() / 2] << " cm, " << wall / n
-                  << " s per reference; demonstrations in " << demo_path << "\n";
-      }
-      return 0;
-    }
-    if (homotopy->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      return dt::cli::homotopy_command(e, host);
-    }
-    if (mine_cmd->parsed()) {
-      const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-      return dt::cli::mine_command(e, ranks);
-    }
+    const std::pair<CLI::App*, int (*)(const Args&, const Overrides&, dt::PluginHost&, const dt::cli::Ranks&)> commands[] = {
+        {c.plugins, run_plugins},
+        {c.schema, run_schema},
+        {c.validate, run_validate},
+        {c.simulate, run_simulate},
+        {c.generate, run_generate},
+        {c.eval, run_eval},
+        {c.deploy, run_deploy},
+        {c.sim2sim, run_sim2sim},
+        {c.train, run_train},
+        {c.features, run_features},
+        {c.flywheel, run_flywheel},
+        {c.render, run_render},
+        {c.view, run_view},
+        {c.retarget, run_retarget},
+        {c.track, run_track},
+        {c.homotopy, run_homotopy},
+        {c.mine_cmd, run_mine_cmd},
+    };
+    for (const auto& [command, run] : commands)
+      if (command->parsed()) return run(a, overrides, host, ranks);
   } catch (const dt::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

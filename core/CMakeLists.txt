@@ -16,7 +16,7 @@ add_library(dextrack_core STATIC
   learning/train.cpp learning/policy_controller.cpp learning/features.cpp
   mining/mining.cpp mining/tracking_prior.cpp mining/homotopy.cpp
   flywheel/flywheel.cpp
-  deploy/deploy.cpp
+  deploy/deploy.cpp deploy/plant.cpp
   report/report.cpp report/viewer.cpp report/page.cpp)
 target_include_directories(dextrack_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dextrack_core

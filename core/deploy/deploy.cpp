@@ -15,6 +15,7 @@
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
 #include "core/common/progress.hpp"
+#include "core/deploy/plant.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/scene/scene_builder.hpp"
 
@@ -92,6 +93,22 @@ SequenceMetrics replay_commands(const Experiment& e, const ReferenceSet& refs, c
   return out;
 }
 
+// The per-cycle log: 13 columns of the cycle, then the command and the read positions (dofs each).
+void write_cycle_log(const std::string& path, const std::vector<double>& rows, std::size_t D) {
+  const std::size_t columns = 13 + 2 * D;
+  std::ostringstream csv;
+  csv << "cycle,time_s,frame,hold,perception_valid,perception_age_s,object_x,object_y,object_z,truth_x,truth_y,truth_z,"
+         "cycle_ms";
+  for (std::size_t d = 0; d < D; ++d) csv << ",command_" << d;
+  for (std::size_t d = 0; d < D; ++d) csv << ",read_" << d;
+  csv << "\n" << std::setprecision(9);
+  for (std::size_t row = 0; row * columns < rows.size(); ++row) {
+    for (std::size_t k = 0; k < columns; ++k) csv << (k ? "," : "") << rows[row * columns + k];
+    csv << "\n";
+  }
+  write_file_atomic(path, csv.str());
+}
+
 }  // namespace
 
 std::vector<const Reference*> select_deploy_sequences(const ReferenceSet& refs, const ExperimentConfig& config) {
@@ -115,7 +132,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
                     Controller& controller, const PluginHost& host, const std::string& run_dir,
                     const DeployOptions& opt) {
   const DeployConfig& c = e.config.deploy;
-  const std::size_t D = e.scene.dof_count(), F = D - 6;
+  const std::size_t D = e.scene.dof_count();
   const double cycle_s = 1.0 / c.rate_hz, control_dt = e.scene.timestep_s * e.scene.substeps;
   if (std::abs(cycle_s - control_dt) > 1e-9)
     log::write(log::Level::warning, "deploy",
@@ -132,30 +149,10 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
   if (perception.needs_truth() && !opt.dry_run)
     throw ConfigError(e.config.where("deploy.perception") + ": " + perception_plugin +
                       " needs the true object pose, which only a dry run has (--dry-run)");
-  // A dry run: the robot plugin stands in for its own device.
+  // The hand (and the arm); in a dry run, the robot plugin's stand-in for its device.
   const bool dry = opt.dry_run;
-  const auto robot_plugin = host.get(c.robot.plugin, DT_KIND_ROBOT);
-  if (dry && !robot_plugin->has(DT_ROBOT_CAP_STAND_IN))
-    throw ConfigError(e.config.where("deploy.robot") + ": " + c.robot.plugin +
-                      " cannot stand in for its hardware in a dry run (capability stand_in)");
-  Robot robot(robot_plugin, e.hand, c.robot.options, dry);
-  std::unique_ptr<Robot> arm;
-  const bool wrist_fixed = c.wrist == "fixed";
-  if (!wrist_fixed && robot.wrist_dof() == 0) {
-    std::string arm_plugin = c.arm.plugin;
-    if (arm_plugin.empty())
-      throw ConfigError(e.config.where("deploy.wrist") + ": 'arm', but " + robot.name() +
-                        " has no wrist DoF and deploy.arm.plugin is '' (set deploy.arm.plugin, e.g. " + c.dry_run_arm +
-                        ", or deploy.wrist: fixed to drop the controller's wrist targets)");
-    if (dry) arm_plugin = c.dry_run_arm;  // a dry run moves no real arm
-    arm = std::make_unique<Robot>(host.get(arm_plugin, DT_KIND_ROBOT), e.hand,
-                                  dry && c.arm.plugin != c.dry_run_arm ? std::map<std::string, std::string>{} : c.arm.options);
-    if (arm->wrist_dof() != 6 || arm->joint_count() != 0)
-      throw ConfigError(e.config.where("deploy.arm") + ": " + arm_plugin + " must drive the 6 wrist DoF and no finger joint");
-  }
-  if (wrist_fixed)
-    log::write(log::Level::warning, "deploy",
-               "deploy.wrist is fixed: the controller's wrist targets are dropped (the hand stays where it is mounted)");
+  Plant plant(e, host, dry);
+  const bool wrist_fixed = plant.wrist_fixed();
 
   TrackingEnv filter(e, refs, 1);  // the sim-in-the-loop hand, with the training settings
   StandIn stand_in(e, refs);
@@ -165,50 +162,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
   CommandLimiter limiter(limits);
   const CommandLimits& L = limiter.limits();
 
-  const std::size_t robot_size = robot.size();
-  std::vector<double> hand(D), action(D), want(D), cmd(D), plant_targets(D), robot_io(robot_size), arm_io(6),
-      stand_in_io(robot_size);
-  // Reads the robot (and the arm) into the full hand vector; in a fixed-wrist setup the wrist keeps
-  // what `hand` held.
-  const auto read_all = [&]() -> bool {
-    if (!robot.read(robot_io.data())) return false;
-    std::copy(robot_io.begin(), robot_io.begin() + static_cast<long>(F), hand.begin() + 6);
-    if (robot.wrist_dof() == 6) std::copy(robot_io.begin() + static_cast<long>(F), robot_io.end(), hand.begin());
-    if (arm) {
-      if (!arm->read(arm_io.data())) return false;
-      std::copy(arm_io.begin(), arm_io.end(), hand.begin());
-    }
-    return true;
-  };
-  const auto write_all = [&](const double* command) -> bool {
-    std::copy(command + 6, command + D, robot_io.begin());
-    if (robot.wrist_dof() == 6) std::copy(command, command + 6, robot_io.begin() + static_cast<long>(F));
-    if (!robot.write(robot_io.data())) return false;
-    return !arm || arm->write(command);
-  };
-  const auto safe_stop_all = [&](const std::string& why) {
-    robot.safe_stop(why);
-    if (arm) arm->safe_stop(why);
-  };
-  // What the stand-in's actuators were given, as the simulated world sees it: `command` with the
-  // goals the device received over its wire (whole motor ticks) in place of the robot's joints.
-  const auto plant_from_stand_in = [&](const double* command, double* out) {
-    std::copy(command, command + D, out);
-    robot.stand_in_goals(stand_in_io.data());
-    std::copy(stand_in_io.begin(), stand_in_io.begin() + static_cast<long>(F), out + 6);
-    if (robot.wrist_dof() == 6) std::copy(stand_in_io.begin() + static_cast<long>(F), stand_in_io.end(), out);
-  };
-  const auto present_from = [&](const WorldState& s) {
-    std::copy(s.hand_qpos.begin() + 6, s.hand_qpos.end(), stand_in_io.begin());
-    if (robot.wrist_dof() == 6) std::copy(s.hand_qpos.begin(), s.hand_qpos.begin() + 6, stand_in_io.begin() + static_cast<long>(F));
-    robot.stand_in_set_present(stand_in_io.data());
-  };
-
-  robot.configure();
-  if (arm) arm->configure();
-  if (!read_all()) throw PluginError(DT_ERROR_GENERIC, robot.name() + ": first read failed: " + robot.fault());
-  robot.activate();
-  if (arm) arm->activate();
+  std::vector<double> hand(D), action(D), want(D), cmd(D), plant_targets(D);
+  plant.start(hand.data());
 
   DeployResult result;
   result.eval.controller = "deploy" + std::string(opt.dry_run ? " (dry run) " : " ") + controller.name();
@@ -231,24 +186,24 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
 
   for (const Reference* ref : sequences) {
     DeployedSequence out;
-    if (robot.state() != RobotState::active) break;
+    if (plant.robot().state() != RobotState::active) break;
     const std::size_t T = ref->frames();
     if (!initial_wrist) initial_wrist = ref->qpos(0);
     // --- move to the first frame at the rate limits ---
-    if (dry) robot.stand_in_follow(true);
+    if (dry) plant.follow_goals(true);
     limiter.reset(hand.data());
     bool reached = false;
     for (std::size_t k = 0; k < static_cast<std::size_t>(c.approach_s * c.rate_hz) + 1 && !reached; ++k) {
       std::copy(ref->qpos(0), ref->qpos(0) + D, want.begin());
       if (wrist_fixed) std::copy(hand.begin(), hand.begin() + 6, want.begin());
       limiter.limit(want.data(), cmd.data());
-      if (!write_all(cmd.data()) || !read_all()) break;
+      if (!plant.write(cmd.data()) || !plant.read(hand.data())) break;
       reached = true;
       for (std::size_t d = 0; d < D; ++d) reached = reached && std::abs(cmd[d] - want[d]) < 1e-9;
       pace();
     }
-    if (robot.state() != RobotState::active || (arm && arm->state() != RobotState::active)) {
-      out.stopped = "robot in its safe state while approaching: " + (robot.fault().empty() ? arm->fault() : robot.fault());
+    if (!plant.active()) {
+      out.stopped = "robot in its safe state while approaching: " + plant.fault();
       out.fault_cycle = static_cast<long>(cycle);
       result.sequences.push_back(out);
       break;
@@ -263,8 +218,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         std::copy(initial_wrist, initial_wrist + 6, q.begin());
         stand_in.step(q.data());
       }
-      robot.stand_in_follow(false);
-      present_from(stand_in.state());
+      plant.follow_goals(false);
+      plant.set_present(stand_in.state());
     }
     filter.reset(0, *ref);
     ObjectTracker tracker;
@@ -272,7 +227,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     pose_to7(ref->object_pose(0), object0);
     tracker.reset(object0, clock_s());
     limiter.reset(filter.state(0).hand_qpos.data());
-    if (dry) plant_from_stand_in(filter.state(0).hand_qpos.data(), plant_targets.data());
+    if (dry) plant.goals_as_sent(filter.state(0).hand_qpos.data(), plant_targets.data());
     else std::copy(filter.state(0).hand_qpos.begin(), filter.state(0).hand_qpos.end(), plant_targets.begin());
     if (wrist_fixed) std::copy(initial_wrist, initial_wrist + 6, plant_targets.begin());
     const std::size_t columns = 13 + 2 * D;
@@ -291,9 +246,9 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     while (t + 1 < T) {
       const auto cycle_start = std::chrono::steady_clock::now();
       const double now = clock_s();
-      if (opt.before_cycle) opt.before_cycle(out.cycles, robot);
-      if (!read_all()) {
-        out.stopped = "robot in its safe state: " + (robot.fault().empty() ? arm->fault() : robot.fault());
+      if (opt.before_cycle) opt.before_cycle(out.cycles, plant.robot());
+      if (!plant.read(hand.data())) {
+        out.stopped = "robot in its safe state: " + plant.fault();
         out.fault_cycle = static_cast<long>(out.cycles);
         break;
       }
@@ -303,8 +258,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         if (perception.needs_truth()) perception.feed_truth(now, truth.object_pose);
         estimate = perception.poll(now);
       } catch (const std::exception& error) {
-        safe_stop_all(std::string("perception failed: ") + error.what());
-        out.stopped = robot.fault();
+        plant.safe_stop(std::string("perception failed: ") + error.what());
+        out.stopped = plant.fault();
         out.fault_cycle = static_cast<long>(out.cycles);
         break;
       }
@@ -325,8 +280,8 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
             if (!std::isfinite(a)) throw Error("a non-finite action");
           filter.step(action.data());
         } catch (const std::exception& error) {  // a diverged simulation, a failing learner
-          safe_stop_all(std::string("the controller failed: ") + error.what());
-          out.stopped = robot.fault();
+          plant.safe_stop(std::string("the controller failed: ") + error.what());
+          out.stopped = plant.fault();
           out.fault_cycle = static_cast<long>(out.cycles);
           break;
         }
@@ -334,13 +289,13 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         std::copy(wanted, wanted + D, want.begin());
         if (wrist_fixed) std::copy(limiter.last().begin(), limiter.last().begin() + 6, want.begin());
         if (!limiter.limit(want.data(), cmd.data())) {
-          safe_stop_all("the controller produced a non-finite command");
-          out.stopped = robot.fault();
+          plant.safe_stop("the controller produced a non-finite command");
+          out.stopped = plant.fault();
           out.fault_cycle = static_cast<long>(out.cycles);
           break;
         }
-        if (!write_all(cmd.data())) {
-          out.stopped = "robot in its safe state: " + (robot.fault().empty() ? arm->fault() : robot.fault());
+        if (!plant.write(cmd.data())) {
+          out.stopped = "robot in its safe state: " + plant.fault();
           out.fault_cycle = static_cast<long>(out.cycles);
           break;
         }
@@ -349,7 +304,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
           out.max_command_excess = std::max({out.max_command_excess, L.lower[d] - cmd[d], cmd[d] - L.upper[d]});
         }
         previous_cmd = cmd;
-        if (dry) plant_from_stand_in(cmd.data(), plant_targets.data());
+        if (dry) plant.goals_as_sent(cmd.data(), plant_targets.data());
         else std::copy(cmd.begin(), cmd.end(), plant_targets.begin());
         if (wrist_fixed) std::copy(initial_wrist, initial_wrist + 6, plant_targets.begin());
       } else {
@@ -360,7 +315,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
       const double* hand_now = hand.data();
       if (dry) {
         stand_in.step(plant_targets.data());
-        present_from(stand_in.state());
+        plant.set_present(stand_in.state());
         object_now = stand_in.state().object_pose;
         hand_now = stand_in.state().hand_qpos.data();
       }
@@ -389,14 +344,14 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         std::ostringstream why;
         why << "watchdog: a cycle took " << std::fixed << std::setprecision(1) << cycle_ms << " ms (deploy.watchdog_s "
             << 1e3 * c.watchdog_s << " ms)";
-        safe_stop_all(why.str());
+        plant.safe_stop(why.str());
         out.stopped = why.str();
         out.fault_cycle = static_cast<long>(out.cycles - 1);
         break;
       }
       pace();
     }
-    out.writes = robot.writes();
+    out.writes = plant.writes();
     out.mean_cycle_ms = out.cycles ? cycle_ms_sum / static_cast<double>(out.cycles) : 0.0;
     out.metrics = metrics.finish(default_thresholds());
     out.metrics.name = ref->name;
@@ -405,30 +360,16 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
     out.metrics.motion = ref->motion;
     if (dry) out.replayed = replay_commands(e, refs, *ref, logged_targets, advanced);
 
-    // The per-cycle log.
-    std::ostringstream csv;
-    csv << "cycle,time_s,frame,hold,perception_valid,perception_age_s,object_x,object_y,object_z,truth_x,truth_y,truth_z,"
-           "cycle_ms";
-    for (std::size_t d = 0; d < D; ++d) csv << ",command_" << d;
-    for (std::size_t d = 0; d < D; ++d) csv << ",read_" << d;
-    csv << "\n" << std::setprecision(9);
-    for (std::size_t row = 0; row * columns < log_rows.size(); ++row) {
-      for (std::size_t k = 0; k < columns; ++k) csv << (k ? "," : "") << log_rows[row * columns + k];
-      csv << "\n";
-    }
     out.csv = (fs::path(run_dir) / "cycles" / (ref->name + ".csv")).string();
-    write_file_atomic(out.csv, csv.str());
+    write_cycle_log(out.csv, log_rows, D);
     result.eval.sequences.push_back(out.metrics);
     result.eval.trajectories[ref->name] = std::move(trajectory);
     result.sequences.push_back(std::move(out));
-    if (!result.sequences.back().stopped.empty() && robot.state() != RobotState::active) break;
+    if (!result.sequences.back().stopped.empty() && plant.robot().state() != RobotState::active) break;
   }
   if (opt.show_progress) progress.finish();
-  result.robot_fault = !robot.fault().empty() ? robot.fault() : arm ? arm->fault() : "";
-  if (robot.state() == RobotState::active) {
-    robot.deactivate();
-    if (arm) arm->deactivate();
-  }
+  result.robot_fault = plant.fault();
+  plant.stop();
   std::vector<const Reference*> ran;  // a fault can stop the loop before every sequence
   for (const Reference* r : sequences)
     for (const SequenceMetrics& m : result.eval.sequences)
