@@ -40,8 +40,8 @@ CORE_FLOORS = [
     ["references"],  # making references: generator, human sources, retargeting, perturbation
     ["env"],         # the batched tracking environment, controllers
     ["stages"],      # eval, sim2sim, simulate
-    ["trackers"],    # per-trajectory trackers
-    ["learning"],    # training, object features
+    ["learning"],    # training, a checkpoint as a controller, object features
+    ["trackers"],    # per-trajectory trackers: sampling, RL
     ["mining"],      # the tracking prior, mining, homotopy
     ["flywheel"],    # the data flywheel: stages 1..K
     ["deploy"],      # the real-hand loop

@@ -6,6 +6,7 @@
 
 #include "core/adapters/generator.hpp"
 #include "core/common/error.hpp"
+#include "core/env/rollout.hpp"
 #include "core/learning/train.hpp"
 #include "core/mining/homotopy.hpp"
 #include "core/mining/mining.hpp"

@@ -12,6 +12,7 @@
 
 #include "core/common/error.hpp"
 #include "core/data/reference.hpp"
+#include "core/env/rollout.hpp"
 #include "core/references/human_source.hpp"
 #include "core/references/perturbation.hpp"
 #include "core/references/reference_generator.hpp"

@@ -11,13 +11,6 @@
 
 namespace dt {
 
-std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 6 * dofs + 13 * fingertips + 29; }
-
-std::size_t observation_dim(const Experiment& e) {
-  const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size());
-  return e.config.env.object_features ? base + read_object_features(features_path(e.config)).latent_dim : base;
-}
-
 struct TrackingEnv::Slot {
   std::unique_ptr<World> world;
   std::string object_id;
@@ -206,49 +199,23 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
 }
 
 void TrackingEnv::observe(Slot& s, double* o) const {
-  const Reference& ref = *s.reference;
-  const WorldState& st = s.state;
-  const std::size_t next = std::min(s.t + 1, ref.frames() - 1);
-  const double* ref_next = ref.qpos(next);
-  const double inv_dt = 1.0 / control_dt_;
-  auto put = [&](double v) { *o++ = v; };
-  auto put3 = [&](const Eigen::Vector3d& v) {
-    put(v.x());
-    put(v.y());
-    put(v.z());
-  };
-  auto put4 = [&](const Eigen::Quaterniond& q) {
-    put(q.w());
-    put(q.x());
-    put(q.y());
-    put(q.z());
-  };
-  for (std::size_t d = 0; d < dofs_; ++d) put(st.hand_qpos[d]);
-  for (std::size_t d = 0; d < dofs_; ++d) put(0.2 * st.hand_qvel[d]);
-  for (std::size_t k = 0; k < s.tips.size(); ++k) {
-    put3(s.tips[k]);
-    put4(s.tip_rotations[k]);
-    put3((s.tips[k] - s.previous_tips[k]) * inv_dt);
-    put3(2.0 * inv_dt * (s.tip_rotations[k] * s.previous_tip_rotations[k].conjugate()).vec());
-  }
-  put3(s.palm);
-  for (int k = 3; k < 6; ++k) put(st.hand_qpos[static_cast<std::size_t>(k)]);
-  for (std::size_t d = 0; d < dofs_; ++d) put(s.previous_action[d]);
-  const double* object_pose = s.object_observed ? s.observed_pose : st.object_pose;
-  const double* object_velocity = s.object_observed ? s.observed_velocity : st.object_velocity;
-  const Pose object = pose_from7(object_pose);
-  put3(object.position);
-  put4(object.rotation);
-  put3(Eigen::Vector3d(object_velocity[0], object_velocity[1], object_velocity[2]));
-  put3(0.2 * Eigen::Vector3d(object_velocity[3], object_velocity[4], object_velocity[5]));
-  put3(ref.object_pose(next).position - object.position);
-  put3(Eigen::Vector3d(ref_next[0] - st.hand_qpos[0], ref_next[1] - st.hand_qpos[1], ref_next[2] - st.hand_qpos[2]));
-  put4(quat_from_wrist_euler(ref_next[3], ref_next[4], ref_next[5]) *
-       quat_from_wrist_euler(st.hand_qpos[3], st.hand_qpos[4], st.hand_qpos[5]).conjugate());
-  for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d] - st.hand_qpos[d]);
-  for (std::size_t d = 0; d < dofs_; ++d) put(ref_next[d]);
-  for (std::size_t d = 0; d < dofs_; ++d) put(s.cum[d]);
-  for (std::size_t k = 0; k < feature_dim_; ++k) put(s.feature[k]);
+  const ObservationInput in{s.state,
+                            s.tips.data(),
+                            s.tip_rotations.data(),
+                            s.previous_tips.data(),
+                            s.previous_tip_rotations.data(),
+                            s.tips.size(),
+                            s.palm,
+                            s.previous_action.data(),
+                            s.object_observed ? s.observed_pose : s.state.object_pose,
+                            s.object_observed ? s.observed_velocity : s.state.object_velocity,
+                            *s.reference,
+                            std::min(s.t + 1, s.reference->frames() - 1),
+                            s.cum.data(),
+                            s.feature,
+                            feature_dim_,
+                            control_dt_};
+  write_observation(in, o);
 }
 
 void TrackingEnv::observe_object(std::size_t world, const double* pose7, const double* velocity6) {

@@ -4,26 +4,7 @@
 // rules, the metrics' frame errors (metrics.hpp) and the next observation. Nothing in step()
 // allocates.
 //
-// Observation of one world (D = hand DoF, F = fingertips; 213 values for Allegro, D = 22, F = 4),
-// in this order:
-//   hand qpos                        D
-//   0.2 * hand qvel                  D
-//   fingertip states                 13 F  (per tip: position 3, quaternion 4, linear velocity 3,
-//                                           angular velocity 3; velocities by finite differences)
-//   palm centre position             3
-//   palm Euler angles (the wrist's)  3
-//   previous action                  D
-//   object position                  3
-//   object quaternion                4
-//   object linear velocity           3
-//   0.2 * object angular velocity    3
-//   goal - object position           3     (reference object position at t+1)
-//   delta target wrist position      3     (reference wrist at t+1 - wrist)
-//   delta target wrist rotation      4     (quaternion q_ref * q^-1)
-//   delta qpos                       D     (reference qpos at t+1 - qpos)
-//   next reference qpos              D
-//   cumulative residual              D
-//   object feature                   0, or the encoder's latent (256) with env.object_features
+// The observation of each world is observation.hpp's.
 #pragma once
 
 #include <oneapi/tbb/task_arena.h>
@@ -37,6 +18,7 @@
 #include "core/data/reference.hpp"
 #include "core/env/control_step.hpp"
 #include "core/env/hand_points.hpp"
+#include "core/env/observation.hpp"
 #include "core/setup/experiment.hpp"
 #include "core/task/metrics.hpp"
 #include "core/task/residual_action.hpp"
@@ -45,10 +27,6 @@
 
 namespace dt {
 
-std::size_t observation_size(std::size_t dofs, std::size_t fingertips);
-// The environment's observation size for an experiment, without building one (with
-// env.object_features, the latent size of the object features file).
-std::size_t observation_dim(const Experiment& experiment);
 
 class TrackingEnv {
  public:

@@ -52,15 +52,4 @@ std::vector<const Reference*> validation_references(const Experiment& experiment
 // A new learner for the experiment's environment (learner.*).
 std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t observation_dim, std::size_t dofs);
 
-// One deterministic rollout of `reference` with the controller, as a demonstration (the residuals
-// on `baseline`, frames x dofs, when given).
-Demonstration rollout_demonstration(const Experiment& experiment, const ReferenceSet& references,
-                                    const Reference& reference, Controller& controller,
-                                    const std::vector<double>* baseline = nullptr);
-
-// The RL per-trajectory tracker: PPO on the one reference for track.rl_iterations iterations
-// (run directory <run_dir>/<reference name>), then the best policy's deterministic rollout.
-Demonstration track_rl(const Experiment& experiment, const ReferenceSet& references, const Reference& reference,
-                       const std::string& run_dir, const std::vector<double>* baseline = nullptr);
-
 }  // namespace dt

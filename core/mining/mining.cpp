@@ -5,8 +5,10 @@
 #include <filesystem>
 
 #include "core/common/error.hpp"
+#include "core/env/rollout.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/learning/train.hpp"
+#include "core/trackers/rl_tracker.hpp"
 #include "core/trackers/sampling_tracker.hpp"
 
 namespace dt {

@@ -1,0 +1,62 @@
+// The policy's observation of one world: the one place its layout is written.
+//
+// Observation of one world (D = hand DoF, F = fingertips; 213 values for Allegro, D = 22, F = 4),
+// in this order:
+//   hand qpos                        D
+//   0.2 * hand qvel                  D
+//   fingertip states                 13 F  (per tip: position 3, quaternion 4, linear velocity 3,
+//                                           angular velocity 3; velocities by finite differences)
+//   palm centre position             3
+//   palm Euler angles (the wrist's)  3
+//   previous action                  D
+//   object position                  3
+//   object quaternion                4
+//   object linear velocity           3
+//   0.2 * object angular velocity    3
+//   goal - object position           3     (reference object position at t+1)
+//   delta target wrist position      3     (reference wrist at t+1 - wrist)
+//   delta target wrist rotation      4     (quaternion q_ref * q^-1)
+//   delta qpos                       D     (reference qpos at t+1 - qpos)
+//   next reference qpos              D
+//   cumulative residual              D
+//   object feature                   0, or the encoder's latent (256) with env.object_features
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstddef>
+
+#include "core/adapters/physics.hpp"
+#include "core/data/reference.hpp"
+#include "core/setup/experiment.hpp"
+
+namespace dt {
+
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips);
+// The environment's observation size for an experiment, without building one (with
+// env.object_features, the latent size of the object features file).
+std::size_t observation_dim(const Experiment& experiment);
+
+// What one world's observation is made of (all caller-owned, fingertips entries per tip array).
+struct ObservationInput {
+  const WorldState& state;
+  const Eigen::Vector3d* tips;
+  const Eigen::Quaterniond* tip_rotations;
+  const Eigen::Vector3d* previous_tips;  // a control step ago: the tips' velocities
+  const Eigen::Quaterniond* previous_tip_rotations;
+  std::size_t fingertips;
+  const Eigen::Vector3d& palm;
+  const double* previous_action;  // dofs
+  const double* object_pose;      // 7: the simulated object's, or perception's estimate (deployment)
+  const double* object_velocity;  // 6
+  const Reference& reference;
+  std::size_t next;  // the reference frame the controller is asked to reach
+  const double* cum;  // dofs: the cumulative residual
+  const double* feature;  // feature_dim values (env.object_features), or null
+  std::size_t feature_dim;
+  double control_dt;
+};
+
+// Writes observation_size(dofs, fingertips) + feature_dim values. Allocates nothing.
+void write_observation(const ObservationInput& in, double* out);
+
+}  // namespace dt
