@@ -86,3 +86,19 @@ add_test(NAME viewer/render_view_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}
 # --- the walls between the layers, from the includes and the link lines -------------------------
 add_test(NAME layering/walls COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layering/self_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py --self-test)
+
+# --- the hand, robot, perception, encoder and generator suites: one file, run on every plugin ---
+add_executable(kind_conformance test_main.cpp kind_conformance.cpp)
+target_link_libraries(kind_conformance PRIVATE dextrack_core Catch2::Catch2)
+dextrack_warnings(kind_conformance)
+add_dependencies(kind_conformance dextrack_hand_allegro dextrack_hand_leap dextrack_robot_leap_dynamixel
+  dextrack_robot_simulated_arm dextrack_perception dextrack_encoder_pointnet_ae dextrack_generator_diffusion)
+foreach(entry hand:hand.allegro hand:hand.leap robot:robot.leap_dynamixel robot:robot.simulated_arm
+        perception:perception.simulated perception:perception.udp encoder:encoder.pointnet_ae
+        generator:generator.diffusion)
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 kind)
+  list(GET parts 1 plugin)
+  add_test(NAME conformance/${plugin} COMMAND kind_conformance "[${kind}]" --success --reporter compact)
+  set_tests_properties(conformance/${plugin} PROPERTIES ENVIRONMENT "DEXTRACK_TEST_PLUGIN=dextrack.${plugin}")
+endforeach()

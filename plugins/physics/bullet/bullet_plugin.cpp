@@ -204,10 +204,25 @@ dt_status restore_state(dt_physics_world* w, const double* buf, uint32_t size) {
   return DT_OK;
 }
 
-const dt_physics_vtable kVtable = {sizeof(dt_physics_vtable), DT_PHYSICS_VTABLE_VERSION, dt::sdk::last_error,
-                                   model_create, model_destroy, world_create, world_destroy, world_reset, set_targets,
-                                   step, read_state, state_size, save_state, restore_state, /*export_native=*/nullptr,
-                                   /*renderer_create=*/nullptr, /*renderer_destroy=*/nullptr, /*renderer_draw=*/nullptr};
+dt_physics_vtable make_vtable() {
+  using dt::sdk::guarded;
+  auto v = dt::sdk::init_struct<dt_physics_vtable>(DT_PHYSICS_VTABLE_VERSION);
+  v.last_error = dt::sdk::last_error;
+  v.model_create = guarded<&model_create>;
+  v.model_destroy = dt::sdk::guarded_void<&model_destroy>;
+  v.world_create = guarded<&world_create>;
+  v.world_destroy = dt::sdk::guarded_void<&world_destroy>;
+  v.world_reset = guarded<&world_reset>;
+  v.set_targets = guarded<&set_targets>;
+  v.step = guarded<&step>;
+  v.read_state = guarded<&read_state>;
+  v.state_size = guarded<&state_size>;
+  v.save_state = guarded<&save_state>;
+  v.restore_state = guarded<&restore_state>;
+  return v;
+}
+
+const dt_physics_vtable kVtable = make_vtable();
 
 const dt_plugin_descriptor kDescriptor = dt::sdk::descriptor(
     DT_KIND_PHYSICS, kName, "1.0.0", "Bullet 3.24 double (btMultiBody hand, PD computed by the plugin)",

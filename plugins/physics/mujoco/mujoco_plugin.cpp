@@ -372,11 +372,29 @@ dt_status export_native(const dt_physics_model* model, const char* path) {
   });
 }
 
-const dt_physics_vtable kVtable = {
-    sizeof(dt_physics_vtable), DT_PHYSICS_VTABLE_VERSION, dt::sdk::last_error, model_create, model_destroy,
-    world_create, world_destroy, world_reset, set_targets, step, read_state, state_size, save_state,
-    restore_state, export_native, dt::mujoco::renderer_create, dt::mujoco::renderer_destroy,
-    dt::mujoco::renderer_draw};
+dt_physics_vtable make_vtable() {
+  using dt::sdk::guarded;
+  auto v = dt::sdk::init_struct<dt_physics_vtable>(DT_PHYSICS_VTABLE_VERSION);
+  v.last_error = dt::sdk::last_error;
+  v.model_create = guarded<&model_create>;
+  v.model_destroy = dt::sdk::guarded_void<&model_destroy>;
+  v.world_create = guarded<&world_create>;
+  v.world_destroy = dt::sdk::guarded_void<&world_destroy>;
+  v.world_reset = guarded<&world_reset>;
+  v.set_targets = guarded<&set_targets>;
+  v.step = guarded<&step>;
+  v.read_state = guarded<&read_state>;
+  v.state_size = guarded<&state_size>;
+  v.save_state = guarded<&save_state>;
+  v.restore_state = guarded<&restore_state>;
+  v.export_native = guarded<&export_native>;
+  v.renderer_create = guarded<&dt::mujoco::renderer_create>;
+  v.renderer_destroy = dt::sdk::guarded_void<&dt::mujoco::renderer_destroy>;
+  v.renderer_draw = guarded<&dt::mujoco::renderer_draw>;
+  return v;
+}
+
+const dt_physics_vtable kVtable = make_vtable();
 
 const dt_plugin_descriptor kDescriptor = dt::sdk::descriptor(
     DT_KIND_PHYSICS, kName, "1.0.0", "MuJoCo 2.2 (implicit integrator, elliptic cones)",

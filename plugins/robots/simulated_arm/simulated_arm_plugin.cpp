@@ -97,9 +97,24 @@ dt_status write(dt_robot* r, const double* targets, uint32_t count) {
   });
 }
 
-const dt_robot_vtable kVtable = {sizeof(dt_robot_vtable), DT_ROBOT_VTABLE_VERSION, dt::sdk::last_error, create, destroy,
-                                 info, configure, activate, deactivate, cleanup, safe_stop, read, write,
-                                 /*stand_in_*: no stand-in*/ nullptr, nullptr, nullptr, nullptr};
+dt_robot_vtable make_vtable() {
+  using dt::sdk::guarded;
+  auto v = dt::sdk::init_struct<dt_robot_vtable>(DT_ROBOT_VTABLE_VERSION);
+  v.last_error = dt::sdk::last_error;
+  v.create = guarded<&create>;
+  v.destroy = dt::sdk::guarded_void<&destroy>;
+  v.info = guarded<&info>;
+  v.configure = guarded<&configure>;
+  v.activate = guarded<&activate>;
+  v.deactivate = guarded<&deactivate>;
+  v.cleanup = guarded<&cleanup>;
+  v.safe_stop = guarded<&safe_stop>;
+  v.read = guarded<&read>;
+  v.write = guarded<&write>;
+  return v;  // no stand-in: the arm is simulated already
+}
+
+const dt_robot_vtable kVtable = make_vtable();
 const dt_plugin_descriptor kDescriptor = dt::sdk::descriptor(
     DT_KIND_ROBOT, "dextrack.robot.simulated_arm", "1.0.0",
     "an ideal arm carrying the hand (the 6 wrist DoF) for dry runs: reports the pose it was sent", 0, &kVtable);

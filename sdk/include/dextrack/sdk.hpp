@@ -1,7 +1,8 @@
 // Header-only C++ helper for plugin authors: exceptions become statuses at the boundary, the
 // thread-local last error, the host's log service, and the negotiate entry point.
 //
-//   static dt_physics_vtable vtable = ...;            // fill with dt::sdk::guarded functions
+//   dt_physics_vtable v = dt::sdk::init_struct<dt_physics_vtable>(DT_PHYSICS_VTABLE_VERSION);
+//   v.step = dt::sdk::guarded<&step>;                 // every entry guarded, each set by name
 //   static const dt_plugin_descriptor mine = dt::sdk::descriptor(DT_KIND_PHYSICS, "x.physics.y",
 //                                                                 "1.0.0", "...", caps, &vtable);
 //   DT_DEFINE_PLUGIN(&mine)
@@ -69,6 +70,37 @@ void guard_void(F&& f) noexcept {
   } catch (...) {
   }
 }
+
+// Vtable entries from plain C++ functions that may throw, so that no exception can cross the C
+// boundary: dt::sdk::guarded<&f> has f's parameters and returns a dt_status (f's own when f returns
+// one, DT_OK when it returns void); an exception becomes its status (Error's, out of memory or
+// DT_ERROR_GENERIC) with its message as the last error. dt::sdk::guarded_void<&f> is for the void
+// entries (destroy), which have no status to return: an exception is swallowed.
+template <auto F>
+struct GuardedEntry;
+template <class... A, void (*F)(A...)>
+struct GuardedEntry<F> {
+  static dt_status call(A... a) noexcept { return guard([&] { F(a...); }); }
+};
+template <class... A, dt_status (*F)(A...)>
+struct GuardedEntry<F> {
+  static dt_status call(A... a) noexcept {
+    dt_status status = DT_OK;
+    const dt_status caught = guard([&] { status = F(a...); });
+    return caught != DT_OK ? caught : status;
+  }
+};
+template <auto F>
+inline constexpr auto guarded = &GuardedEntry<F>::call;
+
+template <auto F>
+struct GuardedVoidEntry;
+template <class... A, void (*F)(A...)>
+struct GuardedVoidEntry<F> {
+  static void call(A... a) noexcept { guard_void([&] { F(a...); }); }
+};
+template <auto F>
+inline constexpr auto guarded_void = &GuardedVoidEntry<F>::call;
 
 // Runs f; a std::invalid_argument from it (how plugin cores written without the SDK say "bad input")
 // becomes an Error with DT_ERROR_INVALID_ARGUMENT.
