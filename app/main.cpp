@@ -641,10 +641,11 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
                                                   : (file.stem().string() + "_" + variants[k].label + file.extension().string());
     const std::string demo_path = (run_dir / name).string();
     dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[k]);
-    double wall = 0, reward = 0;
+    double wall = 0, reward = 0, roughness = 0;
     std::vector<double> t_err;
     std::size_t kept = 0;
     for (const auto& d : demos[k]) {
+      roughness += dt::action_roughness(d);
       kept += d.success ? 1 : 0;
       wall += d.wall_s;
       reward += d.episode_reward;
@@ -654,7 +655,8 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
     const double n = static_cast<double>(chosen.size());
     std::cout << std::setprecision(1) << std::left << std::setw(15) << (variants[k].label + ":") << std::right
               << " succeeded on " << kept << " of " << chosen.size() << ", mean episode reward " << reward / n
-              << ", median T_err " << 100 * t_err[t_err.size() / 2] << " cm, " << wall / n
+              << ", median T_err " << 100 * t_err[t_err.size() / 2] << " cm, action change/RMS "
+              << std::setprecision(2) << roughness / n << std::setprecision(1) << ", " << wall / n
               << " s per reference; demonstrations in " << demo_path << "\n";
   }
   return 0;

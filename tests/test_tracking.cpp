@@ -19,6 +19,7 @@
 #include "core/references/retarget.hpp"
 #include "core/scene/object_catalog.hpp"
 #include "core/scene/object_sdf.hpp"
+#include "core/setup/experiment_references.hpp"
 #include "core/stages/evaluate.hpp"
 #include "core/task/metrics.hpp"
 #include "core/task/residual_action.hpp"
@@ -486,6 +487,19 @@ TEST_CASE("the environment: replay tracks a reference to its end with finite met
   CHECK(m.wrist_error < 0.05);  // the stiff wrist PD follows the reference closely
 }
 
+TEST_CASE("eval.sequences picks sequences by name instead of the splits; an unknown one is named", "[env]") {
+  const dt::ReferenceSet& set = benchmark();
+  dt::ExperimentConfig c;
+  c.eval.splits = {"S0"};
+  const std::string name = set.split("S1").front()->name;
+  c.eval.sequences = {name};
+  const auto chosen = dt::select_splits(set, c);
+  REQUIRE(chosen.size() == 1);
+  CHECK(chosen[0]->name == name);
+  c.eval.sequences = {"no_such_sequence"};
+  CHECK_THROWS_WITH(dt::select_splits(set, c), Contains("eval.sequences") && Contains("no_such_sequence"));
+}
+
 TEST_CASE("eval with replay writes per-split metrics", "[env]") {
   const dt::Experiment e = experiment();
   const dt::ReferenceSet& set = benchmark();
@@ -523,6 +537,36 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
   CHECK(std::filesystem::file_size(path) > 1000);
   // Deterministic for a seed.
   CHECK(dt::track_sampling(e, set, ref).demonstration.actions == d.actions);
+}
+
+TEST_CASE("action roughness: white noise is sqrt(2), a constant 0, a ramp small", "[track]") {
+  dt::Demonstration d;
+  d.dofs = 2;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0.0, 0.2);
+  for (int i = 0; i < 20000; ++i) d.actions.push_back(gauss(rng));
+  CHECK(dt::action_roughness(d) == Approx(std::sqrt(2.0)).epsilon(0.03));
+  d.actions.assign(200, 0.5);
+  CHECK(dt::action_roughness(d) == 0.0);
+  d.actions.clear();
+  for (int t = 0; t < 100; ++t) d.actions.insert(d.actions.end(), {0.01 * t, -0.01 * t});
+  CHECK(dt::action_roughness(d) < 0.05);
+  d.actions.assign(200, 0.0);
+  CHECK(dt::action_roughness(d) == 0.0);
+}
+
+TEST_CASE("the sampling tracker's knots and refinements make smoother actions", "[track]") {
+  dt::Experiment e = experiment("track: {samples: 16, horizon: 8, noise: 0.3, threads: 2}\n");
+  e.config.env.reward.object_rotation_weight = 1.0;
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("S0").back();
+  const double per_step = dt::action_roughness(dt::track_sampling(e, set, ref).demonstration);
+  e.config.track.knots = 3;
+  e.config.track.refinements = 2;
+  const double smooth = dt::action_roughness(dt::track_sampling(e, set, ref).demonstration);
+  INFO("action change/RMS: per-step noise " << per_step << ", 3 knots and 2 refinements " << smooth);
+  CHECK(per_step > 1.2);
+  CHECK(smooth < 0.8 * per_step);
 }
 
 TEST_CASE("retargeting round trip: robot keypoints back to joints, for every hand", "[retarget]") {

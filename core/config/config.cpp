@@ -211,6 +211,7 @@ void visit(V& v, EvalConfig& c) {
         Choices{{"replay", "policy"}});
   v.key("checkpoint", c.checkpoint, "policy: the checkpoint file; '' = <run_dir>/best.ckpt");
   v.key("splits", c.splits, "splits to evaluate; [] = all in the file");
+  v.key("sequences", c.sequences, "sequences to evaluate by name, instead of the splits; [] = the splits");
   v.key("perturbation", c.perturbation, "perturb the references: '' | jitter | offset | penetration | outliers",
         Choices{{"", "jitter", "offset", "penetration", "outliers"}});
   v.key("levels", c.levels, "noise levels for the perturbation (rad/m std, m, m, or outlier probability)");
@@ -234,6 +235,9 @@ void visit(V& v, TrackConfig& c) {
         "smooth perturbations (MuJoCo MPC's spline plans): noise drawn at this many knots spread over the horizon, "
         "linear in between (1: constant over the horizon); 0 = independent noise per step",
         Range{0, 1000});
+  v.key("refinements", c.refinements,
+        "MPPI iterations per control step: each samples around the plan the previous one left (the cost grows with it)",
+        Range{1, 100});
   v.key("temperature", c.temperature, "softmax temperature relative to the reward spread", Range{1e-6, 100});
   v.key("action_cost", c.action_cost,
         "control cost per step in a candidate's return: action_cost x mean over DoF of a^2 (the cumulative residual "

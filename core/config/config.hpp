@@ -145,6 +145,7 @@ struct EvalConfig {
   std::string controller = "replay";  // replay | policy
   std::string checkpoint;             // policy: checkpoint file; '' = <run_dir>/best.ckpt
   std::vector<std::string> splits;  // [] = every split in the file
+  std::vector<std::string> sequences;  // by name, instead of splits; [] = the splits
   std::string perturbation;         // "" | jitter | offset | penetration | outliers
   std::vector<double> levels;       // noise levels to evaluate (with a perturbation)
   unsigned seed = 1;
@@ -161,6 +162,7 @@ struct TrackConfig {
   unsigned horizon = 8;        // control steps each candidate looks ahead
   double noise = 0.3;          // std of the Gaussian perturbation of the actions
   unsigned knots = 0;          // smooth perturbations: noise at this many knots over the horizon, linear between; 0 = per step
+  unsigned refinements = 1;    // MPPI iterations per control step, each sampling around the last one's plan
   double temperature = 0.1;    // softmax temperature, relative to the candidates' reward spread
   double action_cost = 0.0;    // control cost per step: action_cost * mean over DoF of a^2
   unsigned seed = 1;

@@ -1,5 +1,6 @@
 #include "core/data/demonstrations.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/data/hdf5_reader.hpp"
@@ -79,6 +80,18 @@ DemonstrationSet read_demonstrations(const std::string& path) {
     set.by_reference[name] = std::move(d);
   }
   return set;
+}
+
+double action_roughness(const Demonstration& d) {
+  const std::size_t T = d.dofs ? d.actions.size() / d.dofs : 0;
+  if (T < 2) return 0.0;
+  double change = 0, level = 0;
+  for (std::size_t i = 0; i < T * d.dofs; ++i) {
+    level += d.actions[i] * d.actions[i];
+    if (i >= d.dofs) change += (d.actions[i] - d.actions[i - d.dofs]) * (d.actions[i] - d.actions[i - d.dofs]);
+  }
+  if (level <= 0) return 0.0;
+  return std::sqrt(change / static_cast<double>(T - 1)) / std::sqrt(level / static_cast<double>(T));
 }
 
 }  // namespace dt

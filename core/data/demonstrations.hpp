@@ -28,6 +28,11 @@ struct Demonstration {
   std::size_t frames() const { return rewards.size(); }
 };
 
+// How rough the residual actions are in time: the RMS of their frame-to-frame change over their
+// RMS (sqrt(2) for white noise, 0 for constant actions; 0 when all are zero). Labels a policy can
+// learn from a state are smooth in time where the state is.
+double action_roughness(const Demonstration& demonstration);
+
 // Atomic.
 void write_demonstrations(const std::string& path, const std::string& hand, const std::vector<std::string>& dof_names,
                           const std::vector<Demonstration>& demonstrations);

@@ -112,8 +112,19 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   if (ref.dofs != dofs_) throw Error("reference '" + ref.name + "' has " + std::to_string(ref.dofs) + " DoF, the hand " + std::to_string(dofs_));
   if (frame + 1 >= ref.frames()) throw Error("reference '" + ref.name + "': cannot start at its last frame");
   if (!s.world || s.object_id != ref.object_id) {
-    s.world.reset();
-    s.world = model_for(ref.object_id)->create_world();
+    constexpr std::size_t kSparePerObject = 2;
+    if (s.world) {
+      auto& spares = spare_worlds_[s.object_id];
+      if (spares.size() < kSparePerObject) spares.push_back(std::move(s.world));
+      s.world.reset();
+    }
+    auto& spares = spare_worlds_[ref.object_id];
+    if (!spares.empty()) {
+      s.world = std::move(spares.back());
+      spares.pop_back();
+    } else {
+      s.world = model_for(ref.object_id)->create_world();
+    }
     s.object_id = ref.object_id;
   }
   if (feature_dim_ > 0) s.feature = features_.at(ref.object_id).data();

@@ -95,6 +95,9 @@ class TrackingEnv {
   HandPoints points_;
   ControlStep control_step_;
   std::map<std::string, std::shared_ptr<PhysicsModel>> models_;
+  // Worlds a slot gave up when it moved to another object, by object id: the next slot to need that
+  // object takes one instead of creating it (a world's creation allocates its whole arena).
+  std::map<std::string, std::vector<std::unique_ptr<World>>> spare_worlds_;
   std::vector<Slot> slots_;
   std::vector<double> observations_, rewards_;
   std::unique_ptr<oneapi::tbb::task_arena> arena_;

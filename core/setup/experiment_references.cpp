@@ -17,6 +17,12 @@ ReferenceSet load_experiment_references(const Experiment& e) {
 
 std::vector<const Reference*> select_splits(const ReferenceSet& refs, const ExperimentConfig& config) {
   std::vector<const Reference*> out;
+  for (const std::string& name : config.eval.sequences) {
+    const Reference* r = refs.find(name);
+    if (!r) throw ConfigError(config.where("eval.sequences") + ": no sequence '" + name + "' in " + config.references.path);
+    out.push_back(r);
+  }
+  if (!out.empty()) return out;
   if (config.eval.splits.empty()) {
     for (const Reference& r : refs.sequences) out.push_back(&r);
     return out;

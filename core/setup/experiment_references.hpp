@@ -12,7 +12,8 @@ namespace dt {
 
 ReferenceSet load_experiment_references(const Experiment& experiment);
 
-// The sequences of the config's eval.splits (all when empty); throws naming an unknown split.
+// eval.sequences by name, else the sequences of eval.splits (all when empty); throws naming an
+// unknown sequence or split.
 std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);
 
 }  // namespace dt

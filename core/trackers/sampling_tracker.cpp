@@ -119,41 +119,43 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
       record(t, r);
       continue;
     }
-    // Candidate futures from the current state.
+    // Candidate futures from the current state, refined `refinements` times around the plan.
     main.world->save(saved);
-    draw_noise(noise, N, H, D, c.knots, c.noise, rng);
     const std::size_t steps = std::min(H, T - 1 - t);
-    arena.execute([&] {
-      oneapi::tbb::parallel_for(std::size_t{0}, N, [&](std::size_t k) {
-        Rollout& r = candidates[k];
-        r.world->restore(saved);
-        r.cum = main.cum;
-        double total = 0;
-        for (std::size_t h = 0; h < steps; ++h) {
-          double effort = 0;
-          for (std::size_t d = 0; d < D; ++d) {
-            r.action[d] = std::clamp(plan[h * D + d] + noise[(k * H + h) * D + d], -1.0, 1.0);
-            effort += r.action[d] * r.action[d];
+    for (unsigned pass = 0; pass < c.refinements; ++pass) {
+      draw_noise(noise, N, H, D, c.knots, c.noise, rng);
+      arena.execute([&] {
+        oneapi::tbb::parallel_for(std::size_t{0}, N, [&](std::size_t k) {
+          Rollout& r = candidates[k];
+          r.world->restore(saved);
+          r.cum = main.cum;
+          double total = 0;
+          for (std::size_t h = 0; h < steps; ++h) {
+            double effort = 0;
+            for (std::size_t d = 0; d < D; ++d) {
+              r.action[d] = std::clamp(plan[h * D + d] + noise[(k * H + h) * D + d], -1.0, 1.0);
+              effort += r.action[d] * r.action[d];
+            }
+            // The control cost: the residual integrates every action, so an action that buys
+            // nothing is drift that loosens the grasp.
+            total += r.advance(step, ref, baseline, t + h).total() -
+                     c.action_cost * effort / static_cast<double>(D);
           }
-          // The control cost: the residual integrates every action, so an action that buys
-          // nothing is drift that loosens the grasp.
-          total += r.advance(step, ref, baseline, t + h).total() -
-                   c.action_cost * effort / static_cast<double>(D);
-        }
-        returns[k] = total;
+          returns[k] = total;
+        });
       });
-    });
-    result.physics_steps += static_cast<long>(N * steps * substeps);
-    // Softmax over the returns, relative to their spread.
-    const double best = *std::max_element(returns.begin(), returns.end());
-    const double worst = *std::min_element(returns.begin(), returns.end());
-    const double scale = c.temperature * std::max(best - worst, 1e-9);
-    double sum = 0;
-    for (std::size_t k = 0; k < N; ++k) sum += weights[k] = std::exp((returns[k] - best) / scale);
-    for (std::size_t i = 0; i < H * D; ++i) {
-      double v = 0;
-      for (std::size_t k = 0; k < N; ++k) v += weights[k] * std::clamp(plan[i] + noise[k * H * D + i], -1.0, 1.0);
-      plan[i] = v / sum;
+      result.physics_steps += static_cast<long>(N * steps * substeps);
+      // Softmax over the returns, relative to their spread.
+      const double best = *std::max_element(returns.begin(), returns.end());
+      const double worst = *std::min_element(returns.begin(), returns.end());
+      const double scale = c.temperature * std::max(best - worst, 1e-9);
+      double sum = 0;
+      for (std::size_t k = 0; k < N; ++k) sum += weights[k] = std::exp((returns[k] - best) / scale);
+      for (std::size_t i = 0; i < H * D; ++i) {
+        double v = 0;
+        for (std::size_t k = 0; k < N; ++k) v += weights[k] * std::clamp(plan[i] + noise[k * H * D + i], -1.0, 1.0);
+        plan[i] = v / sum;
+      }
     }
     // Apply the plan's first action; shift the plan.
     std::copy(plan.begin(), plan.begin() + static_cast<long>(D), main.action.begin());

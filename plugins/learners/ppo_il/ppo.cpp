@@ -107,7 +107,9 @@ const std::vector<OptionSpec>& option_specs() {
       BOOL_OPTION("learned_sigma", learned_sigma, "learn the action std (else fixed)"),
       DOUBLE_OPTION("sigma", sigma, 1e-4, 10.0, "initial (or fixed) action std"),
       DOUBLE_OPTION("c_sup", c_sup, 0.0, 1e6, "imitation weight (eq. 4), summed over a minibatch"),
+      BOOL_OPTION("imitation_only", imitation_only, "the actor learns from the imitation term alone (needs c_sup > 0)"),
       INT_OPTION("threads", threads, "torch intra-op threads"),
+      DOUBLE_OPTION("init_gain", init_gain, 0.0, 10.0, "gain of the actor's last layer at initialisation"),
   };
   return specs;
 }
@@ -150,8 +152,8 @@ struct Net : torch::nn::Module {
   torch::Tensor log_std, obs_mean, obs_var, obs_count, ret_mean, ret_var, ret_count;
 
   Net(int64_t obs_dim, int64_t act_dim, const Options& o) {
-    // A near-zero initial mean: an untrained residual policy starts as replay.
-    actor = register_module("actor", mlp(obs_dim, o.hidden, act_dim, 0.01));
+    // A zero initial mean (init_gain 0): an untrained residual policy starts as replay.
+    actor = register_module("actor", mlp(obs_dim, o.hidden, act_dim, o.init_gain));
     critic = register_module("critic", mlp(obs_dim, o.hidden, 1, 1.0));
     log_std = register_parameter("log_std", torch::full({act_dim}, std::log(o.sigma)), o.learned_sigma);
     const auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
@@ -202,6 +204,8 @@ Options parse_options(const std::map<std::string, std::string>& text) {
     }
     spec->read(o, key, value);
   }
+  if (o.imitation_only && o.c_sup <= 0)
+    throw std::invalid_argument("option 'imitation_only': needs c_sup > 0 (the actor would learn nothing)");
   return o;
 }
 
@@ -345,7 +349,8 @@ Stats Learner::update(const Batch& b) {
       const auto value = m.net->critic->forward(o).squeeze(-1);
       const auto value_loss = (value - ret.index_select(0, idx)).pow(2).mean();
       const auto entropy = (0.5 + 0.5 * std::log(2.0 * M_PI) + m.net->log_std).sum();
-      auto loss = policy_loss + 0.5 * m.o.critic_coef * value_loss - m.o.entropy_coef * entropy;
+      auto loss = 0.5 * m.o.critic_coef * value_loss;
+      if (!m.o.imitation_only) loss = loss + policy_loss - m.o.entropy_coef * entropy;
       if (supervised) {
         const auto w = mask.index_select(0, idx);
         const auto error = (mu - expert.index_select(0, idx)).pow(2).sum(-1);

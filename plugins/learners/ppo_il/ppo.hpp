@@ -34,7 +34,13 @@ struct Options {
   bool learned_sigma = false;  // fixed sigma by default, as DexTrack
   double sigma = 0.3;          // initial (or fixed) action standard deviation
   double c_sup = 5e-4;         // imitation weight
-  int threads = 2;             // torch intra-op threads
+  // The actor learns from the imitation term alone (no policy gradient; the critic still learns):
+  // the check that demonstrations can be learned from the observation at all.
+  bool imitation_only = false;
+  int threads = 1;             // torch intra-op threads (more spin-wait against the physics threads: measured no faster)
+  // The actor's last layer is scaled by this at initialisation. 0: the mean residual starts at
+  // exactly 0 (replay), so no bias is integrated by the cumulative residual before learning sets one.
+  double init_gain = 0.0;
 };
 
 // Parses key/value text options; throws std::invalid_argument naming an unknown key or a bad value.

@@ -64,6 +64,9 @@ TEST_CASE("options: defaults as DexTrack's, unknown keys and bad values refused 
   CHECK(o.reward_scale == 0.01);
   CHECK(o.c_sup == 5e-4);
   CHECK_FALSE(o.learned_sigma);
+  CHECK(o.init_gain == 0.0);
+  CHECK(o.threads == 1);
+  CHECK_THROWS_WITH(ppo::parse_options({{"imitation_only", "true"}, {"c_sup", "0"}}), Catch::Contains("imitation_only"));
   CHECK(ppo::parse_options({{"hidden", "32,16"}}).hidden == std::vector<int>{32, 16});
   CHECK_THROWS_WITH(ppo::parse_options({{"gama", "0.9"}}), Catch::Contains("unknown option 'gama'"));
   CHECK_THROWS_WITH(ppo::parse_options({{"gamma", "high"}}), Catch::Contains("expected a number"));
@@ -157,4 +160,24 @@ TEST_CASE("the imitation term is masked: unlabelled rows and c_sup = 0 do not im
     for (int it = 0; it < 40; ++it) l.update(f.batch(l));
     CHECK(f.errors(l).first > 0.9 * before);
   }
+}
+
+TEST_CASE("the untrained policy's mean is exactly zero (replay); imitation_only learns the labels without PPO") {
+  Fixed f;
+  ppo::Options o;
+  o.hidden = {32, 32};
+  o.c_sup = 0.01;
+  o.imitation_only = true;
+  o.normalize_observations = false;
+  ppo::Learner l(Fixed::obs, Fixed::act, 1, o);
+  std::vector<double> mu(Fixed::rows * Fixed::act);
+  l.act(f.o.data(), Fixed::rows, true, mu.data(), nullptr, nullptr, nullptr);
+  for (double m : mu) REQUIRE(m == 0.0);
+  // Rewards that would pull the mean the other way (the sampled action's sign) leave it alone.
+  for (int it = 0; it < 40; ++it) {
+    ppo::Batch b = f.batch(l);
+    for (std::size_t i = 0; i < Fixed::rows; ++i) f.r[i] = f.a[i * Fixed::act] < 0 ? 100.0 : -100.0;
+    l.update(b);
+  }
+  CHECK(f.errors(l).first < 0.1);
 }
