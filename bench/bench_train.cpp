@@ -34,20 +34,24 @@ int main(int argc, char** argv) {
   const dt::Experiment e = dt::prepare_experiment(config, host);
   const dt::ReferenceSet refs = dt::generate_benchmark(e);
 
-  // Baseline: the environment alone, the same number of transitions, replay actions.
-  dt::TrackingEnv env(e, refs);
+  // Baseline: the environment alone, the same number of transitions, replay actions; measured
+  // before and after training (this machine's speed drifts), the faster counts.
   const std::vector<const dt::Reference*> train = refs.split("train");
-  const std::size_t B = env.worlds(), D = env.dofs();
-  std::vector<double> zeros(B * D, 0.0);
-  for (std::size_t w = 0; w < B; ++w) env.reset(w, *train[w % train.size()]);
-  const long transitions = static_cast<long>(iterations) * static_cast<long>(B * config.train.horizon);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (long done = 0; done < transitions; done += static_cast<long>(B)) {
-    env.step(zeros.data());
-    for (std::size_t w = 0; w < B; ++w)
-      if (env.done(w)) env.reset(w, *train[w % train.size()]);
-  }
-  const double env_only = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long transitions = static_cast<long>(iterations) * static_cast<long>(config.env.worlds * config.train.horizon);
+  const auto environment_alone = [&] {
+    dt::TrackingEnv env(e, refs);
+    const std::size_t B = env.worlds(), D = env.dofs();
+    std::vector<double> zeros(B * D, 0.0);
+    for (std::size_t w = 0; w < B; ++w) env.reset(w, *train[w % train.size()]);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long done = 0; done < transitions; done += static_cast<long>(B)) {
+      env.step(zeros.data());
+      for (std::size_t w = 0; w < B; ++w)
+        if (env.done(w)) env.reset(w, *train[w % train.size()]);
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const double env_before = environment_alone();
 
   dt::TrainRun run;
   run.references = train;
@@ -55,9 +59,10 @@ int main(int argc, char** argv) {
   std::filesystem::remove_all(run.run_dir);
   run.show_progress = false;
   const dt::TrainResult r = dt::train_policy(e, refs, run);
+  const double env_after = environment_alone(), env_only = std::min(env_before, env_after);
   const double physics_wall = r.env_s * (r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0);
   const double other = r.wall_s - r.env_s - r.learner_s;
-  std::printf("%u iterations x %zu worlds x %u steps = %ld transitions, learner %s {", iterations, B,
+  std::printf("%u iterations x %u worlds x %u steps = %ld transitions, learner %s {", iterations, config.env.worlds,
               config.train.horizon, r.transitions, e.learner->name.c_str());
   for (const auto& [k, v] : config.learner.options) std::printf(" %s: %s", k.c_str(), v.c_str());
   std::printf(" }\n\n");
@@ -69,7 +74,9 @@ int main(int argc, char** argv) {
   std::printf("%-34s %12.2f %9.1f%%\n", "host (buffers, labels, resets)", other, 100 * other / r.wall_s);
   std::printf("%-34s %12.2f\n\n", "total", r.wall_s);
   const double train_rate = static_cast<double>(r.transitions) / r.wall_s, env_rate = static_cast<double>(transitions) / env_only;
-  std::printf("training %.0f transitions/s; environment alone %.0f transitions/s; ratio %.3f\n", train_rate, env_rate,
-              train_rate / env_rate);
+  std::printf("training %.0f transitions/s; environment alone %.0f transitions/s (the faster of %.0f before and %.0f "
+              "after); ratio %.3f\n",
+              train_rate, env_rate, static_cast<double>(transitions) / env_before,
+              static_cast<double>(transitions) / env_after, train_rate / env_rate);
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <future>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -109,6 +110,8 @@ const std::vector<OptionSpec>& option_specs() {
       DOUBLE_OPTION("c_sup", c_sup, 0.0, 1e6, "imitation weight (eq. 4), summed over a minibatch"),
       BOOL_OPTION("imitation_only", imitation_only, "the actor learns from the imitation term alone (needs c_sup > 0)"),
       INT_OPTION("threads", threads, "torch intra-op threads"),
+      BOOL_OPTION("overlap", overlap,
+                  "learn from a rollout while the next is collected (one update behind); false = strictly on-policy"),
       DOUBLE_OPTION("init_gain", init_gain, 0.0, 10.0, "gain of the actor's last layer at initialisation"),
   };
   return specs;
@@ -245,19 +248,62 @@ double adapt_learning_rate(double lr, double kl, double kl_target) {
   return lr;
 }
 
+// A Net's parameters and buffers copied into another of the same shape.
+void copy_net(Net& to, const Net& from) {
+  torch::NoGradGuard no_grad;
+  const auto tp = to.parameters(), fp = from.parameters();
+  for (std::size_t i = 0; i < tp.size(); ++i) tp[i].copy_(fp[i]);
+  const auto tb = to.buffers(), fb = from.buffers();
+  for (std::size_t i = 0; i < tb.size(); ++i) tb[i].copy_(fb[i]);
+}
+
+// A rollout batch the learner owns, so that it can learn from it after update() has returned.
+struct OwnedBatch {
+  std::vector<double> observations, actions, log_probs, values, rewards, last_values, expert_actions, expert_mask;
+  std::vector<uint8_t> dones;
+  Batch view;
+
+  explicit OwnedBatch(const Batch& b, std::size_t obs_dim, std::size_t act_dim) {
+    const std::size_t rows = b.steps * b.envs;
+    const auto copy = [](const double* p, std::size_t n, std::vector<double>& out) {
+      if (p) out.assign(p, p + n);
+      return p ? out.data() : nullptr;
+    };
+    view.steps = b.steps;
+    view.envs = b.envs;
+    view.observations = copy(b.observations, rows * obs_dim, observations);
+    view.actions = copy(b.actions, rows * act_dim, actions);
+    view.log_probs = copy(b.log_probs, rows, log_probs);
+    view.values = copy(b.values, rows, values);
+    view.rewards = copy(b.rewards, rows, rewards);
+    view.last_values = copy(b.last_values, b.envs, last_values);
+    view.expert_actions = copy(b.expert_actions, rows * act_dim, expert_actions);
+    view.expert_mask = copy(b.expert_mask, rows, expert_mask);
+    dones.assign(b.dones, b.dones + rows);
+    view.dones = dones.data();
+  }
+};
+
 struct Learner::Impl {
   int64_t obs_dim, act_dim;
   Options o;
-  std::shared_ptr<Net> net;
+  std::shared_ptr<Net> net;     // what update() trains
+  std::shared_ptr<Net> acting;  // what sampling act() uses: net, or with overlap its copy as of the last sync
   std::unique_ptr<torch::optim::Adam> optimizer;
-  at::Generator generator;
+  at::Generator generator;      // the update's minibatch order
+  at::Generator act_generator;  // the exploration noise (apart, as the two may run at once)
   double lr;
+  // With overlap: the update in flight, on its own copy of the batch, and the last finished one's stats.
+  std::future<Stats> pending;
+  std::unique_ptr<OwnedBatch> pending_batch;
+  Stats last_stats;
 
   Impl(std::size_t obs, std::size_t act, uint64_t seed, const Options& options)
       : obs_dim(static_cast<int64_t>(obs)),
         act_dim(static_cast<int64_t>(act)),
         o(options),
         generator(at::make_generator<at::CPUGeneratorImpl>(seed)),
+        act_generator(at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x9e3779b97f4a7c15ull)),
         lr(options.learning_rate) {
     torch::set_num_threads(o.threads);
     {
@@ -265,22 +311,40 @@ struct Learner::Impl {
       torch::manual_seed(seed);
       net = std::make_shared<Net>(obs_dim, act_dim, o);
     }
+    acting = net;
+    if (o.overlap) {
+      acting = std::make_shared<Net>(obs_dim, act_dim, o);
+      copy_net(*acting, *net);
+    }
     optimizer = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(lr).eps(1e-8));
   }
+  ~Impl() {
+    if (pending.valid()) pending.wait();
+  }
 
-  torch::Tensor normalise(const torch::Tensor& x) const {
+  // Waits for the update in flight (rethrowing what it threw); acting becomes the latest net.
+  void sync() {
+    if (pending.valid()) {
+      last_stats = pending.get();
+      pending_batch.reset();
+    }
+    if (acting != net) copy_net(*acting, *net);
+  }
+
+  torch::Tensor normalise(const Net& with, const torch::Tensor& x) const {
     if (!o.normalize_observations) return x;
-    const auto mean = net->obs_mean.to(torch::kFloat32), scale = torch::rsqrt(net->obs_var + 1e-8).to(torch::kFloat32);
+    const auto mean = with.obs_mean.to(torch::kFloat32), scale = torch::rsqrt(with.obs_var + 1e-8).to(torch::kFloat32);
     return torch::clamp((x - mean) * scale, -kObsClip, kObsClip);
   }
-  torch::Tensor value_out(const torch::Tensor& normalised_value) const {
+  torch::Tensor value_out(const Net& with, const torch::Tensor& normalised_value) const {
     if (!o.normalize_value) return normalised_value;
-    return normalised_value * torch::sqrt(net->ret_var + 1e-8).to(torch::kFloat32) + net->ret_mean.to(torch::kFloat32);
+    return normalised_value * torch::sqrt(with.ret_var + 1e-8).to(torch::kFloat32) + with.ret_mean.to(torch::kFloat32);
   }
   void set_lr(double value) {
     lr = value;
     for (auto& group : optimizer->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   }
+  Stats learn(const Batch& batch);
 };
 
 Learner::Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options)
@@ -290,21 +354,40 @@ Learner::~Learner() = default;
 void Learner::act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
                   double* log_probs, double* values) {
   Impl& m = *impl_;
+  // Sampling acts on the collecting copy; a deterministic act (validation, evaluation) sees the
+  // latest parameters, the ones save() writes.
+  if (deterministic) m.sync();
+  Net& net = *m.acting;
   torch::NoGradGuard no_grad;
-  const auto x = m.normalise(from_doubles(observations, {static_cast<int64_t>(count), m.obs_dim}));
-  const auto mu = m.net->actor->forward(x);
+  const auto x = m.normalise(net, from_doubles(observations, {static_cast<int64_t>(count), m.obs_dim}));
+  const auto mu = net.actor->forward(x);
   auto a = mu;
-  if (!deterministic) a = mu + torch::exp(m.net->log_std) * torch::randn(mu.sizes(), m.generator, torch::kFloat32);
+  if (!deterministic) a = mu + torch::exp(net.log_std) * torch::randn(mu.sizes(), m.act_generator, torch::kFloat32);
   to_doubles(a, actions);
   if (means) to_doubles(mu, means);
-  if (log_probs) to_doubles(gaussian_log_prob(a, mu, m.net->log_std), log_probs);
-  if (values) to_doubles(m.value_out(m.net->critic->forward(x).squeeze(-1)), values);
+  if (log_probs) to_doubles(gaussian_log_prob(a, mu, net.log_std), log_probs);
+  if (values) to_doubles(m.value_out(net, net.critic->forward(x).squeeze(-1)), values);
 }
 
 Stats Learner::update(const Batch& b) {
   Impl& m = *impl_;
+  if (b.steps * b.envs == 0) throw std::invalid_argument("empty rollout batch");
+  m.sync();
+  if (!m.o.overlap) return m.learn(b);
+  // The next rollout is collected by the parameters as they are now while this one is learned
+  // from: PPO's ratio is against the behaviour policy's log-probabilities, which the batch carries.
+  m.pending_batch = std::make_unique<OwnedBatch>(b, static_cast<std::size_t>(m.obs_dim), static_cast<std::size_t>(m.act_dim));
+  const Batch* view = &m.pending_batch->view;
+  m.pending = std::async(std::launch::async, [&m, view] {
+    torch::set_num_threads(m.o.threads);  // OpenMP's thread count is per thread
+    return m.learn(*view);
+  });
+  return m.last_stats;
+}
+
+Stats Learner::Impl::learn(const Batch& b) {
+  Impl& m = *this;
   const std::size_t rows = b.steps * b.envs;
-  if (rows == 0) throw std::invalid_argument("empty rollout batch");
   // Advantages and returns in the learner's units (scaled rewards; values as act() gave them).
   std::vector<double> rewards(rows), advantages(rows), returns(rows);
   for (std::size_t r = 0; r < rows; ++r) rewards[r] = b.rewards[r] * m.o.reward_scale;
@@ -321,7 +404,7 @@ Stats Learner::update(const Batch& b) {
   }
   ret = ret.to(torch::kFloat32);
   const auto raw_obs = torch::from_blob(const_cast<double*>(b.observations), {n, m.obs_dim}, torch::kFloat64);
-  const auto obs = m.normalise(raw_obs.to(torch::kFloat32));
+  const auto obs = m.normalise(*m.net, raw_obs.to(torch::kFloat32));
   const auto act = from_doubles(b.actions, {n, m.act_dim});
   const auto old_logp = from_doubles(b.log_probs, {n});
   const bool supervised = b.expert_actions != nullptr && m.o.c_sup > 0;
@@ -341,12 +424,12 @@ Stats Learner::update(const Batch& b) {
     last_epoch_minibatches = 0;
     for (int64_t start = 0; start + size <= n; start += size) {
       const auto idx = perm.slice(0, start, start + size);
-      const auto o = obs.index_select(0, idx);
-      const auto mu = m.net->actor->forward(o);
+      const auto rows_obs = obs.index_select(0, idx);
+      const auto mu = m.net->actor->forward(rows_obs);
       const auto logp = gaussian_log_prob(act.index_select(0, idx), mu, m.net->log_std);
       const auto ratio = torch::exp(logp - old_logp.index_select(0, idx));
       const auto policy_loss = clipped_surrogate(ratio, adv.index_select(0, idx), m.o.clip).mean();
-      const auto value = m.net->critic->forward(o).squeeze(-1);
+      const auto value = m.net->critic->forward(rows_obs).squeeze(-1);
       const auto value_loss = (value - ret.index_select(0, idx)).pow(2).mean();
       const auto entropy = (0.5 + 0.5 * std::log(2.0 * M_PI) + m.net->log_std).sum();
       auto loss = 0.5 * m.o.critic_coef * value_loss;
@@ -395,7 +478,8 @@ Stats Learner::update(const Batch& b) {
 }
 
 std::string Learner::save() const {
-  const Impl& m = *impl_;
+  Impl& m = *impl_;
+  m.sync();
   torch::serialize::OutputArchive archive;
   archive.write("format", torch::tensor({kFormat}, torch::kInt64));
   std::vector<int64_t> shape{m.obs_dim, m.act_dim, m.o.learned_sigma ? 1 : 0};
@@ -403,6 +487,7 @@ std::string Learner::save() const {
   archive.write("shape", torch::tensor(shape, torch::kInt64));
   archive.write("learning_rate", torch::tensor({m.lr}, torch::kFloat64));
   archive.write("generator", m.generator.get_state());
+  archive.write("act_generator", m.act_generator.get_state());
   m.net->save(archive);
   torch::serialize::OutputArchive optimizer;
   m.optimizer->save(optimizer);
@@ -414,6 +499,7 @@ std::string Learner::save() const {
 
 void Learner::load(const std::string& bytes) {
   Impl& m = *impl_;
+  m.sync();
   torch::serialize::InputArchive archive;
   try {
     std::istringstream in(bytes);
@@ -422,7 +508,7 @@ void Learner::load(const std::string& bytes) {
     throw std::invalid_argument("not a ppo_il checkpoint (unreadable: " + std::string(e.what()).substr(0, 200) + ")");
   }
   try {
-    torch::Tensor format, shape, lr, generator;
+    torch::Tensor format, shape, lr, generator, act_generator;
     archive.read("format", format);
     if (format.numel() != 1 || format.item<int64_t>() != kFormat) throw std::invalid_argument("not a ppo_il checkpoint");
     archive.read("shape", shape);
@@ -440,12 +526,15 @@ void Learner::load(const std::string& bytes) {
     }
     archive.read("learning_rate", lr);
     archive.read("generator", generator);
+    const bool has_act_generator = archive.try_read("act_generator", act_generator);  // absent before overlap
     m.net->load(archive);
     torch::serialize::InputArchive optimizer;
     archive.read("optimizer", optimizer);
     m.optimizer->load(optimizer);
     m.generator.set_state(generator);
+    if (has_act_generator) m.act_generator.set_state(act_generator);
     m.set_lr(lr.item<double>());
+    m.sync();
   } catch (const std::invalid_argument&) {
     throw;
   } catch (const std::exception& e) {

@@ -37,6 +37,9 @@ struct Options {
   // The actor learns from the imitation term alone (no policy gradient; the critic still learns):
   // the check that demonstrations can be learned from the observation at all.
   bool imitation_only = false;
+  // Learn from a rollout while the next one is collected, by the parameters as they were before
+  // (one update behind; update() returns the previous update's stats). false = strictly on-policy.
+  bool overlap = true;
   int threads = 1;             // torch intra-op threads (more spin-wait against the physics threads: measured no faster)
   // The actor's last layer is scaled by this at initialisation. 0: the mean residual starts at
   // exactly 0 (replay), so no bias is integrated by the cumulative residual before learning sets one.
@@ -83,6 +86,8 @@ class Learner {
   // Any of means, log_probs, values may be null.
   void act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
            double* log_probs, double* values);
+  // With overlap, returns at once (the stats are the previous update's); act(deterministic),
+  // save and load wait for it.
   Stats update(const Batch& batch);
   std::string save() const;
   void load(const std::string& bytes);  // throws std::invalid_argument saying why
