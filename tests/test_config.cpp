@@ -73,6 +73,15 @@ TEST_CASE("checks across keys name the key at fault", "[config]") {
                     Contains("scene.object.orientation: expected a unit quaternion"));
 }
 
+TEST_CASE("the new tracker and training knobs read and refuse by name", "[config]") {
+  CHECK(parse("train:\n  expert_label: action\n").train.expert_label == "action");
+  CHECK(parse("train:\n  iterations: 3\n").train.expert_label == "target");
+  CHECK_THROWS_WITH(parse("train:\n  expert_label: actions\n"), Contains("train.expert_label"));
+  CHECK(parse("track:\n  refinements: 3\n").track.refinements == 3);
+  CHECK_THROWS_WITH(parse("track:\n  refinements: 0\n"), Contains("track.refinements"));
+  CHECK(parse("eval:\n  sequences: [a, b]\n").eval.sequences == std::vector<std::string>{"a", "b"});
+}
+
 TEST_CASE("an unknown plugin name is an error before anything runs", "[config]") {
   const auto c = parse("plugins:\n  physics: dextrack.physics.havok\n");
   CHECK_THROWS_WITH(dt::prepare_experiment(c, dt::test::host()),

@@ -282,6 +282,10 @@ void visit(V& v, TrainConfig& c) {
   v.key("demonstrations", c.demonstrations, "demonstrations (HDF5) that supervise the policy; '' = none");
   v.key("demonstration_threshold", c.demonstration_threshold,
         "the episode reward a demonstration needs to supervise (DexTrack: 50)", Range{-1e12, 1e12});
+  v.key("expert_label", c.expert_label,
+        "target: the residual that reproduces the demonstration's PD target from the policy's own cumulative residual "
+        "(DexTrack's) | action: the demonstration's own residual action at that frame",
+        Choices{{"target", "action"}});
   v.key("validation_split", c.validation_split,
         "held-out split the periodic validation uses to choose best.ckpt (val); never the training split");
   v.key("validation_count", c.validation_count, "how many of its references (the first n)", Range{1, 1e6});

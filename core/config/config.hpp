@@ -197,6 +197,9 @@ struct TrainConfig {
   bool random_start = true;            // episodes start at a random frame of their reference
   std::string demonstrations;          // HDF5 demonstrations that supervise; '' = none
   double demonstration_threshold = 50; // episode reward a demonstration needs to supervise
+  // target: the residual that reproduces the demonstration's PD target from the policy's own
+  // cumulative residual (the paper's) | action: the demonstration's own residual action at that frame
+  std::string expert_label = "target";
   std::string validation_split = "val";  // held out: selects best.ckpt; never the training split
   unsigned validation_count = 20;      // references of validation_split evaluated (the first n)
   unsigned eval_every = 10;            // iterations between validations (and at the end)

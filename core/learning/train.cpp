@@ -194,9 +194,13 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
         auto s = supervised.find(env.reference(w));
         const std::size_t f = env.frame(w);
         if (s == supervised.end() || f >= s->second->frames()) continue;
-        // The paper's label: the residual that reproduces the demonstration's targets from here.
-        env.action_rule().expert_action(env.baseline(w) + (f + 1) * D, &s->second->targets[f * D],
-                                        env.cumulative_residual(w), label);
+        if (c.expert_label == "action") {
+          std::copy(&s->second->actions[f * D], &s->second->actions[f * D] + D, label);
+        } else {
+          // The paper's label: the residual that reproduces the demonstration's targets from here.
+          env.action_rule().expert_action(env.baseline(w) + (f + 1) * D, &s->second->targets[f * D],
+                                          env.cumulative_residual(w), label);
+        }
         for (std::size_t d = 0; d < D; ++d) label[d] = std::clamp(label[d], -1.0, 1.0);
         mask[row + w] = 1;
       }
