@@ -53,30 +53,38 @@ int main(int argc, char** argv) {
   };
   const double env_before = environment_alone();
 
-  dt::TrainRun run;
-  run.references = train;
-  run.run_dir = (std::filesystem::temp_directory_path() / "dextrack_bench_train").string();
-  std::filesystem::remove_all(run.run_dir);
-  run.show_progress = false;
-  const dt::TrainResult r = dt::train_policy(e, refs, run);
+  // Training, strictly on-policy (the default) and with the update overlapped with the next rollout.
+  const auto train_and_report = [&](const dt::Experiment& with, const char* label) {
+    dt::TrainRun run;
+    run.references = train;
+    run.run_dir = (std::filesystem::temp_directory_path() / "dextrack_bench_train").string();
+    std::filesystem::remove_all(run.run_dir);
+    run.show_progress = false;
+    const dt::TrainResult r = dt::train_policy(with, refs, run);
+    const double physics_wall = r.env_s * (r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0);
+    const double other = r.wall_s - r.env_s - r.learner_s;
+    std::printf("%s: %u iterations x %u worlds x %u steps = %ld transitions, learner %s {", label, iterations,
+                config.env.worlds, config.train.horizon, r.transitions, with.learner->name.c_str());
+    for (const auto& [k, v] : with.config.learner.options) std::printf(" %s: %s", k.c_str(), v.c_str());
+    std::printf(" }\n");
+    std::printf("%-34s %12s %10s\n", "", "seconds", "share");
+    std::printf("%-34s %12.2f %9.1f%%\n", "simulation (physics)", physics_wall, 100 * physics_wall / r.wall_s);
+    std::printf("%-34s %12.2f %9.1f%%\n", "observation, reward, action rule", r.env_s - physics_wall,
+                100 * (r.env_s - physics_wall) / r.wall_s);
+    std::printf("%-34s %12.2f %9.1f%%\n", "learner (act + update)", r.learner_s, 100 * r.learner_s / r.wall_s);
+    std::printf("%-34s %12.2f %9.1f%%\n", "host (buffers, labels, resets)", other, 100 * other / r.wall_s);
+    std::printf("%-34s %12.2f\n\n", "total", r.wall_s);
+    return static_cast<double>(r.transitions) / r.wall_s;
+  };
+  const double on_policy = train_and_report(e, "on-policy");
+  dt::Experiment overlapped = e;
+  overlapped.config.learner.options["overlap"] = "true";
+  const double overlap = train_and_report(overlapped, "overlapped");
   const double env_after = environment_alone(), env_only = std::min(env_before, env_after);
-  const double physics_wall = r.env_s * (r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0);
-  const double other = r.wall_s - r.env_s - r.learner_s;
-  std::printf("%u iterations x %u worlds x %u steps = %ld transitions, learner %s {", iterations, config.env.worlds,
-              config.train.horizon, r.transitions, e.learner->name.c_str());
-  for (const auto& [k, v] : config.learner.options) std::printf(" %s: %s", k.c_str(), v.c_str());
-  std::printf(" }\n\n");
-  std::printf("%-34s %12s %10s\n", "", "seconds", "share");
-  std::printf("%-34s %12.2f %9.1f%%\n", "simulation (physics)", physics_wall, 100 * physics_wall / r.wall_s);
-  std::printf("%-34s %12.2f %9.1f%%\n", "observation, reward, action rule", r.env_s - physics_wall,
-              100 * (r.env_s - physics_wall) / r.wall_s);
-  std::printf("%-34s %12.2f %9.1f%%\n", "learner (act + update)", r.learner_s, 100 * r.learner_s / r.wall_s);
-  std::printf("%-34s %12.2f %9.1f%%\n", "host (buffers, labels, resets)", other, 100 * other / r.wall_s);
-  std::printf("%-34s %12.2f\n\n", "total", r.wall_s);
-  const double train_rate = static_cast<double>(r.transitions) / r.wall_s, env_rate = static_cast<double>(transitions) / env_only;
-  std::printf("training %.0f transitions/s; environment alone %.0f transitions/s (the faster of %.0f before and %.0f "
-              "after); ratio %.3f\n",
-              train_rate, env_rate, static_cast<double>(transitions) / env_before,
-              static_cast<double>(transitions) / env_after, train_rate / env_rate);
+  const double env_rate = static_cast<double>(transitions) / env_only;
+  std::printf("environment alone %.0f transitions/s (the faster of %.0f before and %.0f after)\n", env_rate,
+              static_cast<double>(transitions) / env_before, static_cast<double>(transitions) / env_after);
+  std::printf("training on-policy %.0f transitions/s, ratio %.3f; overlapped %.0f transitions/s, ratio %.3f\n", on_policy,
+              on_policy / env_rate, overlap, overlap / env_rate);
   return 0;
 }

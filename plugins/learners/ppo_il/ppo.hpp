@@ -38,8 +38,9 @@ struct Options {
   // the check that demonstrations can be learned from the observation at all.
   bool imitation_only = false;
   // Learn from a rollout while the next one is collected, by the parameters as they were before
-  // (one update behind; update() returns the previous update's stats). false = strictly on-policy.
-  bool overlap = true;
+  // (one update behind; update() returns the previous update's stats). Off by default: the lag
+  // measured worse learning (README, issue 15); on, training runs ~1.3x faster.
+  bool overlap = false;
   int threads = 1;             // torch intra-op threads (more spin-wait against the physics threads: measured no faster)
   // The actor's last layer is scaled by this at initialisation. 0: the mean residual starts at
   // exactly 0 (replay), so no bias is integrated by the cumulative residual before learning sets one.

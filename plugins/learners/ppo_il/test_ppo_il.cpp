@@ -66,6 +66,7 @@ TEST_CASE("options: defaults as DexTrack's, unknown keys and bad values refused 
   CHECK_FALSE(o.learned_sigma);
   CHECK(o.init_gain == 0.0);
   CHECK(o.threads == 1);
+  CHECK_FALSE(o.overlap);
   CHECK_THROWS_WITH(ppo::parse_options({{"imitation_only", "true"}, {"c_sup", "0"}}), Catch::Contains("imitation_only"));
   CHECK(ppo::parse_options({{"hidden", "32,16"}}).hidden == std::vector<int>{32, 16});
   CHECK_THROWS_WITH(ppo::parse_options({{"gama", "0.9"}}), Catch::Contains("unknown option 'gama'"));
