@@ -1,8 +1,9 @@
 // End-to-end training throughput at the default sizes (32 worlds, horizon 32, PPO MLP 256-128-64,
 // 213-value observation (no object features),
 // 5 mini-epochs of 1024-row minibatches): transitions per second of `dextrack train`, with the
-// split between simulation (physics), observation/reward and the learner; and, as the baseline
-// measured in the same run, the environment alone collecting the same transitions (replay).
+// split between simulation (physics), observation/reward and the learner, on-policy (the default)
+// and with the update overlapped; and, as the baseline measured in the same run (before and after
+// training, the faster counts), the environment alone collecting the same transitions (replay).
 //
 //   bench_train [config.yaml] [iterations]
 #include <chrono>

@@ -166,6 +166,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
       mask(rows), clamped(B * D), scratch(B * D);
   std::vector<uint8_t> done(rows);
   const bool with_experts = !supervised.empty();
+  const bool label_by_action = c.expert_label == "action";
 
   // The untrained policy (a near-zero residual: replay) is the first candidate for best.ckpt, so
   // training can only improve on it in validation.
@@ -194,7 +195,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
         auto s = supervised.find(env.reference(w));
         const std::size_t f = env.frame(w);
         if (s == supervised.end() || f >= s->second->frames()) continue;
-        if (c.expert_label == "action") {
+        if (label_by_action) {
           std::copy(&s->second->actions[f * D], &s->second->actions[f * D] + D, label);
         } else {
           // The paper's label: the residual that reproduces the demonstration's targets from here.
