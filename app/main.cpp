@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -188,6 +189,9 @@ void print_training(const dt::TrainResult& r, std::ostream& out) {
       << "%), learner " << 100 * learner_share << "%\n"
       << "best validation success " << std::setprecision(1) << r.best_success << "% (median T_err "
       << 100 * r.best_translation_error << " cm); " << r.supervised_references << " references supervised\n";
+  if (!std::isnan(r.validation_reward))
+    out << std::setprecision(3) << "validation reward per step (deterministic policy): " << r.start_validation_reward
+        << " untrained, " << r.validation_reward << " at the end\n";
 }
 
 // What one flywheel stage did: its mining, its training, its controller's table.

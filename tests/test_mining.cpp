@@ -67,8 +67,14 @@ TEST_CASE("the tracking prior: a zero-residual prior's baseline is the reference
   const dt::Demonstration rollout = dt::rollout_demonstration(e, references(), ref, push);
   const std::size_t D = ref.dofs;
   for (std::size_t d = 0; d < D; ++d) CHECK(pushed[d] == ref.qpos(0)[d]);
-  for (std::size_t t = 0; t + 1 < ref.frames(); ++t)
+  // Up to where the rollout got (a push may lose the object early), its targets; beyond, the last
+  // offset carried on along the reference.
+  const std::size_t reached = rollout.frames();
+  for (std::size_t t = 0; t < reached; ++t)
     for (std::size_t d = 0; d < D; ++d) REQUIRE(pushed[(t + 1) * D + d] == rollout.targets[t * D + d]);
+  for (std::size_t t = reached + 1; t < ref.frames(); ++t)
+    for (std::size_t d = 0; d < D; ++d)
+      REQUIRE(pushed[t * D + d] == Approx(ref.qpos(t)[d] + pushed[reached * D + d] - ref.qpos(reached)[d]));
   CHECK(pushed[(ref.frames() - 1) * D + 10] != Approx(ref.qpos(ref.frames() - 1)[10]));  // it moved the targets
 }
 

@@ -12,6 +12,7 @@
 
 #include "core/common/error.hpp"
 #include "core/data/reference.hpp"
+#include "core/env/control_step.hpp"
 #include "core/env/rollout.hpp"
 #include "core/references/human_source.hpp"
 #include "core/references/perturbation.hpp"
@@ -198,6 +199,25 @@ TEST_CASE("residual action: accumulation, clamping and the baseline swap", "[act
   rule.expert_action(baseline.data(), want.data(), cum4.data(), expert.data());
   rule.apply(baseline.data(), expert.data(), cum4.data(), out.data());
   CHECK(out[10] == Approx(0.1));  // a finger: its expert action lies inside [-1, 1]
+}
+
+TEST_CASE("residual action with a decay: a constant action settles at step / decay, the expert action still inverts",
+          "[action]") {
+  dt::ResidualActionConfig c;
+  c.residual_decay = 0.2;
+  const double dt_s = 1.0 / 60.0, finger_step = 20 * dt_s;
+  const dt::ResidualAction rule(c, dt_s, std::vector<double>(kDofs, -10.0), std::vector<double>(kDofs, 10.0));
+  std::vector<double> baseline(kDofs, 0.0), action(kDofs, 0.1), cum(kDofs, 0.0), target(kDofs, 0.0);
+  rule.apply(baseline.data(), action.data(), cum.data(), target.data());
+  CHECK(cum[10] == Approx(0.1 * finger_step));
+  rule.apply(baseline.data(), action.data(), cum.data(), target.data());
+  CHECK(cum[10] == Approx(0.8 * 0.1 * finger_step + 0.1 * finger_step));
+  for (int k = 0; k < 200; ++k) rule.apply(baseline.data(), action.data(), cum.data(), target.data());
+  CHECK(cum[10] == Approx(0.1 * finger_step / 0.2));  // bounded: an integrator would be at 202 steps' worth
+  std::vector<double> want(kDofs, 0.3), expert(kDofs), out(kDofs);
+  rule.expert_action(baseline.data(), want.data(), cum.data(), expert.data());
+  rule.apply(baseline.data(), expert.data(), cum.data(), out.data());
+  CHECK(out[10] == Approx(0.3));
 }
 
 TEST_CASE("references round-trip through HDF5, atomically", "[references]") {
@@ -447,6 +467,7 @@ TEST_CASE("with early termination, eval scores a terminated sequence as a failur
     CHECK(m.tracked_frames < m.frames);
     CHECK(m.frames == set.find(m.name)->frames() - 1);
     CHECK(m.success == std::vector<bool>{false, false});
+    CHECK(m.episode_reward < 0);  // charged for the frames it never reached
   }
   CHECK(terminated >= 1);
   CHECK(result.splits.front().terminated == terminated);
@@ -455,6 +476,13 @@ TEST_CASE("with early termination, eval scores a terminated sequence as a failur
   dt::print_metrics_table(result, table);
   CHECK_THAT(table.str(), Contains("floor") && Contains("ended"));
   CHECK_THAT(dt::metrics_json(result, e), Contains("\"floor\"") && Contains("\"terminated\""));
+}
+
+TEST_CASE("an episode that ends early is charged its last step's cost for every frame it does not reach", "[env]") {
+  // Frame 10 of 100: frames 11..99 are never reached.
+  CHECK(dt::early_end_charge(-0.5, 10, 100) == Approx(-0.5 * 89));
+  CHECK(dt::early_end_charge(0.25, 10, 100) == 0.0);   // a gain is never multiplied
+  CHECK(dt::early_end_charge(-0.5, 99, 100) == 0.0);   // the reference's end is no early end
 }
 
 TEST_CASE("the training split never selects checkpoints", "[learn]") {
@@ -467,7 +495,7 @@ TEST_CASE("the environment: replay tracks a reference to its end with finite met
   const dt::Experiment e = experiment();
   const dt::ReferenceSet& set = benchmark();
   dt::TrackingEnv env(e, set);
-  CHECK(env.observation_dim() == 213);
+  CHECK(env.observation_dim() == 214);
   const dt::Reference& ref = set.sequences.front();
   env.reset(0, ref);
   env.reset(1, ref, 40);  // any frame
@@ -897,6 +925,41 @@ TEST_CASE("training writes its log and checkpoints, imitates demonstrations and 
   const dt::Demonstration rollout = dt::rollout_demonstration(e, set, ref, controller);
   CHECK(rollout.rewards.size() == ref.frames() - 1);
   for (double a : rollout.actions) REQUIRE(std::abs(a) <= 1.0);
+}
+
+TEST_CASE("PPO alone improves on an easy reference: a baseline whose fingers are all off by the same angle",
+          "[learn]") {
+  // Replay (a zero residual) on this baseline pays the offset at every step; the residual that
+  // holds minus the offset tracks the reference. Only the hand term rewards. The settings are the
+  // ones measured to learn at this batch size: a critic warmed up before the actor moves, a KL
+  // target of 0.002 (DexTrack's 0.008 with batches 200x larger), sigma 0.05.
+  const dt::ReferenceSet& set = benchmark();
+  dt::Experiment e = experiment(
+      "learner: {seed: 1, options: {hidden: '64,64', minibatch: 512, threads: 1, critic_warmup: 20, sigma: 0.05,"
+      " kl_target: 0.002, learning_rate: 0.0001}}\n"
+      "train: {mode: tracker, random_start: false, iterations: 60, horizon: 32, eval_every: 60, checkpoint_every: 60,"
+      " validation_split: S0}\n");
+  e.config.env.worlds = 16;
+  e.config.env.reward.affinity_weight = 0;
+  e.config.env.reward.object_position_weight = 0;
+  e.config.env.reward.object_rotation_weight = 0;
+  e.config.env.reward.bonus_distance = 0;
+  const dt::Reference& ref = *set.split("train").front();
+  std::vector<double> off = ref.hand_qpos;
+  for (std::size_t t = 0; t < ref.frames(); ++t)
+    for (std::size_t d = 6; d < kDofs; ++d) off[t * kDofs + d] += 0.3;
+  const dt::Baselines baselines{{ref.name, off}};
+  dt::TrainRun run;
+  run.references = {&ref};
+  run.validation = {&ref};
+  run.baselines = &baselines;
+  run.run_dir = temp("dextrack_ppo_easy");
+  run.show_progress = false;
+  std::filesystem::remove_all(run.run_dir);
+  const dt::TrainResult r = dt::train_policy(e, set, run);
+  // The deterministic policy's reward per step from the first frame (measured at seeds 1, 2, 3: -0.230 -> -0.193, -0.183, -0.145).
+  INFO("validation reward per step: " << r.start_validation_reward << " -> " << r.validation_reward);
+  CHECK(r.validation_reward > r.start_validation_reward + 0.02);
 }
 
 TEST_CASE("the PointNet autoencoder reconstructs a sphere and a box better than chance", "[learn][features]") {

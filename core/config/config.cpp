@@ -170,6 +170,10 @@ void visit(V& v, ResidualActionConfig& c) {
   v.key("wrist_translation_speed", c.wrist_translation_speed, "speed_scale of the wrist translations", Range{0, 1e3});
   v.key("wrist_rotation_speed", c.wrist_rotation_speed, "speed_scale of the wrist rotations", Range{0, 1e3});
   v.key("finger_speed", c.finger_speed, "speed_scale of the finger joints", Range{0, 1e3});
+  v.key("residual_decay", c.residual_decay,
+        "share of the cumulative residual dropped each control step: 0 integrates (DexTrack); > 0 bounds the drift of a "
+        "biased or noisy policy",
+        Range{0, 1});
 }
 
 template <class V>

@@ -33,6 +33,7 @@ struct ResidualActionConfig {
   double wrist_translation_speed = 0.5;  // speed_scale of the 3 wrist translations
   double wrist_rotation_speed = 0.5;     // of the 3 wrist rotations
   double finger_speed = 20.0;            // of every finger joint
+  double residual_decay = 0.0;           // share of the cumulative residual dropped each step (DexTrack: 0)
 };
 
 struct PluginsConfig {

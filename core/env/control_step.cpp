@@ -1,5 +1,7 @@
 #include "core/env/control_step.hpp"
 
+#include <algorithm>
+
 namespace dt {
 
 RewardTerms ControlStep::operator()(World& world, StepBuffers out, const Reference& ref, std::size_t next,
@@ -21,6 +23,11 @@ bool episode_over(const EnvConfig& env, std::size_t next, std::size_t frames, co
                   const RewardTerms& reward) {
   return next + 1 >= frames || metrics.lost() ||
          (env.early_termination && reward.object_error >= env.early_termination_distance);
+}
+
+double early_end_charge(double step_reward, std::size_t next, std::size_t frames) {
+  const std::size_t unreached = next + 1 < frames ? frames - 1 - next : 0;
+  return std::min(step_reward, 0.0) * static_cast<double>(unreached);
 }
 
 }  // namespace dt

@@ -52,4 +52,10 @@ class ControlStep {
 bool episode_over(const EnvConfig& env, std::size_t next, std::size_t frames, const MetricsAccumulator& metrics,
                   const RewardTerms& reward);
 
+// What an episode that ends early at frame `next` is charged on its last step: that step's cost
+// (never a gain) for each frame it will not reach. Every reward term is a cost, so without the
+// charge an episode that loses its object early costs less than one that tracks to the end, and
+// RL learns to drop the object. The sampling tracker needs none: it plays a lost sequence out.
+double early_end_charge(double step_reward, std::size_t next, std::size_t frames);
+
 }  // namespace dt

@@ -7,7 +7,7 @@
 
 namespace dt {
 
-std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 6 * dofs + 13 * fingertips + 29; }
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 6 * dofs + 13 * fingertips + 30; }
 
 std::size_t observation_dim(const Experiment& e) {
   const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size());
@@ -57,6 +57,7 @@ void write_observation(const ObservationInput& in, double* o) {
   for (std::size_t d = 0; d < dofs; ++d) put(ref_next[d] - st.hand_qpos[d]);
   for (std::size_t d = 0; d < dofs; ++d) put(ref_next[d]);
   for (std::size_t d = 0; d < dofs; ++d) put(in.cum[d]);
+  put(static_cast<double>(ref.frames() - 1 - next) * in.control_dt);
   for (std::size_t k = 0; k < in.feature_dim; ++k) put(in.feature[k]);
 }
 

@@ -1,6 +1,6 @@
 // The policy's observation of one world: the one place its layout is written.
 //
-// Observation of one world (D = hand DoF, F = fingertips; 213 values for Allegro, D = 22, F = 4),
+// Observation of one world (D = hand DoF, F = fingertips; 214 values for Allegro, D = 22, F = 4),
 // in this order:
 //   hand qpos                        D
 //   0.2 * hand qvel                  D
@@ -19,6 +19,9 @@
 //   delta qpos                       D     (reference qpos at t+1 - qpos)
 //   next reference qpos              D
 //   cumulative residual              D
+//   time left                        1     (s until the reference's last frame: an episode ends
+//                                           there, so what is still to be earned depends on it;
+//                                           without it PPO's critic cannot learn the returns)
 //   object feature                   0, or the encoder's latent (256) with env.object_features
 #pragma once
 

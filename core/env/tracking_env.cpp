@@ -190,9 +190,11 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
                                       ref, next, s.baseline + next * dofs_, action, recording_, &s.physics_time);
   const Pose object = pose_from7(s.state.object_pose);
   const Pose object_ref = ref.object_pose(next);
-  const double reward = r.total();
-  s.episode_reward += reward;
   s.metrics.add(object, object_ref, s.state.hand_qpos.data(), ref.qpos(next), dofs_);
+  s.done = episode_over(config_, next, ref.frames(), s.metrics, r);
+  double reward = r.total();
+  if (s.done) reward += early_end_charge(reward, next, ref.frames());
+  s.episode_reward += reward;
   if (recording_) {
     s.recorded_object.insert(s.recorded_object.end(), s.state.object_pose, s.state.object_pose + 7);
     s.recorded_qpos.insert(s.recorded_qpos.end(), s.state.hand_qpos.begin(), s.state.hand_qpos.end());
@@ -202,7 +204,6 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
     s.recorded_contacts.push_back(touching);
   }
   s.t = next;
-  s.done = episode_over(config_, next, ref.frames(), s.metrics, r);
   const std::size_t i = static_cast<std::size_t>(&s - slots_.data());
   observe(s, observations_.data() + i * obs_dim_);
   rewards_[i] = reward;
@@ -242,6 +243,7 @@ SequenceMetrics TrackingEnv::metrics(std::size_t world) const {
   // A finished episode is scored over its whole reference: frames it never reached count as failed.
   const std::size_t reference_frames = s.reference && s.done ? s.reference->frames() - 1 - s.start : 0;
   SequenceMetrics m = s.metrics.finish(default_thresholds(), reference_frames);
+  m.episode_reward = s.episode_reward;
   if (s.reference) {
     m.name = s.reference->name;
     m.split = s.reference->split;

@@ -25,16 +25,30 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 const char* kCsvHeader =
     "iteration,transitions,wall_s,transitions_per_s,env_s,learner_s,mean_reward,episodes,episode_reward,"
-    "episode_success,policy_loss,value_loss,imitation_loss,kl,learning_rate,sigma,val_success,val_T_err_cm";
+    "episode_success,policy_loss,value_loss,imitation_loss,kl,learning_rate,sigma,val_success,val_T_err_cm,val_reward";
 
-// Success rate (first threshold, %) and median T_err (m) of a validation.
-std::pair<double, double> validate(const Experiment& e, const ReferenceSet& refs,
-                                   const std::vector<const Reference*>& sequences, Learner& learner,
-                                   const Baselines* baselines) {
+// A validation: the deterministic policy on each validation reference from its first frame.
+struct Validation {
+  double success = 0;        // first threshold, %
+  double translation = 0;    // median T_err (m)
+  double reward = 0;         // mean reward per step over the sequences (early endings charged)
+};
+
+Validation validate(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& sequences,
+                    Learner& learner, const Baselines* baselines) {
   PolicyController controller(learner);
   const EvalResult r = evaluate(e, refs, sequences, controller, false, false, baselines);
   const SplitMetrics& all = r.splits.back();
-  return {all.success_rate.empty() ? 0.0 : all.success_rate[0], all.translation_error};
+  Validation v;
+  v.success = all.success_rate.empty() ? 0.0 : all.success_rate[0];
+  v.translation = all.translation_error;
+  double reward = 0, frames = 0;
+  for (const SequenceMetrics& m : r.sequences) {
+    reward += m.episode_reward;
+    frames += static_cast<double>(m.frames);
+  }
+  v.reward = frames > 0 ? reward / frames : 0.0;
+  return v;
 }
 
 bool better(double success, double t_err, double best_success, double best_t_err) {
@@ -171,7 +185,10 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   // The untrained policy (a near-zero residual: replay) is the first candidate for best.ckpt, so
   // training can only improve on it in validation.
   if (start == 0 && !run.validation.empty()) {
-    std::tie(result.best_success, result.best_translation_error) = validate(e, refs, run.validation, *learner, run.baselines);
+    const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
+    result.best_success = v.success;
+    result.best_translation_error = v.translation;
+    result.start_validation_reward = v.reward;
     write_checkpoint(best_path, *learner, meta_now(0));
   }
   Progress progress(run.label, iterations, "it");
@@ -243,9 +260,13 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
 
     const unsigned done_iterations = it + 1;
     const bool final_iteration = done_iterations == iterations;
-    double val_success = std::nan(""), val_t_err = std::nan("");
+    double val_success = std::nan(""), val_t_err = std::nan(""), val_reward = std::nan("");
     if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
-      std::tie(val_success, val_t_err) = validate(e, refs, run.validation, *learner, run.baselines);
+      const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
+      val_success = v.success;
+      val_t_err = v.translation;
+      val_reward = v.reward;
+      result.validation_reward = v.reward;
       if (better(val_success, val_t_err, result.best_success, result.best_translation_error)) {
         result.best_success = val_success;
         result.best_translation_error = val_t_err;
@@ -259,7 +280,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
         << ',' << episodes << ',' << (episodes ? episode_reward_sum / episodes : std::nan("")) << ','
         << (episodes ? 100.0 * successes / episodes : std::nan("")) << ',' << s.policy_loss << ',' << s.value_loss
         << ',' << s.imitation_loss << ',' << s.kl << ',' << s.learning_rate << ',' << s.sigma << ',' << val_success
-        << ',' << 100.0 * val_t_err;
+        << ',' << 100.0 * val_t_err << ',' << val_reward;
     csv_rows.push_back(row.str());
     if (done_iterations % c.checkpoint_every == 0 || final_iteration) {
       write_checkpoint(last_path, *learner, meta_now(done_iterations));

@@ -8,6 +8,7 @@
 // and best.ckpt (the best validation so far: success rate, then median T_err).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +40,10 @@ struct TrainResult {
   double wall_s = 0;
   double env_s = 0, physics_cpu_s = 0, env_cpu_s = 0, learner_s = 0;  // where the time went
   double best_success = -1, best_translation_error = 0;               // of the validation
+  // The validation's mean reward per step before the first update and at the last validation
+  // (NaN where not measured in this run, as after a resume).
+  double start_validation_reward = std::numeric_limits<double>::quiet_NaN();
+  double validation_reward = std::numeric_limits<double>::quiet_NaN();
   std::size_t supervised_references = 0;
   std::string best_checkpoint, last_checkpoint;
 };

@@ -52,6 +52,7 @@ struct SequenceMetrics {
   Outcome outcome = Outcome::completed;
   double rotation_error = 0, translation_error = 0, wrist_error = 0, finger_error = 0;
   std::vector<bool> success;  // one per threshold
+  double episode_reward = 0;  // the reward summed over the episode, where an environment scored it
 };
 
 // Accumulates frame errors for one sequence; hand vectors are in the hand DoF order

@@ -96,6 +96,16 @@ const std::vector<OptionSpec>& option_specs() {
       DOUBLE_OPTION("learning_rate", learning_rate, 1e-7, 1.0, "Adam step (initial, when adaptive)"),
       BOOL_OPTION("adaptive_lr", adaptive_lr, "adapt the step to keep the KL near kl_target"),
       DOUBLE_OPTION("kl_target", kl_target, 1e-6, 1.0, "target KL of the adaptive schedule"),
+      OptionSpec{"critic_warmup", "first updates in which the actor learns from the imitation term only (the critic learns)",
+                 [](Options& o, const std::string& k, const std::string& v) {
+                   const double d = to_double(k, v);
+                   if (d < 0 || d != std::floor(d) || d > 1e9)
+                     throw std::invalid_argument("option '" + k + "': expected an integer >= 0, got '" + v + "'");
+                   o.critic_warmup = static_cast<int>(d);
+                 },
+                 [](const Options& o) { return std::to_string(o.critic_warmup); }},
+      DOUBLE_OPTION("kl_stop", kl_stop, 0.0, 1e3,
+                    "end an update early once its KL passes kl_stop * kl_target (0: run every mini-epoch)"),
       DOUBLE_OPTION("clip", clip, 0.0, 1.0, "PPO ratio clip"),
       DOUBLE_OPTION("entropy_coef", entropy_coef, 0.0, 1.0, "entropy bonus"),
       INT_OPTION("mini_epochs", mini_epochs, "passes over each rollout"),
@@ -293,6 +303,7 @@ struct Learner::Impl {
   at::Generator generator;      // the update's minibatch order
   at::Generator act_generator;  // the exploration noise (apart, as the two may run at once)
   double lr;
+  int64_t updates = 0;  // finished updates (the critic warm-up counts them)
   // With overlap: the update in flight, on its own copy of the batch, and the last finished one's stats.
   std::future<Stats> pending;
   std::unique_ptr<OwnedBatch> pending_batch;
@@ -415,25 +426,33 @@ Stats Learner::Impl::learn(const Batch& b) {
   }
 
   Stats s;
-  double labelled = 0, kl_sum = 0;
-  int minibatches = 0, last_epoch_minibatches = 0;
+  double labelled = 0;
+  int minibatches = 0;
   const int64_t size = std::min<int64_t>(m.o.minibatch, n);
-  for (int epoch = 0; epoch < m.o.mini_epochs; ++epoch) {
+  bool stopped = false;
+  const bool actor_learns = !m.o.imitation_only && m.updates >= m.o.critic_warmup;
+  for (int epoch = 0; epoch < m.o.mini_epochs && !stopped; ++epoch) {
     const auto perm = torch::randperm(n, m.generator, torch::kInt64);
-    kl_sum = 0;
-    last_epoch_minibatches = 0;
     for (int64_t start = 0; start + size <= n; start += size) {
       const auto idx = perm.slice(0, start, start + size);
       const auto rows_obs = obs.index_select(0, idx);
       const auto mu = m.net->actor->forward(rows_obs);
       const auto logp = gaussian_log_prob(act.index_select(0, idx), mu, m.net->log_std);
       const auto ratio = torch::exp(logp - old_logp.index_select(0, idx));
+      if (m.o.kl_stop > 0 && minibatches > 0) {  // how far the steps so far have moved the policy
+        torch::NoGradGuard no_grad;
+        const auto log_ratio = logp.detach() - old_logp.index_select(0, idx);
+        if (((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>() > m.o.kl_stop * m.o.kl_target) {
+          stopped = true;
+          break;
+        }
+      }
       const auto policy_loss = clipped_surrogate(ratio, adv.index_select(0, idx), m.o.clip).mean();
       const auto value = m.net->critic->forward(rows_obs).squeeze(-1);
       const auto value_loss = (value - ret.index_select(0, idx)).pow(2).mean();
       const auto entropy = (0.5 + 0.5 * std::log(2.0 * M_PI) + m.net->log_std).sum();
       auto loss = 0.5 * m.o.critic_coef * value_loss;
-      if (!m.o.imitation_only) loss = loss + policy_loss - m.o.entropy_coef * entropy;
+      if (actor_learns) loss = loss + policy_loss - m.o.entropy_coef * entropy;
       if (supervised) {
         const auto w = mask.index_select(0, idx);
         const auto error = (mu - expert.index_select(0, idx)).pow(2).sum(-1);
@@ -446,22 +465,26 @@ Stats Learner::Impl::learn(const Batch& b) {
       loss.backward();
       torch::nn::utils::clip_grad_norm_(m.net->parameters(), m.o.grad_norm);
       m.optimizer->step();
-      double kl;
       {
         torch::NoGradGuard no_grad;
-        const auto log_ratio = logp.detach() - old_logp.index_select(0, idx);
-        kl = ((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>();  // k3 estimator of KL(old||new)
         s.clip_fraction += ((ratio.detach() - 1).abs() > m.o.clip).to(torch::kFloat32).mean().item<double>();
       }
-      if (m.o.adaptive_lr) m.set_lr(adapt_learning_rate(m.lr, kl, m.o.kl_target));
       s.policy_loss += policy_loss.item<double>();
       s.value_loss += value_loss.item<double>();
       s.entropy += entropy.item<double>();
-      kl_sum += kl;
       ++minibatches;
-      ++last_epoch_minibatches;
     }
   }
+  // The update's KL from the behaviour policy over the whole batch, after its last step: what the
+  // adaptive schedule holds near kl_target. Adapting on each minibatch's KL before its step reads
+  // ~0 on every update's first minibatch and raises the step there (measured: 5-12x the target).
+  {
+    torch::NoGradGuard no_grad;
+    const auto log_ratio = gaussian_log_prob(act, m.net->actor->forward(obs), m.net->log_std) - old_logp;
+    s.kl = ((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>();  // k3 estimator of KL(old||new)
+  }
+  if (m.o.adaptive_lr && actor_learns) m.set_lr(adapt_learning_rate(m.lr, s.kl, m.o.kl_target));
+  ++m.updates;
   if (m.o.normalize_observations) {
     torch::NoGradGuard no_grad;
     rms_update(m.net->obs_mean, m.net->obs_var, m.net->obs_count, raw_obs);
@@ -470,7 +493,6 @@ Stats Learner::Impl::learn(const Batch& b) {
   s.value_loss /= minibatches;
   s.entropy /= minibatches;
   s.clip_fraction /= minibatches;
-  s.kl = kl_sum / std::max(1, last_epoch_minibatches);
   s.imitation_loss = labelled > 0 ? s.imitation_loss / labelled : 0.0;
   s.learning_rate = m.lr;
   s.sigma = torch::exp(m.net->log_std).mean().item<double>();
@@ -488,6 +510,7 @@ std::string Learner::save() const {
   archive.write("learning_rate", torch::tensor({m.lr}, torch::kFloat64));
   archive.write("generator", m.generator.get_state());
   archive.write("act_generator", m.act_generator.get_state());
+  archive.write("updates", torch::tensor({m.updates}, torch::kInt64));
   m.net->save(archive);
   torch::serialize::OutputArchive optimizer;
   m.optimizer->save(optimizer);
@@ -527,6 +550,8 @@ void Learner::load(const std::string& bytes) {
     archive.read("learning_rate", lr);
     archive.read("generator", generator);
     const bool has_act_generator = archive.try_read("act_generator", act_generator);  // absent before overlap
+    torch::Tensor updates;
+    m.updates = archive.try_read("updates", updates) ? updates.item<int64_t>() : 0;  // absent before the warm-up
     m.net->load(archive);
     torch::serialize::InputArchive optimizer;
     archive.read("optimizer", optimizer);

@@ -22,6 +22,12 @@ struct Options {
   double learning_rate = 5e-4;
   bool adaptive_lr = true;     // rl_games' KL-adaptive schedule
   double kl_target = 0.008;
+  // Stop an update's remaining minibatches once the KL from the rollout's policy passes
+  // kl_stop * kl_target (0: never). The adaptive step reacts only after a step has been taken.
+  double kl_stop = 0.0;
+  // Updates at the start during which only the critic (and the imitation term) learns: the
+  // advantages of an untrained critic point the actor in its errors' directions.
+  int critic_warmup = 0;
   double clip = 0.2;
   double entropy_coef = 0.0;
   int mini_epochs = 5;

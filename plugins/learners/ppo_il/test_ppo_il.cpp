@@ -1,7 +1,9 @@
 // PPO's pieces on hand-computed cases, and the imitation term on a fixed batch.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <algorithm>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include "ppo.hpp"
@@ -67,6 +69,10 @@ TEST_CASE("options: defaults as DexTrack's, unknown keys and bad values refused 
   CHECK(o.init_gain == 0.0);
   CHECK(o.threads == 1);
   CHECK_FALSE(o.overlap);
+  CHECK(o.critic_warmup == 0);
+  CHECK(o.kl_stop == 0.0);
+  CHECK(ppo::parse_options({{"critic_warmup", "0"}}).critic_warmup == 0);
+  CHECK_THROWS_WITH(ppo::parse_options({{"critic_warmup", "-1"}}), Catch::Contains("critic_warmup"));
   CHECK_THROWS_WITH(ppo::parse_options({{"imitation_only", "true"}, {"c_sup", "0"}}), Catch::Contains("imitation_only"));
   CHECK(ppo::parse_options({{"hidden", "32,16"}}).hidden == std::vector<int>{32, 16});
   CHECK_THROWS_WITH(ppo::parse_options({{"gama", "0.9"}}), Catch::Contains("unknown option 'gama'"));
@@ -181,4 +187,141 @@ TEST_CASE("the untrained policy's mean is exactly zero (replay); imitation_only 
     l.update(b);
   }
   CHECK(f.errors(l).first < 0.1);
+}
+
+namespace {
+
+// A residual-tracking problem without physics: the targets are a baseline off by `offset` plus
+// the cumulative residual (cum += step * a), the reward the tracking error's L1 cost, as the
+// environment's hand term. Replay (a = 0) pays the offset at every step; holding cum = -offset
+// pays nothing.
+struct Integrator {
+  static constexpr std::size_t dofs = 4, envs = 8, steps = 32, frames = 100;
+  static constexpr double offset = 0.3, step = 20.0 / 60.0;
+  std::vector<double> cum = std::vector<double>(envs * dofs, 0.0);
+  std::vector<std::size_t> t = std::vector<std::size_t>(envs, 0);
+  std::vector<double> o, a, logp, v, r, last, scratch;
+  std::vector<uint8_t> done;
+
+  static void observe(const double* c, std::size_t t, double* out) {
+    for (std::size_t d = 0; d < dofs; ++d) out[d] = offset + c[d];  // the tracking error
+    for (std::size_t d = 0; d < dofs; ++d) out[dofs + d] = c[d];    // the cumulative residual
+    out[2 * dofs] = static_cast<double>(frames - t) / frames;  // time left (without it: measured to fail)
+  }
+  static constexpr std::size_t obs = 2 * dofs + 1;
+  static double cost(const double* c) {
+    double e = 0;
+    for (std::size_t d = 0; d < dofs; ++d) e += std::abs(offset + c[d]);
+    return -0.05 * e;
+  }
+  static void apply(double* c, const double* action) {
+    for (std::size_t d = 0; d < dofs; ++d) c[d] += step * std::clamp(action[d], -1.0, 1.0);
+  }
+  ppo::Batch collect(ppo::Learner& l) {
+    const std::size_t rows = steps * envs;
+    o.resize(rows * obs), a.resize(rows * dofs), logp.resize(rows), v.resize(rows), r.resize(rows), done.resize(rows);
+    last.resize(envs), scratch.resize(envs * dofs);
+    std::vector<double> now(envs * obs);
+    for (std::size_t k = 0; k < steps; ++k) {
+      for (std::size_t n = 0; n < envs; ++n) observe(&cum[n * dofs], t[n], &o[(k * envs + n) * obs]);
+      l.act(&o[k * envs * obs], envs, false, &a[k * envs * dofs], nullptr, &logp[k * envs], &v[k * envs]);
+      for (std::size_t n = 0; n < envs; ++n) {
+        const std::size_t row = k * envs + n;
+        apply(&cum[n * dofs], &a[row * dofs]);
+        r[row] = cost(&cum[n * dofs]);
+        done[row] = ++t[n] == frames;
+        if (done[row]) {
+          t[n] = 0;
+          std::fill(&cum[n * dofs], &cum[n * dofs] + dofs, 0.0);
+        }
+      }
+    }
+    for (std::size_t n = 0; n < envs; ++n) observe(&cum[n * dofs], t[n], &now[n * obs]);
+    l.act(now.data(), envs, false, scratch.data(), nullptr, nullptr, last.data());
+    ppo::Batch b;
+    b.steps = steps;
+    b.envs = envs;
+    b.observations = o.data();
+    b.actions = a.data();
+    b.log_probs = logp.data();
+    b.values = v.data();
+    b.rewards = r.data();
+    b.last_values = last.data();
+    b.dones = done.data();
+    return b;
+  }
+  // The deterministic policy's reward per step over one episode from cum = 0.
+  static double evaluate(ppo::Learner& l) {
+    double c[dofs] = {0, 0, 0, 0}, ob[obs], act[dofs], total = 0;
+    for (std::size_t k = 0; k < frames; ++k) {
+      observe(c, k, ob);
+      l.act(ob, 1, true, act, nullptr, nullptr, nullptr);
+      apply(c, act);
+      total += cost(c);
+    }
+    return total / frames;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("PPO learns to hold a residual on an integrator (the cumulative residual action without physics)") {
+  ppo::Options o;
+  o.hidden = {64, 64};
+  o.minibatch = 64;
+  ppo::Learner l(Integrator::obs, Integrator::dofs, 1, o);
+  Integrator env;
+  const double before = Integrator::evaluate(l);
+  std::vector<double> curve;
+  for (int it = 0; it < 150; ++it) {
+    l.update(env.collect(l));
+    if (it % 15 == 14) curve.push_back(Integrator::evaluate(l));
+  }
+  std::ostringstream s;
+  for (double c : curve) s << " " << c;
+  INFO("reward per step: before " << before << ", every 15 iterations:" << s.str());
+  CHECK(before == Approx(-0.05 * 0.3 * Integrator::dofs));  // replay pays the offset
+  CHECK(curve.back() > 0.2 * before);                         // measured: -0.06 -> -0.003
+}
+
+TEST_CASE("the critic warm-up leaves the actor alone for its updates; kl_stop bounds an update's KL") {
+  Fixed f;
+  for (double& r : f.r) r = 1.0;
+  ppo::Options o;
+  o.hidden = {16};
+  o.c_sup = 0;
+  o.init_gain = 1.0;  // a nonzero mean, so that a moving actor shows
+  o.critic_warmup = 3;
+  o.normalize_observations = false;  // the normaliser moving would move the mean too
+  ppo::Learner l(Fixed::obs, Fixed::act, 1, o);
+  std::vector<double> before(Fixed::rows * Fixed::act), after(before.size());
+  l.act(f.o.data(), Fixed::rows, true, before.data(), nullptr, nullptr, nullptr);
+  for (int it = 0; it < 3; ++it) {
+    ppo::Batch b = f.batch(l);
+    for (std::size_t i = 0; i < Fixed::rows; ++i) f.r[i] = f.a[i * Fixed::act];  // a gradient for the actor
+    CHECK(l.update(b).kl == 0.0);
+  }
+  l.act(f.o.data(), Fixed::rows, true, after.data(), nullptr, nullptr, nullptr);
+  CHECK(after == before);
+  ppo::Batch b = f.batch(l);
+  for (std::size_t i = 0; i < Fixed::rows; ++i) f.r[i] = f.a[i * Fixed::act];
+  CHECK(l.update(b).kl > 0.0);  // the fourth update moves it
+
+  // The same large step with and without the stop: the stop ends the update near its bound.
+  auto update_kl = [&](double kl_stop) {
+    ppo::Options big = o;
+    big.critic_warmup = 0;
+    big.adaptive_lr = false;
+    big.learning_rate = 0.05;
+    big.mini_epochs = 20;
+    big.minibatch = 16;
+    big.kl_stop = kl_stop;
+    ppo::Learner k(Fixed::obs, Fixed::act, 1, big);
+    ppo::Batch batch = f.batch(k);
+    for (std::size_t i = 0; i < Fixed::rows; ++i) f.r[i] = f.a[i * Fixed::act];
+    return k.update(batch).kl;
+  };
+  const double free = update_kl(0), stopped = update_kl(1.5);
+  INFO("KL without the stop " << free << ", with it " << stopped);
+  CHECK(stopped < free);
 }
