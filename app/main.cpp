@@ -1,5 +1,6 @@
 // dextrack: the command line. Parses arguments, loads the config and the plugins, runs a stage.
 #include <CLI/CLI.hpp>
+#include <dextrack_version.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include "core/common/atomic_file.hpp"
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
+#include "core/common/spelling.hpp"
 #include "core/common/progress.hpp"
 #include "core/config/config.hpp"
 #include "core/flywheel/flywheel.hpp"
@@ -69,6 +71,7 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
 // never changed again): --seed N trains and evaluates into <run_dir>_seed<N>, --controller into
 // <run_dir>_<controller>; simulate's --worlds, --threads and --duration set simulate.*.
 struct Overrides {
+  std::vector<std::string> settings;  // key.path=value, over the file (checked by the schema as it is)
   long seed = -1;
   std::string controller;
   unsigned simulate_worlds = 0, simulate_threads = 0;
@@ -104,7 +107,7 @@ dt::Experiment prepare_with_plugins(const dt::ExperimentConfig& config, dt::Plug
 
 dt::Experiment load_experiment(const std::string& config_path, const Overrides& overrides, dt::PluginHost& host,
                                const std::vector<std::string>& extra_paths) {
-  dt::ExperimentConfig config = dt::load_config(config_path);
+  dt::ExperimentConfig config = dt::load_config(config_path, overrides.settings);
   overrides.apply(config);
   return prepare_with_plugins(config, host, extra_paths);
 }
@@ -211,6 +214,8 @@ struct Args {
   long seed = -1;
   std::vector<std::string> plugin_paths;
   std::string config_path;
+  std::vector<std::string> settings;  // key.path=value after the config
+  std::string run_dir;                // --run-dir
   unsigned worlds = 0;
   unsigned threads = 0;
   double duration = -1;
@@ -236,6 +241,41 @@ struct Commands {
            *homotopy = nullptr, *retarget = nullptr;
 };
 
+// "dextrack 0.1.0 (commit 1a2b3c4d5e6f)", the commit where built from a git checkout.
+std::string version_text() {
+  const std::string commit = DEXTRACK_COMMIT;
+  return std::string("dextrack ") + DEXTRACK_VERSION + (commit.empty() ? "" : " (commit " + commit + ")");
+}
+
+// The first word of the command line that is not an option, when it names no subcommand: what to
+// say about it ("" when it is one, or there is none).
+std::string unknown_command(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--plugin-path") {
+      ++i;
+      continue;
+    }
+    if (word.rfind("-", 0) == 0) continue;
+    if (std::find(names.begin(), names.end(), word) != names.end()) return "";
+    const std::string near = dt::closest_name(word, names);
+    return "unknown command '" + word + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+           "; `dextrack --help` lists them";
+  }
+  return "";
+}
+
+// A stage's positionals: its experiment YAML, then any key.path=value settings over it; and
+// --run-dir, the same as run_dir=DIR.
+void add_config(CLI::App* command, Args& a) {
+  command->add_option("--run-dir", a.run_dir, "write the results here instead of the config's run_dir");
+  command->add_option("config", a.config_path, "experiment YAML")->required();
+  command->add_option("key.path=value", a.settings,
+                      "settings over the config file, checked as the file is (e.g. env.worlds=8 'eval.splits=[S0]')");
+}
+
 Commands define_commands(CLI::App& app, Args& a) {
   Commands c;
   app.add_option("--plugin-path", a.plugin_paths, "extra plugin directory or library (repeatable)");
@@ -244,39 +284,39 @@ Commands define_commands(CLI::App& app, Args& a) {
   c.schema = app.add_subcommand("schema", "print every config key with its default and documentation");
 
   c.validate = app.add_subcommand("validate", "check a config against the schema and the plugins");
-  c.validate->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.validate, a);
 
   c.simulate = app.add_subcommand("simulate", "step the scene with scripted targets and summarise");
-  c.simulate->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.simulate, a);
   c.simulate->add_option("--worlds", a.worlds, "override simulate.worlds");
   c.simulate->add_option("--threads", a.threads, "override simulate.threads");
   c.simulate->add_option("--duration", a.duration, "override simulate.duration_s");
 
   c.generate = app.add_subcommand("generate", "write the synthetic benchmark to references.path");
-  c.generate->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.generate, a);
   c.eval = app.add_subcommand("eval", "track every sequence of eval.splits; write metrics.json and a table");
-  c.eval->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.eval, a);
   c.eval->add_option("--seed", a.seed, "evaluate the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   c.eval->add_option("--controller", a.controller_choice, "override eval.controller; results go to <run_dir>_<controller>")
       ->check(CLI::IsMember({"replay", "policy"}));
 
   c.sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
-  c.sim2sim->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.sim2sim, a);
 
   c.track = app.add_subcommand("track", "track references one by one (track.tracker); write demonstrations");
-  c.track->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.track, a);
 
   c.train = app.add_subcommand("train", "train a policy with the learner (PPO + imitation); train.csv, checkpoints");
-  c.train->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.train, a);
   c.train->add_flag("--resume", a.resume, "continue from <run_dir>/last.ckpt");
   c.train->add_option("--seed", a.seed, "override learner.seed; results go to <run_dir>_seed<N>");
   c.flywheel = app.add_subcommand("flywheel", "the data flywheel: stages 1..flywheel.stages of drawing, mining, training, evaluating (resumes)");
-  c.flywheel->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.flywheel, a);
   c.flywheel->add_flag("--resume", a.resume, "accepted; a flywheel always resumes from its run directory");
   c.flywheel->add_option("--seed", a.seed, "override learner.seed; results go to <run_dir>_seed<N>");
   c.flywheel->add_option("--demonstrations", a.demonstrations_from, "reuse this demonstrations file instead of mining");
   c.features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
-  c.features->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.features, a);
   c.view = app.add_subcommand("view", "write RUN_DIR/viewer.html: a self-contained browser replay of an eval run");
   c.view->add_option("run_dirs", a.view_dirs, "run directories of `dextrack eval` (several: methods side by side)")->required();
   c.view->add_option("--out", a.view_out, "where to write the page (default: <first run_dir>/viewer.html)");
@@ -289,15 +329,15 @@ Commands define_commands(CLI::App& app, Args& a) {
       ->delimiter(',');
   c.render->add_flag("--no-video", a.render_no_video, "skip the MP4");
   c.deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: the robot plugin's stand-in, simulated perception");
-  c.deploy->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.deploy, a);
   c.deploy->add_flag("--dry-run", a.dry_run, "run against the robot plugin's stand-in for its device, deploy.dry_run_arm and deploy.dry_run_perception");
   c.deploy->add_option("--seed", a.seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   c.mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
-  c.mine_cmd->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.mine_cmd, a);
   c.homotopy = app.add_subcommand("homotopy", "homotopy path search over track.* references (homotopy.*): paths, effective parents");
-  c.homotopy->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.homotopy, a);
   c.retarget = app.add_subcommand("retarget", "retarget human references (retarget.input) into references.path");
-  c.retarget->add_option("config", a.config_path, "experiment YAML")->required();
+  add_config(c.retarget, a);
   return c;
 }
 
@@ -427,10 +467,10 @@ int run_deploy(const Args& a, const Overrides& overrides, dt::PluginHost& host, 
   return dt::cli::deploy_command(e, *controller, host, dry_run);
 }
 
-int run_sim2sim(const Args& a, const Overrides&, dt::PluginHost& host, const dt::cli::Ranks&) {
+int run_sim2sim(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
   const auto& plugin_paths = a.plugin_paths;
   const auto& config_path = a.config_path;
-  const dt::ExperimentConfig config = dt::load_config(config_path);
+  const dt::ExperimentConfig config = dt::load_config(config_path, overrides.settings);
   load_plugins(config, host, plugin_paths);
   const dt::Sim2SimResult result = dt::run_sim2sim(config, host);
   std::ostringstream table;
@@ -689,12 +729,24 @@ int main(int argc, char** argv) {
     dt::log::set_min_level(dt::log::Level::info);
   CLI::App app{"dextrack: learn a neural tracking controller for dexterous hands from human references"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", version_text());
   Args a;
   const Commands c = define_commands(app, a);
-  CLI11_PARSE(app, argc, argv);
+  // Every usage error exits 2, as a config error does; --help and --version exit 0.
+  if (const std::string typo = unknown_command(app, argc, argv); !typo.empty()) {
+    std::cerr << "error: " << typo << "\n";
+    return 2;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  if (!a.run_dir.empty()) a.settings.push_back("run_dir=" + a.run_dir);
 
   try {
-    const Overrides overrides{a.seed, a.controller_choice, a.worlds, a.threads, a.duration};
+    const Overrides overrides{a.settings, a.seed, a.controller_choice, a.worlds, a.threads, a.duration};
     dt::PluginHost host;
     const std::pair<CLI::App*, int (*)(const Args&, const Overrides&, dt::PluginHost&, const dt::cli::Ranks&)> commands[] = {
         {c.plugins, run_plugins},

@@ -60,6 +60,31 @@ grep -q "object height" run.log || fail "no summary: $(cat run.log)"
 [ -s runs/short/simulate.json ] || fail "no simulate.json"
 grep -q '"worlds": 2' runs/short/simulate.json || fail "simulate.json: $(cat runs/short/simulate.json)"
 [ -s runs/short/config.yaml ] || fail "no resolved config"
+
+# key.path=value settings over the file: checked by the same schema, named by position, recorded.
+"$dextrack" simulate short.yaml simulate.worlds=3 'scene.hand.finger_gains={kp: 2}' --run-dir runs/over > over.log 2>&1 \
+  || fail "simulate with overrides: $(cat over.log)"
+grep -q '"worlds": 3' runs/over/simulate.json || fail "override not applied: $(cat runs/over/simulate.json)"
+grep -q "^# override 1: simulate.worlds=3" runs/over/config.yaml && grep -q "^# override 2: scene.hand.finger_gains=" \
+  runs/over/config.yaml || fail "overrides not recorded: $(head -4 runs/over/config.yaml)"
+check_usage() {  # exit status 2 and the message, nothing written
+  local expect="$1"; shift
+  set +e
+  msg=$("$dextrack" "$@" 2>&1)
+  status=$?
+  set -e
+  [ "$status" -eq 2 ] || fail "expected exit 2 for [$*], got $status: $msg"
+  echo "$msg" | grep -qF "$expect" || fail "expected '$expect' for [$*] in: $msg"
+}
+check_usage "override 2: simulate.worlds: expected a non-negative integer" simulate short.yaml simulate.duration_s=0.1 simulate.worlds=-1
+check_usage "override 1: simulate.wrlds: unknown key (did you mean 'worlds'?)" simulate short.yaml simulate.wrlds=2
+check_usage "override 1: 'simulate.worlds': expected key.path=value" simulate short.yaml simulate.worlds
+check_usage "override 1: experiment.x: experiment is a value, not a section" simulate short.yaml experiment.x=1
+check_usage "unknown command 'simulat' (did you mean 'simulate'?)" simulat short.yaml
+check_usage "A subcommand is required"
+check_usage "not expected: --bogus" simulate short.yaml --bogus
+[ ! -e runs/short_x ] || fail "a refused command wrote a run directory"
+"$dextrack" --version | grep -Eq "^dextrack [0-9]+\.[0-9]+\.[0-9]+" || fail "--version: $("$dextrack" --version)"
 # The quickstart's stages, on a tiny benchmark: generate, then eval with replay.
 cat > tiny.yaml <<YAML
 experiment: tiny

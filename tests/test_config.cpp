@@ -108,3 +108,24 @@ TEST_CASE("the schema documents every key with its default", "[config]") {
   CHECK(back.scene.substeps == 4);
   CHECK(back.run_dir == "runs/round");
 }
+
+TEST_CASE("command-line settings override the file, are checked by the schema and named by position", "[config]") {
+  const std::string file = "experiment: o\nenv:\n  worlds: 4\n";
+  const auto c = dt::parse_config(file, "o.yaml", {"env.worlds=8", "scene.hand.finger_gains={kp: 2}", "eval.splits=[S0]"});
+  CHECK(c.env.worlds == 8);
+  CHECK(c.scene.hand.finger_gains.kp.value() == 2.0);  // sections on the way are made
+  CHECK(c.eval.splits == std::vector<std::string>{"S0"});
+  CHECK(c.where("env.worlds") == "override 1: env.worlds");
+  CHECK(c.where("scene.hand.finger_gains.kp") == "override 2: scene.hand.finger_gains.kp");
+  CHECK_THAT(c.where("experiment"), Contains("o.yaml:1:"));
+  // Recorded in the resolved config, which reads back to the same values.
+  const std::string yaml = dt::to_yaml(c);
+  CHECK_THAT(yaml, Contains("# override 1: env.worlds=8") && Contains("# override 3: eval.splits=[S0]"));
+  CHECK(dt::parse_config(yaml, "back.yaml").env.worlds == 8);
+  CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"env.worlds=2", "env.worlds=0"}),
+                    Contains("override 2: env.worlds: expected a value in"));
+  CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"env.wrld=1"}), Contains("did you mean 'worlds'?"));
+  CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"=1"}), Contains("expected key.path=value"));
+  CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"env.worlds.x=1"}), Contains("env.worlds is a value"));
+  CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"eval.splits=[S0"}), Contains("override 1: eval.splits: malformed value"));
+}

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/common/error.hpp"
+#include "core/common/spelling.hpp"
 
 namespace dt {
 namespace {
@@ -407,8 +408,9 @@ void visit(V& v, ExperimentConfig& c) {
 // ============================================================================================
 class Reader {
  public:
-  Reader(YAML::Node node, std::string prefix, ExperimentConfig& root)
-      : node_(std::move(node)), prefix_(std::move(prefix)), root_(root) {}
+  // `overridden`: key path -> "override N" for the paths the command line set.
+  Reader(YAML::Node node, std::string prefix, ExperimentConfig& root, const std::map<std::string, std::string>& overridden)
+      : node_(std::move(node)), prefix_(std::move(prefix)), root_(root), overridden_(overridden) {}
 
   template <class T, class... Checks>
   void key(const char* name, T& field, const char* /*doc*/, const Checks&... checks) {
@@ -416,7 +418,7 @@ class Reader {
     const YAML::Node n = child(name);
     if (!n) return;
     const std::string path = full(name);
-    root_.locations[path] = mark(n);
+    root_.locations[path] = mark(n, path);
     decode(n, field, path);
     (check(n, field, checks, path), ...);
   }
@@ -427,10 +429,10 @@ class Reader {
     const YAML::Node n = child(name);
     if (!n) return;
     const std::string path = full(name);
-    root_.locations[path] = mark(n);
+    root_.locations[path] = mark(n, path);
     if (n.IsNull()) return;
     if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
-    Reader r(n, path, root_);
+    Reader r(n, path, root_, overridden_);
     visit(r, sub);
     r.finish();
   }
@@ -441,13 +443,16 @@ class Reader {
       const std::string k = kv.first.Scalar();
       if (std::find(seen.begin(), seen.end(), k) != seen.end()) fail(kv.first, full(k), "duplicate key");
       seen.push_back(k);
-      if (std::find(known_.begin(), known_.end(), k) == known_.end())
-        fail(kv.first, full(k), "unknown key (known here: " + join(known_) + ")");
+      if (std::find(known_.begin(), known_.end(), k) == known_.end()) {
+        const std::string near = closest_name(k, known_);
+        fail(kv.first, full(k),
+             "unknown key" + (near.empty() ? "" : " (did you mean '" + near + "'?)") + " (known here: " + join(known_) + ")");
+      }
     }
   }
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& what) const {
-    throw ConfigError(mark(n) + ": " + path + ": " + what);
+    throw ConfigError(mark(n, path) + ": " + path + ": " + what);
   }
 
  private:
@@ -457,7 +462,16 @@ class Reader {
     return YAML::Node(YAML::NodeType::Undefined);
   }
   std::string full(const std::string& name) const { return prefix_.empty() ? name : prefix_ + "." + name; }
-  std::string mark(const YAML::Node& n) const {
+  // Where the node at `path` came from: the file's line and column, or the override that set it
+  // (or a section above it).
+  std::string mark(const YAML::Node& n, const std::string& path) const {
+    for (std::string p = path;;) {
+      const auto it = overridden_.find(p);
+      if (it != overridden_.end()) return it->second;
+      const std::size_t dot = p.rfind('.');
+      if (dot == std::string::npos) break;
+      p.resize(dot);
+    }
     const YAML::Mark m = n.Mark();
     return root_.source_file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
   }
@@ -571,6 +585,7 @@ class Reader {
   YAML::Node node_;
   std::string prefix_;
   ExperimentConfig& root_;
+  const std::map<std::string, std::string>& overridden_;
   std::vector<std::string> known_;
 };
 
@@ -669,9 +684,45 @@ std::string ExperimentConfig::where(const std::string& key) const {
   return (it != locations.end() ? it->second : source_file) + ": " + key;
 }
 
-ExperimentConfig parse_config(const std::string& text, const std::string& source_name) {
+namespace {
+
+// Sets one key.path=value over the file's tree (sections on the way are made as needed); returns
+// the key path.
+std::string apply_override(YAML::Node& root, const std::string& setting, const std::string& label) {
+  const std::size_t eq = setting.find('=');
+  const std::string path = eq == std::string::npos ? "" : setting.substr(0, eq);
+  if (path.empty() || path.front() == '.' || path.back() == '.' || path.find("..") != std::string::npos)
+    throw ConfigError(label + ": '" + setting + "': expected key.path=value (e.g. env.worlds=8)");
+  YAML::Node value;
+  try {
+    value = YAML::Load(setting.substr(eq + 1));
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(label + ": " + path + ": malformed value: " + e.msg);
+  }
+  YAML::Node node = root;
+  std::size_t start = 0;
+  for (std::size_t dot = path.find('.'); dot != std::string::npos; start = dot + 1, dot = path.find('.', start)) {
+    const std::string part = path.substr(start, dot - start), above = path.substr(0, dot);
+    YAML::Node next = node[part];
+    if (!next.IsDefined() || next.IsNull()) {
+      node[part] = YAML::Node(YAML::NodeType::Map);
+      next.reset(node[part]);
+    } else if (!next.IsMap()) {
+      throw ConfigError(label + ": " + path + ": " + above + " is a value, not a section with keys");
+    }
+    node.reset(next);
+  }
+  node[path.substr(start)] = value;
+  return path;
+}
+
+}  // namespace
+
+ExperimentConfig parse_config(const std::string& text, const std::string& source_name,
+                              const std::vector<std::string>& overrides) {
   ExperimentConfig c;
   c.source_file = source_name;
+  c.overrides = overrides;
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -681,7 +732,12 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
   }
   if (!root.IsMap())
     throw ConfigError(source_name + ": expected a mapping of keys at the top level (see `dextrack schema`)");
-  Reader r(root, "", c);
+  std::map<std::string, std::string> overridden;
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const std::string label = "override " + std::to_string(i + 1);
+    overridden[apply_override(root, overrides[i], label)] = label;
+  }
+  Reader r(root, "", c, overridden);
   visit(r, c);
   r.finish();
   const std::filesystem::path base = std::filesystem::path(source_name).parent_path();
@@ -689,12 +745,12 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
   return c;
 }
 
-ExperimentConfig load_config(const std::string& path) {
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the config file");
   std::stringstream s;
   s << in.rdbuf();
-  return parse_config(s.str(), path);
+  return parse_config(s.str(), path, overrides);
 }
 
 std::string config_schema() {
@@ -708,7 +764,13 @@ std::string to_yaml(const ExperimentConfig& config) {
   ExperimentConfig copy = config;
   Printer p(false);
   visit(p, copy);
-  return p.str();
+  std::string header = "# resolved from " + config.source_file + "\n";
+  for (std::size_t i = 0; i < config.overrides.size(); ++i) {
+    std::string setting = config.overrides[i];
+    std::replace(setting.begin(), setting.end(), '\n', ' ');
+    header += "# override " + std::to_string(i + 1) + ": " + setting + "\n";
+  }
+  return header + p.str();
 }
 
 }  // namespace dt

@@ -293,13 +293,18 @@ struct ExperimentConfig {
   HomotopyConfig homotopy;
 
   std::string source_file;                        // the file it was read from
-  std::map<std::string, std::string> locations;   // key path -> "file:line:column"
+  std::vector<std::string> overrides;             // the command line's key.path=value settings, in order
+  std::map<std::string, std::string> locations;   // key path -> "file:line:column" or "override N"
   std::string where(const std::string& key) const;  // "file:line:col: key" for error messages
 };
 
 // Reads and checks a YAML experiment; throws ConfigError naming file, line, key and expectation.
-ExperimentConfig load_config(const std::string& path);
-ExperimentConfig parse_config(const std::string& yaml_text, const std::string& source_name);
+// `overrides` are key.path=value settings (the value is YAML: 8, true, [S0, S1], {kp: 2}) applied
+// over the file before it is read, so the schema checks them as it checks the file; an error in
+// the n-th names it "override n".
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+ExperimentConfig parse_config(const std::string& yaml_text, const std::string& source_name,
+                              const std::vector<std::string>& overrides = {});
 
 // Every key with its type, default and documentation, as YAML comments.
 std::string config_schema();
