@@ -27,7 +27,9 @@ learner:
   # unit action and step), a wider sigma shakes every grasp loose. c_sup 0.008: eq. 4 sums the
   # imitation term over a minibatch; with our 1024-row minibatches (the paper's GPU ones hold
   # ~16k rows) this keeps its weight per sample against the PPO terms near the paper's.
-  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024}
+  # critic_warmup 20, kl_target 0.002, learning_rate 1e-4: the steps measured to learn at our
+  # batch sizes (the paper's KL target, 0.008, is for batches ~200x larger; README, issue 15).
+  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   mode: generalist
   split: train

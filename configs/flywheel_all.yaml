@@ -24,7 +24,7 @@ learner:
   # unit action and step), a wider sigma shakes every grasp loose. c_sup 0.008: eq. 4 sums the
   # imitation term over a minibatch; with our 1024-row minibatches (the paper's GPU ones hold
   # ~16k rows) this keeps its weight per sample against the PPO terms near the paper's.
-  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024}
+  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   mode: generalist
   split: train

@@ -26,7 +26,7 @@ flywheel:
   seed: 1
 learner:
   seed: 1
-  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024}
+  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   mode: generalist
   split: train

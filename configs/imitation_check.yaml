@@ -20,7 +20,7 @@ track:
   knots: 0
 learner:
   seed: 1
-  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024, imitation_only: true}
+  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0.008, minibatch: 1024, imitation_only: true, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   mode: generalist
   sequences: [train_0000_hammer_turn, train_0001_cylinder_carry, train_0002_cylinder_turn, train_0003_rod_turn, train_0004_sphere_place, train_0005_sphere_carry, train_0006_cylinder_place, train_0007_hammer_place, train_0008_box_chain, train_0009_cylinder_place]

@@ -12,7 +12,8 @@ env:
     object_rotation_weight: 1.0
 learner:
   seed: 1
-  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0, minibatch: 1024}
+  # the same learner settings as configs/flywheel.yaml (see there), without supervision
+  options: {hidden: '256,128,64', sigma: 0.05, c_sup: 0, minibatch: 1024, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   mode: generalist
   split: train

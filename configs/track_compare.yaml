@@ -17,7 +17,7 @@ track:
   horizon: 8
   rl_iterations: 60
 learner:
-  options: {hidden: '256,128,64', sigma: 0.05, minibatch: 1024}
+  options: {hidden: '256,128,64', sigma: 0.05, minibatch: 1024, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   horizon: 32
   eval_every: 10

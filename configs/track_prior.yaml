@@ -21,7 +21,7 @@ track:
   rl_iterations: 60
   prior: runs/flywheel_all_seed1/best.ckpt
 learner:
-  options: {hidden: '256,128,64', sigma: 0.05, minibatch: 1024}
+  options: {hidden: '256,128,64', sigma: 0.05, minibatch: 1024, critic_warmup: 20, kl_target: 0.002, learning_rate: 1e-4}
 train:
   horizon: 32
   eval_every: 10
