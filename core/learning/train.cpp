@@ -108,6 +108,161 @@ std::vector<const Reference*> validation_references(const Experiment& e, const R
   return out;
 }
 
+namespace {
+
+// Which training references a demonstration supervises: those whose demonstration passes
+// train.demonstration_threshold and fits the hand.
+std::map<const Reference*, const Demonstration*> supervised_references(const Experiment& e, const TrainRun& run,
+                                                                       std::size_t dofs) {
+  std::map<const Reference*, const Demonstration*> supervised;
+  if (!run.demonstrations) return supervised;
+  for (const Reference* r : run.references) {
+    auto it = run.demonstrations->by_reference.find(r->name);
+    if (it != run.demonstrations->by_reference.end() &&
+        it->second.episode_reward >= e.config.train.demonstration_threshold && it->second.dofs == dofs)
+      supervised[r] = &it->second;
+  }
+  return supervised;
+}
+
+// One iteration's rollout: train.horizon steps of every world, acted by the learner's sampling
+// policy, with the expert label of each row on a demonstrated reference; a world whose episode
+// ends starts another at once.
+class RolloutCollector {
+ public:
+  struct Totals {
+    double reward = 0, episode_reward = 0;  // sums over rows and over the episodes that ended
+    int episodes = 0, successes = 0;
+    double env_s = 0, learner_s = 0;
+  };
+
+  RolloutCollector(const Experiment& e, const TrainRun& run, TrackingEnv& env,
+                   std::map<const Reference*, const Demonstration*> supervised, unsigned start_iteration)
+      : e_(e),
+        run_(run),
+        env_(env),
+        supervised_(std::move(supervised)),
+        B_(env.worlds()),
+        D_(env.dofs()),
+        O_(env.observation_dim()),
+        H_(e.config.train.horizon),
+        rng_(e.config.learner.seed * 1000003ull + start_iteration),
+        label_by_action_(e.config.train.expert_label == "action"),
+        obs_(B_ * H_ * O_),
+        act_(B_ * H_ * D_),
+        logp_(B_ * H_),
+        value_(B_ * H_),
+        reward_(B_ * H_),
+        last_(B_),
+        expert_(B_ * H_ * D_),
+        mask_(B_ * H_),
+        clamped_(B_ * D_),
+        scratch_(B_ * D_),
+        done_(B_ * H_) {
+    for (std::size_t w = 0; w < B_; ++w) reset_world(w);
+  }
+
+  Totals collect(Learner& learner) {
+    Totals t;
+    for (std::size_t step = 0; step < H_; ++step) {
+      const std::size_t row = step * B_;
+      std::copy(env_.observations(), env_.observations() + B_ * O_, obs_.begin() + static_cast<long>(row * O_));
+      auto t0 = Clock::now();
+      learner.act(&obs_[row * O_], B_, false, &act_[row * D_], nullptr, &logp_[row], &value_[row]);
+      t.learner_s += seconds_since(t0);
+      for (std::size_t w = 0; w < B_; ++w) label(row + w, w);
+      for (std::size_t i = 0; i < B_ * D_; ++i) clamped_[i] = std::clamp(act_[row * D_ + i], -1.0, 1.0);
+      t0 = Clock::now();
+      env_.step(clamped_.data());
+      t.env_s += seconds_since(t0);
+      for (std::size_t w = 0; w < B_; ++w) {
+        reward_[row + w] = env_.rewards()[w];
+        t.reward += env_.rewards()[w];
+        done_[row + w] = env_.done(w) ? 1 : 0;
+        if (!env_.done(w)) continue;
+        ++t.episodes;
+        t.episode_reward += env_.episode_reward(w);
+        const SequenceMetrics m = env_.metrics(w);
+        t.successes += !m.success.empty() && m.success[0];
+        reset_world(w);
+      }
+    }
+    const auto t0 = Clock::now();
+    learner.act(env_.observations(), B_, false, scratch_.data(), nullptr, nullptr, last_.data());
+    t.learner_s += seconds_since(t0);
+    return t;
+  }
+
+  RolloutBatch batch() {
+    RolloutBatch b;
+    b.steps = H_;
+    b.envs = B_;
+    b.observations = obs_.data();
+    b.actions = act_.data();
+    b.log_probs = logp_.data();
+    b.values = value_.data();
+    b.rewards = reward_.data();
+    b.dones = done_.data();
+    b.last_values = last_.data();
+    if (!supervised_.empty()) {
+      b.expert_actions = expert_.data();
+      b.expert_mask = mask_.data();
+    }
+    return b;
+  }
+  std::size_t rows() const { return B_ * H_; }
+
+ private:
+  // A demonstrated reference starts at frame 0, as its demonstration did: the labels are relative
+  // to the cumulative residual, and a mid-reference start (residual 0, the demonstration's not)
+  // would label a jump back onto the demonstration's accumulated targets, clamped at +-1.
+  void reset_world(std::size_t w) {
+    const std::vector<const Reference*>& refs = run_.references;
+    const Reference& r = *refs[std::uniform_int_distribution<std::size_t>(0, refs.size() - 1)(rng_)];
+    const bool random_start = e_.config.train.random_start && !supervised_.count(&r);
+    const std::size_t frame =
+        random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng_) : std::size_t{0};
+    const double* baseline = nullptr;
+    if (run_.baselines) {
+      const auto it = run_.baselines->find(r.name);
+      if (it != run_.baselines->end()) baseline = it->second.data();
+    }
+    env_.reset(w, r, frame, baseline);
+  }
+
+  // Row `row` (world w's current step): the expert label and mask 1 on a demonstrated frame.
+  void label(std::size_t row, std::size_t w) {
+    double* out = &expert_[row * D_];
+    mask_[row] = 0;
+    std::fill(out, out + D_, 0.0);
+    if (supervised_.empty()) return;
+    const auto s = supervised_.find(env_.reference(w));
+    const std::size_t f = env_.frame(w);
+    if (s == supervised_.end() || f >= s->second->frames()) return;
+    if (label_by_action_) {
+      std::copy(&s->second->actions[f * D_], &s->second->actions[f * D_] + D_, out);
+    } else {
+      // The paper's label: the residual that reproduces the demonstration's targets from here.
+      env_.action_rule().expert_action(env_.baseline(w) + (f + 1) * D_, &s->second->targets[f * D_],
+                                       env_.cumulative_residual(w), out);
+    }
+    for (std::size_t d = 0; d < D_; ++d) out[d] = std::clamp(out[d], -1.0, 1.0);
+    mask_[row] = 1;
+  }
+
+  const Experiment& e_;
+  const TrainRun& run_;
+  TrackingEnv& env_;
+  const std::map<const Reference*, const Demonstration*> supervised_;
+  const std::size_t B_, D_, O_, H_;
+  std::mt19937_64 rng_;
+  const bool label_by_action_;
+  std::vector<double> obs_, act_, logp_, value_, reward_, last_, expert_, mask_, clamped_, scratch_;
+  std::vector<uint8_t> done_;
+};
+
+}  // namespace
+
 TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const TrainRun& run) {
   const TrainConfig& c = e.config.train;
   if (run.references.empty()) throw Error("train: no references to train on");
@@ -115,7 +270,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   const std::string last_path = run.run_dir + "/last.ckpt", best_path = run.run_dir + "/best.ckpt",
                     csv_path = run.run_dir + "/train.csv";
   TrackingEnv env(e, refs);
-  const std::size_t B = env.worlds(), D = env.dofs(), O = env.observation_dim(), H = c.horizon, rows = B * H;
+  const std::size_t D = env.dofs(), O = env.observation_dim();
   const unsigned iterations = run.iterations ? run.iterations : c.iterations;
 
   // The learner, fresh or resumed with the loop's counters.
@@ -146,43 +301,12 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     return m;
   };
 
-  // Which references a demonstration supervises.
-  std::map<const Reference*, const Demonstration*> supervised;
-  if (run.demonstrations) {
-    for (const Reference* r : run.references) {
-      auto it = run.demonstrations->by_reference.find(r->name);
-      if (it != run.demonstrations->by_reference.end() && it->second.episode_reward >= c.demonstration_threshold &&
-          it->second.dofs == D)
-        supervised[r] = &it->second;
-    }
-  }
+  auto supervised = supervised_references(e, run, D);
   result.supervised_references = supervised.size();
+  RolloutCollector rollouts(e, run, env, std::move(supervised), start);
+  const std::size_t rows = rollouts.rows();
 
-  std::mt19937_64 rng(e.config.learner.seed * 1000003ull + start);
-  // A demonstrated reference starts at frame 0, as its demonstration did: the labels are relative
-  // to the cumulative residual, and a mid-reference start (residual 0, the demonstration's not)
-  // would label a jump back onto the demonstration's accumulated targets, clamped at +-1.
-  auto reset_world = [&](std::size_t w) {
-    const Reference& r = *run.references[std::uniform_int_distribution<std::size_t>(0, run.references.size() - 1)(rng)];
-    const bool random_start = c.random_start && !supervised.count(&r);
-    const std::size_t frame =
-        random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng) : std::size_t{0};
-    const double* baseline = nullptr;
-    if (run.baselines) {
-      const auto it = run.baselines->find(r.name);
-      if (it != run.baselines->end()) baseline = it->second.data();
-    }
-    env.reset(w, r, frame, baseline);
-  };
-  for (std::size_t w = 0; w < B; ++w) reset_world(w);
-
-  std::vector<double> obs(rows * O), act(rows * D), logp(rows), value(rows), reward(rows), last(B), expert(rows * D),
-      mask(rows), clamped(B * D), scratch(B * D);
-  std::vector<uint8_t> done(rows);
-  const bool with_experts = !supervised.empty();
-  const bool label_by_action = c.expert_label == "action";
-
-  // The untrained policy (a near-zero residual: replay) is the first candidate for best.ckpt, so
+  // The untrained policy (a zero residual: replay) is the first candidate for best.ckpt, so
   // training can only improve on it in validation.
   if (start == 0 && !run.validation.empty()) {
     const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
@@ -196,66 +320,11 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   double env_s = 0, learner_s = 0;
   for (unsigned it = start; it < iterations; ++it) {
     const auto it_start = Clock::now();
-    double reward_sum = 0, episode_reward_sum = 0;
-    int episodes = 0, successes = 0;
-    for (std::size_t t = 0; t < H; ++t) {
-      const std::size_t row = t * B;
-      std::copy(env.observations(), env.observations() + B * O, obs.begin() + static_cast<long>(row * O));
-      auto t0 = Clock::now();
-      learner->act(&obs[row * O], B, false, &act[row * D], nullptr, &logp[row], &value[row]);
-      learner_s += seconds_since(t0);
-      for (std::size_t w = 0; w < B; ++w) {
-        double* label = &expert[(row + w) * D];
-        mask[row + w] = 0;
-        std::fill(label, label + D, 0.0);
-        if (!with_experts) continue;
-        auto s = supervised.find(env.reference(w));
-        const std::size_t f = env.frame(w);
-        if (s == supervised.end() || f >= s->second->frames()) continue;
-        if (label_by_action) {
-          std::copy(&s->second->actions[f * D], &s->second->actions[f * D] + D, label);
-        } else {
-          // The paper's label: the residual that reproduces the demonstration's targets from here.
-          env.action_rule().expert_action(env.baseline(w) + (f + 1) * D, &s->second->targets[f * D],
-                                          env.cumulative_residual(w), label);
-        }
-        for (std::size_t d = 0; d < D; ++d) label[d] = std::clamp(label[d], -1.0, 1.0);
-        mask[row + w] = 1;
-      }
-      for (std::size_t i = 0; i < B * D; ++i) clamped[i] = std::clamp(act[row * D + i], -1.0, 1.0);
-      t0 = Clock::now();
-      env.step(clamped.data());
-      env_s += seconds_since(t0);
-      for (std::size_t w = 0; w < B; ++w) {
-        reward[row + w] = env.rewards()[w];
-        reward_sum += env.rewards()[w];
-        done[row + w] = env.done(w) ? 1 : 0;
-        if (!env.done(w)) continue;
-        ++episodes;
-        episode_reward_sum += env.episode_reward(w);
-        const SequenceMetrics m = env.metrics(w);
-        successes += !m.success.empty() && m.success[0];
-        reset_world(w);
-      }
-    }
-    auto t0 = Clock::now();
-    learner->act(env.observations(), B, false, scratch.data(), nullptr, nullptr, last.data());
-    RolloutBatch batch;
-    batch.steps = H;
-    batch.envs = B;
-    batch.observations = obs.data();
-    batch.actions = act.data();
-    batch.log_probs = logp.data();
-    batch.values = value.data();
-    batch.rewards = reward.data();
-    batch.dones = done.data();
-    batch.last_values = last.data();
-    if (with_experts) {
-      batch.expert_actions = expert.data();
-      batch.expert_mask = mask.data();
-    }
-    const dt_learner_stats s = learner->update(batch);
-    learner_s += seconds_since(t0);
+    const RolloutCollector::Totals t = rollouts.collect(*learner);
+    const auto t0 = Clock::now();
+    const dt_learner_stats s = learner->update(rollouts.batch());
+    env_s += t.env_s;
+    learner_s += t.learner_s + seconds_since(t0);
     result.transitions += static_cast<long>(rows);
 
     const unsigned done_iterations = it + 1;
@@ -276,11 +345,12 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     const double wall = seconds_since(it_start);
     std::ostringstream row;
     row << std::setprecision(6) << done_iterations << ',' << result.transitions << ',' << wall << ','
-        << static_cast<double>(rows) / wall << ',' << env_s << ',' << learner_s << ',' << reward_sum / static_cast<double>(rows)
-        << ',' << episodes << ',' << (episodes ? episode_reward_sum / episodes : std::nan("")) << ','
-        << (episodes ? 100.0 * successes / episodes : std::nan("")) << ',' << s.policy_loss << ',' << s.value_loss
-        << ',' << s.imitation_loss << ',' << s.kl << ',' << s.learning_rate << ',' << s.sigma << ',' << val_success
-        << ',' << 100.0 * val_t_err << ',' << val_reward;
+        << static_cast<double>(rows) / wall << ',' << env_s << ',' << learner_s << ','
+        << t.reward / static_cast<double>(rows) << ',' << t.episodes << ','
+        << (t.episodes ? t.episode_reward / t.episodes : std::nan("")) << ','
+        << (t.episodes ? 100.0 * t.successes / t.episodes : std::nan("")) << ',' << s.policy_loss << ','
+        << s.value_loss << ',' << s.imitation_loss << ',' << s.kl << ',' << s.learning_rate << ',' << s.sigma << ','
+        << val_success << ',' << 100.0 * val_t_err << ',' << val_reward;
     csv_rows.push_back(row.str());
     if (done_iterations % c.checkpoint_every == 0 || final_iteration) {
       write_checkpoint(last_path, *learner, meta_now(done_iterations));
@@ -289,8 +359,8 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     if (run.show_progress) {
       std::ostringstream note;
       note << std::fixed << std::setprecision(0) << static_cast<double>(rows) / wall << " trans/s  r/step "
-           << std::setprecision(3) << reward_sum / static_cast<double>(rows);
-      if (episodes) note << "  succ " << std::setprecision(0) << 100.0 * successes / episodes << "%";
+           << std::setprecision(3) << t.reward / static_cast<double>(rows);
+      if (t.episodes) note << "  succ " << std::setprecision(0) << 100.0 * t.successes / t.episodes << "%";
       if (result.best_success >= 0) note << "  best val " << std::setprecision(0) << result.best_success << "%";
       progress.note(note.str());
       progress.update(done_iterations);
