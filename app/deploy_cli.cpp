@@ -69,7 +69,7 @@ nlohmann::json sequence_json(const DeployedSequence& s) {
 }
 
 void print_split_pair(const std::string& label, const std::vector<SequenceMetrics>& seqs, std::ostream& out) {
-  const SplitMetrics s = summarise("all", seqs);
+  const SplitMetrics s = summarise_every("all", seqs);
   out << std::left << std::setw(34) << label << std::right << std::setw(6) << s.sequences << std::setw(11)
       << number(100 * s.translation_error, 2) << std::setw(8) << number(s.rotation_error, 3) << std::setw(9)
       << number(s.wrist_error, 4) << std::setw(9) << number(s.finger_error, 4) << std::setw(8)
@@ -146,7 +146,7 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
       o.perception_options[kind] = number(level, 6);
       const fs::path dir = run_dir / "sweep" / (kind + "_" + number(level, 4));
       const DeployResult r = deploy(e, refs, sequences, controller, host, dir.string(), o);
-      const SplitMetrics s = summarise("all", r.eval.sequences);
+      const SplitMetrics s = summarise_every("all", r.eval.sequences);
       std::size_t held = 0, cycles = 0, stopped = 0;
       for (const DeployedSequence& q : r.sequences) held += q.held_cycles, cycles += q.cycles, stopped += !q.stopped.empty();
       const double held_percent = cycles ? 100.0 * static_cast<double>(held) / static_cast<double>(cycles) : 0.0;

@@ -387,6 +387,8 @@ int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host
     throw dt::ConfigError(e.config.where("retarget.input") +
                           ": generate.source human writes the human references there; name a file");
   const dt::ReferenceSet robot = dt::generate_benchmark(e, &report);
+  if (robot.sequences.empty())  // refused before anything is written: an existing file stays
+    throw dt::ConfigError(e.config.where("generate") + ": every sequence count (train, val, s0..s3) is 0: nothing to write");
   const dt::ReferenceSet set = human ? dt::human_references(e, robot) : robot;
   const std::string& path = human ? e.config.retarget.input : e.config.references.path;
   dt::write_references(path, set);
@@ -428,7 +430,7 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
       const dt::ReferenceSet noisy = dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
                                                  e.scene, e.hand.palm_normal);
       const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config), replay);
-      const dt::SplitMetrics s = dt::summarise("all", r.sequences);
+      const dt::SplitMetrics s = dt::summarise_every("all", r.sequences);
       table << std::setprecision(4) << std::setw(10) << level << std::setw(8) << s.sequences << std::setprecision(2)
             << std::setw(11) << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.rotation_error
             << std::setprecision(2) << std::setw(12) << s.success_rate[0] << std::setw(11) << s.success_rate[1] << "\n";

@@ -95,6 +95,11 @@ env: {worlds: 4, threads: 2}
 YAML
 "$dextrack" generate tiny.yaml > gen.log 2>&1 || fail "generate: $(cat gen.log)"
 grep -q "wrote runs/tiny/refs.h5: 5 sequences" gen.log || fail "generate output: $(cat gen.log)"
+# Every count at 0: refused, and the benchmark already there stays as it was.
+before=$(md5sum runs/tiny/refs.h5)
+check_usage "generate: every sequence count (train, val, s0..s3) is 0: nothing to write" generate tiny.yaml \
+  generate.s0=0 generate.s1=0 generate.s2=0 generate.s3=0
+[ "$(md5sum runs/tiny/refs.h5)" = "$before" ] || fail "a refused generate changed the benchmark"
 "$dextrack" eval tiny.yaml > eval.log 2>&1 || fail "eval: $(cat eval.log)"
 grep -Eq "^S0 +replay +2 " eval.log && grep -Eq "^ +floor +2 " eval.log || fail "eval table: $(cat eval.log)"
 [ -s runs/tiny/metrics.json ] && [ -s runs/tiny/metrics.txt ] || fail "eval wrote no metrics"

@@ -260,6 +260,9 @@ TEST_CASE("the reference reader refuses bad data, naming file, sequence and fiel
   s.sequences[0].fps = 30;
   CHECK_THAT(refused(s), Contains("fps is 30") && Contains("runs at 60"));
   s = tiny_set();
+  s.sequences[0].fps = std::nan("");
+  CHECK_THAT(refused(s), Contains("fps is nan") && Contains("runs at 60"));
+  s = tiny_set();
   s.sequences[0].object_id = "ghost";
   CHECK_THAT(refused(s), Contains("object_id 'ghost' is not in /objects"));
   s = tiny_set();
@@ -449,6 +452,31 @@ TEST_CASE("a sequence that ends early is a failure and its missing frames count"
   CHECK(split.terminated == 1);
   CHECK(split.diverged == 1);
   CHECK(split.ended_early() == 2);
+}
+
+TEST_CASE("a split named 'all' (an importer's default) is one split; the summary row is then 'total'", "[metrics]") {
+  dt::Reference a, b;
+  a.name = "a";
+  a.split = "all";
+  b.name = "b";
+  b.split = "S0";
+  dt::SequenceMetrics ma, mb;
+  ma.name = "a";
+  ma.split = "all";
+  ma.translation_error = 0.01;
+  ma.success = {true};
+  mb.name = "b";
+  mb.split = "S0";
+  mb.translation_error = 0.3;
+  mb.success = {false};
+  const std::vector<dt::SplitMetrics> rows = dt::summarise_splits({&a, &b}, {ma, mb});
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0].split == "all");
+  CHECK(rows[0].sequences == 1);  // that split alone, not every sequence
+  CHECK(rows[0].success_rate[0] == 100.0);
+  CHECK(rows[2].split == "total");
+  CHECK(rows[2].sequences == 2);
+  CHECK(rows[2].success_rate[0] == 50.0);
 }
 
 TEST_CASE("with early termination, eval scores a terminated sequence as a failure over its whole length", "[env]") {

@@ -188,7 +188,7 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     r.motion = rd.has_attr(g.get(), "motion") ? rd.attr_string(g.get(), "motion", where) : "";
     r.split = rd.has_attr(g.get(), "split") ? rd.attr_string(g.get(), "split", where) : "all";
     r.fps = rd.attr_double(g.get(), "fps", where);
-    if (std::abs(r.fps - options.fps) > 1e-9)
+    if (!std::isfinite(r.fps) || std::abs(r.fps - options.fps) > 1e-9)
       rd.fail(where, "fps is " + std::to_string(r.fps) + ", the experiment runs at " + std::to_string(options.fps) +
                          " (resample the references)");
     hsize_t T = 0, t2 = 0, t3 = 0, t4 = 0;

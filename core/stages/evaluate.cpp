@@ -68,7 +68,9 @@ std::vector<SplitMetrics> summarise_splits(const std::vector<const Reference*>& 
     if (std::find(splits.begin(), splits.end(), r->split) == splits.end()) splits.push_back(r->split);
   std::vector<SplitMetrics> out;
   for (const std::string& s : splits) out.push_back(summarise(s, metrics));
-  if (splits.size() > 1) out.push_back(summarise("all", metrics));
+  // The summary row is "all", unless a split has that name (an importer's default): then "total".
+  const bool taken = std::find(splits.begin(), splits.end(), "all") != splits.end();
+  if (splits.size() > 1) out.push_back(summarise_every(taken ? "total" : "all", metrics));
   return out;
 }
 

@@ -66,7 +66,7 @@ void print_sim2sim(const Sim2SimResult& r, std::ostream& out) {
       << std::setw(11) << "T_err(cm)" << std::setw(9) << "E_wrist" << std::setw(10) << "E_finger" << std::setw(12)
       << "succ 20deg" << std::setw(12) << "succ 40deg\n";
   for (std::size_t i = 0; i < r.engines.size(); ++i) {
-    const SplitMetrics s = summarise("all", r.evals[i].sequences);
+    const SplitMetrics s = summarise_every("all", r.evals[i].sequences);
     out << std::left << std::setw(26) << r.engines[i] << std::right << std::setw(6) << s.sequences
         << std::setprecision(4) << std::setw(9) << s.rotation_error << std::setprecision(2) << std::setw(11)
         << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.wrist_error << std::setw(10)

@@ -96,12 +96,21 @@ SequenceMetrics MetricsAccumulator::finish(const std::vector<SuccessThreshold>& 
 
 
 SplitMetrics summarise(const std::string& split, const std::vector<SequenceMetrics>& sequences) {
+  return summarise_where(split, sequences, [&](const SequenceMetrics& m) { return m.split == split; });
+}
+
+SplitMetrics summarise_every(const std::string& label, const std::vector<SequenceMetrics>& sequences) {
+  return summarise_where(label, sequences, [](const SequenceMetrics&) { return true; });
+}
+
+SplitMetrics summarise_where(const std::string& label, const std::vector<SequenceMetrics>& sequences,
+                             const std::function<bool(const SequenceMetrics&)>& counts) {
   SplitMetrics s;
-  s.split = split;
+  s.split = label;
   std::vector<double> r, t, w, f;
   std::size_t thresholds = 0;
   for (const SequenceMetrics& m : sequences) {
-    if (m.split != split && split != "all") continue;
+    if (!counts(m)) continue;
     ++s.sequences;
     s.terminated += m.outcome == Outcome::terminated;
     s.fell += m.outcome == Outcome::fell;
@@ -118,7 +127,7 @@ SplitMetrics summarise(const std::string& split, const std::vector<SequenceMetri
   s.finger_error = median(f);
   s.success_rate.assign(thresholds, 0.0);
   for (const SequenceMetrics& m : sequences) {
-    if (m.split != split && split != "all") continue;
+    if (!counts(m)) continue;
     for (std::size_t k = 0; k < m.success.size(); ++k) s.success_rate[k] += m.success[k] ? 1.0 : 0.0;
   }
   for (double& v : s.success_rate) v = s.sequences ? 100.0 * v / static_cast<double>(s.sequences) : 0.0;

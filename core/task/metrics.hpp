@@ -17,6 +17,7 @@
 // clear it measures nothing.
 #pragma once
 
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -89,7 +90,12 @@ struct SplitMetrics {
   std::size_t ended_early() const { return terminated + fell + diverged; }
 };
 
+// Medians and rates over the sequences of one split; over every sequence, under `label`; over
+// those `counts` accepts.
 SplitMetrics summarise(const std::string& split, const std::vector<SequenceMetrics>& sequences);
+SplitMetrics summarise_every(const std::string& label, const std::vector<SequenceMetrics>& sequences);
+SplitMetrics summarise_where(const std::string& label, const std::vector<SequenceMetrics>& sequences,
+                             const std::function<bool(const SequenceMetrics&)>& counts);
 
 
 }  // namespace dt
