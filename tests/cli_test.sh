@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The command line as a user runs it: plugins, validate, simulate, and bad configs that must fail
 # with a named error and run nothing. Usage: cli_test.sh DEXTRACK_BINARY SOURCE_DIR
-set -euo pipefail
+# No pipefail: the checks pipe output into grep -q, which exits at its first match; under pipefail
+# the writer's SIGPIPE would then fail a check that passed (it did, under load).
+set -eu
 dextrack="$1"
 src="$2"
 work=$(mktemp -d)

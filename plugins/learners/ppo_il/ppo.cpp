@@ -32,10 +32,13 @@ bool to_bool(const std::string& key, const std::string& v) {
   throw std::invalid_argument("option '" + key + "': expected true or false, got '" + v + "'");
 }
 
-int to_positive_int(const std::string& key, const std::string& v) {
+// An integer of at least `lowest` (1: "a positive integer").
+int to_int(const std::string& key, const std::string& v, int lowest = 1) {
   const double d = to_double(key, v);
-  if (d < 1 || d != std::floor(d) || d > 1e9)
-    throw std::invalid_argument("option '" + key + "': expected a positive integer, got '" + v + "'");
+  if (d < lowest || d != std::floor(d) || d > 1e9)
+    throw std::invalid_argument("option '" + key + "': expected " +
+                                (lowest == 1 ? std::string("a positive integer") : "an integer >= " + std::to_string(lowest)) +
+                                ", got '" + v + "'");
   return static_cast<int>(d);
 }
 
@@ -69,9 +72,9 @@ std::string show_double(double v) {
     name, doc, [](Options& o, const std::string& k, const std::string& v) { o.field = to_bool(k, v); },            \
         [](const Options& o) { return std::string(o.field ? "true" : "false"); }                                   \
   }
-#define INT_OPTION(name, field, doc)                                                                               \
+#define INT_OPTION(name, field, lowest, doc)                                                                       \
   OptionSpec {                                                                                                     \
-    name, doc, [](Options& o, const std::string& k, const std::string& v) { o.field = to_positive_int(k, v); },    \
+    name, doc, [](Options& o, const std::string& k, const std::string& v) { o.field = to_int(k, v, lowest); },    \
         [](const Options& o) { return std::to_string(o.field); }                                                   \
   }
 
@@ -82,7 +85,7 @@ const std::vector<OptionSpec>& option_specs() {
          std::vector<int> widths;
          std::stringstream s(v);
          std::string part;
-         while (std::getline(s, part, ',')) widths.push_back(to_positive_int(k, part));
+         while (std::getline(s, part, ',')) widths.push_back(to_int(k, part));
          if (widths.empty()) throw std::invalid_argument("option '" + k + "': expected widths like 256,128");
          o.hidden = widths;
        },
@@ -96,20 +99,14 @@ const std::vector<OptionSpec>& option_specs() {
       DOUBLE_OPTION("learning_rate", learning_rate, 1e-7, 1.0, "Adam step (initial, when adaptive)"),
       BOOL_OPTION("adaptive_lr", adaptive_lr, "adapt the step to keep the KL near kl_target"),
       DOUBLE_OPTION("kl_target", kl_target, 1e-6, 1.0, "target KL of the adaptive schedule"),
-      OptionSpec{"critic_warmup", "first updates in which the actor learns from the imitation term only (the critic learns)",
-                 [](Options& o, const std::string& k, const std::string& v) {
-                   const double d = to_double(k, v);
-                   if (d < 0 || d != std::floor(d) || d > 1e9)
-                     throw std::invalid_argument("option '" + k + "': expected an integer >= 0, got '" + v + "'");
-                   o.critic_warmup = static_cast<int>(d);
-                 },
-                 [](const Options& o) { return std::to_string(o.critic_warmup); }},
+      INT_OPTION("critic_warmup", critic_warmup, 0,
+                 "first updates in which the actor learns from the imitation term only (the critic learns)"),
       DOUBLE_OPTION("kl_stop", kl_stop, 0.0, 1e3,
                     "end an update early once its KL passes kl_stop * kl_target (0: run every mini-epoch)"),
       DOUBLE_OPTION("clip", clip, 0.0, 1.0, "PPO ratio clip"),
       DOUBLE_OPTION("entropy_coef", entropy_coef, 0.0, 1.0, "entropy bonus"),
-      INT_OPTION("mini_epochs", mini_epochs, "passes over each rollout"),
-      INT_OPTION("minibatch", minibatch, "rows per minibatch"),
+      INT_OPTION("mini_epochs", mini_epochs, 1, "passes over each rollout"),
+      INT_OPTION("minibatch", minibatch, 1, "rows per minibatch"),
       DOUBLE_OPTION("critic_coef", critic_coef, 0.0, 1e3, "value loss weight (times 0.5)"),
       DOUBLE_OPTION("grad_norm", grad_norm, 1e-6, 1e6, "gradient norm clip"),
       DOUBLE_OPTION("reward_scale", reward_scale, 1e-9, 1e9, "rewards are multiplied by this"),
@@ -119,7 +116,7 @@ const std::vector<OptionSpec>& option_specs() {
       DOUBLE_OPTION("sigma", sigma, 1e-4, 10.0, "initial (or fixed) action std"),
       DOUBLE_OPTION("c_sup", c_sup, 0.0, 1e6, "imitation weight (eq. 4), summed over a minibatch"),
       BOOL_OPTION("imitation_only", imitation_only, "the actor learns from the imitation term alone (needs c_sup > 0)"),
-      INT_OPTION("threads", threads, "torch intra-op threads"),
+      INT_OPTION("threads", threads, 1, "torch intra-op threads"),
       BOOL_OPTION("overlap", overlap,
                   "learn from a rollout while the next is collected (one update behind); false = strictly on-policy"),
       DOUBLE_OPTION("init_gain", init_gain, 0.0, 10.0, "gain of the actor's last layer at initialisation"),
@@ -182,6 +179,11 @@ struct Net : torch::nn::Module {
 torch::Tensor gaussian_log_prob(const torch::Tensor& a, const torch::Tensor& mu, const torch::Tensor& log_std) {
   const auto z = (a - mu) * torch::exp(-log_std);
   return (-0.5 * z.pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(-1);
+}
+
+// KL(old || new) from log(new / old) at the old policy's samples: the k3 estimator, unbiased and >= 0.
+double kl_estimate(const torch::Tensor& log_ratio) {
+  return ((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>();
 }
 
 torch::Tensor clipped_surrogate(const torch::Tensor& ratio, const torch::Tensor& advantage, double clip) {
@@ -441,8 +443,7 @@ Stats Learner::Impl::learn(const Batch& b) {
       const auto ratio = torch::exp(logp - old_logp.index_select(0, idx));
       if (m.o.kl_stop > 0 && minibatches > 0) {  // how far the steps so far have moved the policy
         torch::NoGradGuard no_grad;
-        const auto log_ratio = logp.detach() - old_logp.index_select(0, idx);
-        if (((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>() > m.o.kl_stop * m.o.kl_target) {
+        if (kl_estimate(logp.detach() - old_logp.index_select(0, idx)) > m.o.kl_stop * m.o.kl_target) {
           stopped = true;
           break;
         }
@@ -480,8 +481,7 @@ Stats Learner::Impl::learn(const Batch& b) {
   // ~0 on every update's first minibatch and raises the step there (measured: 5-12x the target).
   {
     torch::NoGradGuard no_grad;
-    const auto log_ratio = gaussian_log_prob(act, m.net->actor->forward(obs), m.net->log_std) - old_logp;
-    s.kl = ((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>();  // k3 estimator of KL(old||new)
+    s.kl = kl_estimate(gaussian_log_prob(act, m.net->actor->forward(obs), m.net->log_std) - old_logp);
   }
   if (m.o.adaptive_lr && actor_learns) m.set_lr(adapt_learning_rate(m.lr, s.kl, m.o.kl_target));
   ++m.updates;
