@@ -1,12 +1,17 @@
 #include "deploy_cli.hpp"
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
+#include "core/adapters/robot.hpp"
 #include "core/common/atomic_file.hpp"
+#include "core/common/error.hpp"
 #include "core/common/progress.hpp"
 #include "core/config/config.hpp"
 #include "core/deploy/deploy.hpp"
@@ -43,7 +48,10 @@ void print_sequences(const DeployResult& d, const EvalResult* eval, std::ostream
         << std::setw(8) << (ev ? number(100 * ev->translation_error, 2) : "-") << std::setw(7)
         << (s.metrics.success.empty() ? "-" : s.metrics.success[0] ? "yes" : "no") << std::setw(6)
         << (ev && !ev->success.empty() ? (ev->success[0] ? "yes" : "no") : "-") << "  "
-        << (s.stopped.empty() ? "-" : s.stopped) << "\n";
+        << (!s.stopped.empty() ? s.stopped
+            : s.metrics.outcome != Outcome::completed ? std::string("the object ") + outcome_name(s.metrics.outcome)
+                                                       : std::string("-"))
+        << "\n";
   }
 }
 
@@ -64,6 +72,7 @@ nlohmann::json sequence_json(const DeployedSequence& s) {
           {"success", s.metrics.success},
           {"replayed_success", s.replayed.success},
           {"stopped", s.stopped},
+          {"outcome", outcome_name(s.metrics.outcome)},
           {"fault_cycle", s.fault_cycle},
           {"log", s.csv}};
 }
@@ -76,7 +85,68 @@ void print_split_pair(const std::string& label, const std::vector<SequenceMetric
       << number(s.success_rate[0], 1) << std::setw(8) << number(s.success_rate[1], 1) << "\n";
 }
 
+std::string indent(const std::string& lines) {
+  if (lines.empty()) return "";
+  std::string out = "  ";
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    out += lines[i];
+    if (lines[i] == '\n' && i + 1 < lines.size()) out += "  ";
+  }
+  return out;
+}
+
 }  // namespace
+
+int probe_command(const Experiment& e, const PluginHost& host, bool dry_run) {
+  const DeployConfig& c = e.config.deploy;
+  Robot robot(host.get(c.robot.plugin, DT_KIND_ROBOT), e.hand, c.robot.options, dry_run);
+  std::cout << "probe " << c.robot.plugin << (dry_run ? " (its stand-in: a simulated bus)" : "")
+            << ": nothing is written to the motors, nothing moves\n";
+  try {
+    robot.probe();
+  } catch (const std::exception& error) {
+    std::cout << indent(robot.report()) << std::flush;
+    throw;
+  }
+  std::cout << indent(robot.report()) << "probe: all " << robot.joint_count() << " joints answer\n";
+  return 0;
+}
+
+int hold_command(const Experiment& e, const PluginHost& host, bool dry_run, double seconds) {
+  const DeployConfig& c = e.config.deploy;
+  Robot robot(host.get(c.robot.plugin, DT_KIND_ROBOT), e.hand, c.robot.options, dry_run);
+  std::cout << "hold " << c.robot.plugin << (dry_run ? " (its stand-in: a simulated bus)" : "") << " where it is for "
+            << number(seconds, 1) << " s at " << c.rate_hz << " Hz\n";
+  robot.configure();
+  std::cout << indent(robot.report());
+  const std::size_t n = robot.size();
+  std::vector<double> start(n), now(n), drift(n, 0.0);
+  if (!robot.read(start.data())) throw PluginError(DT_ERROR_GENERIC, robot.name() + ": first read failed: " + robot.fault());
+  robot.activate();
+  std::cout << indent(robot.report());
+  const auto begin = std::chrono::steady_clock::now();
+  const auto cycle = std::chrono::duration<double>(1.0 / c.rate_hz);
+  std::size_t cycles = 0;
+  bool failed = false;
+  for (; std::chrono::steady_clock::now() - begin < std::chrono::duration<double>(seconds); ++cycles) {
+    if (!robot.read(now.data())) {
+      failed = true;
+      break;
+    }
+    for (std::size_t j = 0; j < n; ++j) drift[j] = std::max(drift[j], std::abs(now[j] - start[j]));
+    std::this_thread::sleep_until(begin + (cycles + 1) * cycle);
+  }
+  std::cout << "joint  start_rad  max_drift_rad\n";
+  for (std::size_t j = 0; j < n; ++j)
+    std::cout << std::setw(5) << j << std::setw(11) << number(start[j], 3) << std::setw(15) << number(drift[j], 4) << "\n";
+  if (failed) {
+    std::cout << "hold stopped after " << cycles << " cycles: " << robot.fault() << "\n";
+    return 3;
+  }
+  robot.deactivate();  // torque stays on: the hand keeps holding
+  std::cout << "held " << cycles << " cycles; the hand still holds (torque on)\n";
+  return 0;
+}
 
 int deploy_command(const Experiment& e, Controller& controller, const PluginHost& host, bool dry_run) {
   const ReferenceSet refs = load_experiment_references(e);
@@ -93,6 +163,7 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
   const DeployResult d = deploy(e, refs, sequences, controller, host, run_dir.string(), options);
 
   std::ostringstream table;
+  if (!d.bring_up.empty()) table << "bring-up\n" << indent(d.bring_up) << "\n";
   EvalResult eval;
   if (dry_run) {
     // The same controller, the same sequences, the ordinary evaluation: what the dry run should match.
@@ -117,6 +188,7 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
   json["target"] = c.target;
   json["rate_hz"] = c.rate_hz;
   json["robot_fault"] = d.robot_fault;
+  json["bring_up"] = d.bring_up;
   for (const DeployedSequence& s : d.sequences) json["sequences"].push_back(sequence_json(s));
   if (dry_run)
     for (const SequenceMetrics& m : eval.sequences)

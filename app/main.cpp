@@ -231,6 +231,8 @@ struct Args {
   std::vector<std::size_t> render_frames;
   bool render_no_video = false;
   bool dry_run = false;
+  bool probe = false;
+  double hold_s = 0;
 };
 
 // The subcommands, to dispatch on.
@@ -331,6 +333,9 @@ Commands define_commands(CLI::App& app, Args& a) {
   c.deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: the robot plugin's stand-in, simulated perception");
   add_config(c.deploy, a);
   c.deploy->add_flag("--dry-run", a.dry_run, "run against the robot plugin's stand-in for its device, deploy.dry_run_arm and deploy.dry_run_perception");
+  c.deploy->add_flag("--probe", a.probe, "only check the robot's device: the adapter, every motor's answer and settings; writes and moves nothing");
+  c.deploy->add_option("--hold", a.hold_s, "only bring the robot up (torque on where it is) and hold for SECONDS, printing each joint's drift")
+      ->check(CLI::PositiveNumber);
   c.deploy->add_option("--seed", a.seed, "deploy the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   c.mine_cmd = app.add_subcommand("mine", "a mining stage: track.* references one per task, resumable; under mpirun, split across ranks");
   add_config(c.mine_cmd, a);
@@ -464,7 +469,8 @@ int run_deploy(const Args& a, const Overrides& overrides, dt::PluginHost& host, 
   const auto& config_path = a.config_path;
   const auto& dry_run = a.dry_run;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  if (a.probe) return dt::cli::probe_command(e, host, dry_run);
+  if (a.hold_s > 0) return dt::cli::hold_command(e, host, dry_run, a.hold_s);
   const std::unique_ptr<dt::Controller> controller = make_controller(e);
   return dt::cli::deploy_command(e, *controller, host, dry_run);
 }

@@ -38,7 +38,10 @@ eval:
 deploy:
   robot:
     plugin: dextrack.robot.leap_dynamixel
-    options: {port: /dev/ttyUSB0, baud: '4000000'}
+    # port: better /dev/serial/by-id/usb-FTDI_...-if00-port0 (stable across replugging).
+    # current_limit_ma: 350 for the lite hand (the default), 550 for the full hand's motors.
+    # First contact: `dextrack deploy configs/deploy_leap.yaml --probe`, then `--hold 5` (README).
+    options: {port: /dev/ttyUSB0, baud: '4000000', current_limit_ma: '350'}
   arm:
     plugin: dextrack.robot.simulated_arm   # the LEAP hand alone has no wrist DoF; a Franka plugin goes here
   wrist: arm

@@ -12,11 +12,11 @@ cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
-echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.4 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.0\.0 +1\.4" || fail "plugins lacks ppo_il: $out"
-echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.4" || fail "plugins lacks allegro: $out"
-echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.1\.0 +1\.4 +stand_in" || fail "plugins lacks the LEAP robot: $out"
-echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.4" || fail "plugins lacks the UDP perception: $out"
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.5 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.0\.0 +1\.5" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.5" || fail "plugins lacks allegro: $out"
+echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.5 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
+echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.5" || fail "plugins lacks the UDP perception: $out"
 
 valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
 echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"
@@ -234,7 +234,17 @@ printf 'experiment: dep\nplugins: {hand: dextrack.hand.leap}\nreferences: {path:
 "$dextrack" deploy dep.yaml --dry-run > dd.log 2>&1 || fail "deploy --dry-run: $(cat dd.log)"
 grep -q "deploy log replayed in simulation" dd.log || fail "deploy output: $(cat dd.log)"
 frames=$(/usr/bin/python3 -c "import h5py; s = h5py.File('runs/dep/refs.h5')['sequences']; print(next(iter(s.values()))['hand_qpos'].shape[0])")
-[ "$(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)" -eq "$frames" ] || fail "deploy cycle log rows: $(wc -l < runs/dep_deploy/cycles/S0_0000*.csv), the reference has $frames frames"
+# One log row per cycle; every frame has its cycle unless the object fell (then, as in eval, the sequence ends).
+expected=$(/usr/bin/python3 -c "import json; s = json.load(open('runs/dep_deploy/deploy.json'))['sequences'][0]; print(s['cycles'] + 1 if s['outcome'] != 'completed' else $frames)")
+[ "$(wc -l < runs/dep_deploy/cycles/S0_0000*.csv)" -eq "$expected" ] || fail "deploy cycle log rows: $(wc -l < runs/dep_deploy/cycles/S0_0000*.csv), expected $expected (the reference has $frames frames)"
+grep -q "round trip" dd.log || fail "deploy printed no bring-up: $(cat dd.log)"
+# The first contact with a hand: probe (writes and moves nothing), hold, and a slow adapter refused.
+"$dextrack" deploy dep.yaml --dry-run --probe > dp.log 2>&1 || fail "deploy --probe: $(cat dp.log)"
+grep -q "probe: all 16 joints answer" dp.log && grep -q "probe wrote nothing" dp.log || fail "probe output: $(cat dp.log)"
+"$dextrack" deploy dep.yaml --dry-run --hold 0.5 > dho.log 2>&1 || fail "deploy --hold: $(cat dho.log)"
+grep -q "^held [0-9]* cycles" dho.log || fail "hold output: $(cat dho.log)"
+"$dextrack" deploy dep.yaml --dry-run --hold 0.5 deploy.robot.options.stand_in_latency_ms=16 > dsl.log 2>&1 && fail "an adapter with 16 ms latency was accepted"
+grep -q "latency timer" dsl.log || fail "slow adapter: $(cat dsl.log)"
 for f in deploy.json deploy.txt rollouts.h5 viewer.html report.html; do [ -s "runs/dep_deploy/$f" ] || fail "deploy wrote no $f"; done
 # Without a dry run: simulated perception is refused, and the configured device must exist.
 "$dextrack" deploy dep.yaml > dr.log 2>&1 && fail "deploy with simulated perception succeeded"
@@ -242,6 +252,8 @@ grep -q "dep.yaml: deploy.perception: dextrack.perception.simulated needs the tr
 sed "s#deploy: {#deploy: {robot: {plugin: dextrack.robot.leap_dynamixel, options: {port: $work/ttyUSB7}}, perception: {plugin: dextrack.perception.udp, options: {port: '47999'}}, #" dep.yaml > hw.yaml
 "$dextrack" deploy hw.yaml > dh.log 2>&1 && fail "deploy on a missing serial port succeeded"
 grep -q "dextrack.robot.leap_dynamixel: configure: $work/ttyUSB7: cannot open" dh.log || fail "deploy without hardware: $(cat dh.log)"
+"$dextrack" deploy hw.yaml --probe > dph.log 2>&1 && fail "probe on a missing serial port succeeded"
+grep -q "probe: $work/ttyUSB7: cannot open" dph.log || fail "probe without hardware: $(cat dph.log)"
 # An 'arm' wrist needs an arm.
 sed 's/deploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}/deploy: {count: 1}/' dep.yaml > noarm.yaml
 "$dextrack" deploy noarm.yaml --dry-run > dn.log 2>&1 && fail "deploy without an arm succeeded"

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "core/adapters/perception.hpp"
 #include "core/adapters/robot.hpp"
@@ -38,7 +39,7 @@ dt::Experiment leap_experiment(const std::string& deploy = "", bool with_arm = t
       "env: {worlds: 1, threads: 1}\n"
       // Generous timeouts: the simulated bus answers from a thread of a possibly busy test machine.
       "deploy: {realtime: false, count: 1" + std::string(deploy.find("watchdog_s") == std::string::npos ? ", watchdog_s: 2.0" : "") + ","
-      " robot: {plugin: dextrack.robot.leap_dynamixel, options: {timeout_ms: '200'}}" + std::string(with_arm ? ", arm: {plugin: dextrack.robot.simulated_arm}" : "") +
+      " robot: {plugin: dextrack.robot.leap_dynamixel, options: {timeout_ms: '200', stand_in_latency_ms: '1'}}" + std::string(with_arm ? ", arm: {plugin: dextrack.robot.simulated_arm}" : "") +
           (deploy.empty() ? "" : ", " + deploy) + "}\n",
       temp("deploy_test.yaml"));
   return dt::prepare_experiment(c, dt::test::host());
@@ -186,7 +187,7 @@ TEST_CASE("robot faults: a timeout, a CRC error or a vanished device send it to 
   CHECK(robot.state() == dt::RobotState::fault);
   CHECK_THAT(robot.fault(), Contains("the device is gone"));
   CHECK_THROWS(robot.write(q.data()));
-  CHECK_THROWS_WITH(robot.stand_in_inject("flood"), Contains("expected none, silent, corrupt or vanish"));
+  CHECK_THROWS_WITH(robot.stand_in_inject("flood"), Contains("expected none, silent, corrupt, vanish or refuse:<motor>:<address>"));
   // Only a stand-in takes stand-in calls, and only a plugin with the capability can be one.
   dt::Robot real(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, {{"port", "/dev/null"}});
   CHECK_THROWS_WITH(goals(real), Contains("no stand-in"));
@@ -198,6 +199,92 @@ TEST_CASE("robot faults: a timeout, a CRC error or a vanished device send it to 
                     Contains("unknown option 'speed'"));
   CHECK_THROWS_WITH(dt::Robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, {}),
                     Contains("option port is required"));
+}
+
+TEST_CASE("LEAP bring-up: the motors are set up and checked before torque; a slow adapter is refused naming its latency timer",
+          "[deploy][dynamixel]") {
+  const dt::Experiment e = leap_experiment();
+  {
+    dt::Robot robot = leap_stand_in(e, {{"stand_in_latency_ms", "1"}});
+    robot.configure();
+    const std::string said = robot.report();
+    CHECK_THAT(said, Contains("16 motors answer"));
+    CHECK_THAT(said, Contains("operating mode 5, return delay 0 us: written"));
+    CHECK_THAT(said, Contains("position P/I/D 600/0/200 (motors 0, 4, 8 at 0.75 of that), goal current 350: written"));
+    CHECK_THAT(said, Contains("every setting read back from 16 motors"));
+    CHECK_THAT(said, Contains("round trip"));
+  }
+  // An FTDI adapter left at its 16 ms default: configure measures the round trip and refuses, so
+  // the motors never get torque.
+  dt::Robot slow = leap_stand_in(e, {{"stand_in_latency_ms", "16"}});
+  CHECK_THROWS_WITH(slow.configure(), Contains("round trip") && Contains("above max_round_trip_ms 10.0") &&
+                                          Contains("latency timer") && Contains("set it to 1 ms"));
+  CHECK(slow.state() == dt::RobotState::fault);
+  CHECK_THROWS(slow.activate());
+  // A setting a motor does not take: named by motor and register.
+  dt::Robot too_much = leap_stand_in(e, {{"current_limit_ma", "1200"}});
+  CHECK_THROWS_WITH(too_much.configure(), Contains("motor 0: Goal Current (address 102) reads") &&
+                                              Contains("Current Limit (address 38) is 1000"));
+  dt::Robot deaf = leap_stand_in(e);
+  deaf.stand_in_inject("refuse:5:80");
+  CHECK_THROWS_WITH(deaf.configure(), Contains("motor 5: Position D Gain (address 80) reads 0 after 200 was written"));
+  // Options are checked at create, by name.
+  CHECK_THROWS_WITH(leap_stand_in(e, {{"return_delay_us", "3"}}), Contains("2 us steps"));
+  CHECK_THROWS_WITH(leap_stand_in(e, {{"max_round_trip_ms", "30"}, {"timeout_ms", "20"}}), Contains("must be below timeout_ms"));
+  CHECK_THROWS_WITH(dt::Robot(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand,
+                              {{"port", "/dev/null"}, {"stand_in_latency_ms", "16"}}),
+                    Contains("applies to a dry run's stand-in only"));
+}
+
+TEST_CASE("LEAP probe: every motor answers and how it is set up, with nothing written", "[deploy][dynamixel]") {
+  const dt::Experiment e = leap_experiment();
+  dt::Robot robot = leap_stand_in(e);
+  REQUIRE(robot.can_probe());
+  robot.probe();
+  const std::string said = robot.report();
+  CHECK_THAT(said, Contains("16 motors answer (ids 0,1,2,3,4,5,6,7,8,9,10,11,12,13,14,15, model 1200)"));
+  CHECK_THAT(said, Contains("motor  torque  mode  return_delay_us  P_gain"));
+  CHECK_THAT(said, Contains("    0     off     3              500     400"));  // factory settings: nothing written
+  CHECK_THAT(said, Contains("probe wrote nothing"));
+  CHECK(robot.state() == dt::RobotState::unconfigured);
+  robot.configure();  // and the robot is still fresh for its bring-up
+  CHECK_THROWS_WITH(robot.probe(), Contains("cannot probe when inactive"));
+  dt::Robot arm(dt::test::host().get("dextrack.robot.simulated_arm", DT_KIND_ROBOT), e.hand, {});
+  CHECK_THROWS_WITH(arm.probe(), Contains("cannot probe its device (capability probe)"));
+}
+
+TEST_CASE("LEAP over-current: a finger held at its current cap goes to the safe state within overcurrent_s",
+          "[deploy][dynamixel]") {
+  const dt::Experiment e = leap_experiment();
+  dt::Robot robot = leap_stand_in(e, {{"overcurrent_s", "0.3"}, {"timeout_ms", "100"}});
+  robot.configure();
+  robot.activate();
+  robot.stand_in_follow(false);  // the simulated motors stay where the host puts them
+  std::vector<double> q(16, 0.0), read(16);
+  // A small position error: about 30 mA, far below the 315 mA threshold (0.9 of 350): no trip.
+  q[3] = 0.01;
+  REQUIRE(robot.write(q.data()));
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(450)) {
+    REQUIRE(robot.read(read.data()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Finger 3 blocked 0.5 rad short of its goal: the P term asks for far more than the cap, the
+  // motor sits at 350 mA.
+  q[3] = 0.5;
+  REQUIRE(robot.write(q.data()));
+  const auto stalled = std::chrono::steady_clock::now();
+  while (robot.read(read.data())) {
+    REQUIRE(std::chrono::steady_clock::now() - stalled < std::chrono::seconds(2));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stalled).count();
+  CHECK(after_s >= 0.3);
+  CHECK(after_s < 0.3 + 0.25);  // a few reads late at most, on a busy machine
+  CHECK(robot.state() == dt::RobotState::fault);
+  CHECK_THAT(robot.fault(), Contains("motor 3 has drawn 350 mA") && Contains("overcurrent_ma 315") && Contains("a stalled finger"));
+  // The safe state holds where the finger is, so the motor stops pushing.
+  CHECK(goals(robot)[3] == Approx(0.0).margin(kTick));
 }
 
 TEST_CASE("simulated perception: latency, noise, dropouts, outliers and blackout as configured", "[deploy][perception]") {
@@ -344,7 +431,8 @@ TEST_CASE("deploy dry run: bus commands stay within joint and rate limits, even 
   const dt::DeployedSequence& s = r.sequences[0];
   CHECK(s.stopped.empty());
   CHECK(r.robot_fault.empty());
-  CHECK(s.cycles == refs.sequences[0].frames() - 1);
+  // To its last frame, or (as eval) until the thrown-about object fell off the table.
+  CHECK((s.cycles == refs.sequences[0].frames() - 1 || s.metrics.outcome == dt::Outcome::fell));
   REQUIRE(sent.size() > 20);
   const auto lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
   const double step = 3.0 / 60.0;

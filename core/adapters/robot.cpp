@@ -128,6 +128,18 @@ void Robot::safe_stop(const std::string& why) {
   state_ = RobotState::fault;
 }
 
+void Robot::probe() {
+  if (!can_probe()) throw ConfigError(name() + " cannot probe its device (capability probe)");
+  if (state_ != RobotState::unconfigured)
+    throw Error(name() + ": cannot probe when " + robot_state_name(state_) + " (needs unconfigured)");
+  check_status(vt_.probe(handle_), *plugin_, "probe", vt_.last_error);
+}
+
+std::string Robot::report() const {
+  const char* text = vt_.report ? vt_.report(handle_) : nullptr;
+  return text ? text : "";
+}
+
 bool Robot::read(double* positions) {
   if (state_ != RobotState::inactive && state_ != RobotState::active) return false;
   if (vt_.read(handle_, positions, static_cast<uint32_t>(size())) == DT_OK) return true;

@@ -69,6 +69,13 @@ class Robot {
   void cleanup();
   void shutdown();
 
+  // A first contact with the device that writes and moves nothing (capability probe);
+  // unconfigured only. Throws PluginError when the plugin finds a fault; report() says what it saw.
+  void probe();
+  bool can_probe() const { return plugin_->has(DT_ROBOT_CAP_PROBE); }
+  // What the plugin's last configure, activate or probe checked and measured ("" if it says nothing).
+  std::string report() const;
+
   // Present positions (size()); inactive or active. False on failure: the robot is then in its
   // safe state and fault() says why.
   bool read(double* positions);

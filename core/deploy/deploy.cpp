@@ -84,8 +84,9 @@ SequenceMetrics replay_commands(const Experiment& e, const ReferenceSet& refs, c
     if (!advanced[k]) continue;
     ++frame;
     m.add(pose_from7(world.state().object_pose), ref.object_pose(frame), world.state().hand_qpos.data(), ref.qpos(frame), D);
+    if (m.lost()) break;
   }
-  SequenceMetrics out = m.finish(default_thresholds());
+  SequenceMetrics out = m.finish(default_thresholds(), ref.frames() - 1);
   out.name = ref.name;
   out.split = ref.split;
   out.object = ref.object_id;
@@ -166,6 +167,7 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
   plant.start(hand.data());
 
   DeployResult result;
+  result.bring_up = plant.bring_up_report();
   result.eval.controller = "deploy" + std::string(opt.dry_run ? " (dry run) " : " ") + controller.name();
   const auto started = std::chrono::steady_clock::now();
   std::size_t cycle = 0;
@@ -329,6 +331,9 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         trajectory.contacts.push_back(dry ? stand_in.object_contacts() : 0);
         if (opt.show_progress) progress.update(++frames_done);
       }
+      // The object fell off the table (or the simulation diverged): as in eval, the sequence ends
+      // here, a failure whose missing frames count with the errors of its last one.
+      const bool lost = !hold && metrics.lost();
       const double cycle_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - cycle_start).count();
       const double row[13] = {static_cast<double>(cycle), now, static_cast<double>(t), hold ? 1.0 : 0.0,
                               static_cast<double>(estimate.valid), age, tracker.pose()[0], tracker.pose()[1],
@@ -349,11 +354,14 @@ DeployResult deploy(const Experiment& e, const ReferenceSet& refs, const std::ve
         out.fault_cycle = static_cast<long>(out.cycles - 1);
         break;
       }
+      if (lost) break;
       pace();
     }
+    frames_done += static_cast<long>(T - 1 - t);  // the frames a sequence that ended early did not reach
+    if (opt.show_progress) progress.update(frames_done);
     out.writes = plant.writes();
     out.mean_cycle_ms = out.cycles ? cycle_ms_sum / static_cast<double>(out.cycles) : 0.0;
-    out.metrics = metrics.finish(default_thresholds());
+    out.metrics = metrics.finish(default_thresholds(), T - 1);
     out.metrics.name = ref->name;
     out.metrics.split = ref->split;
     out.metrics.object = ref->object_id;

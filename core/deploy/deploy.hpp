@@ -58,6 +58,7 @@ struct DeployResult {
   std::vector<DeployedSequence> sequences;
   EvalResult eval;  // the deployment as an evaluation (metrics per split, the recorded trajectories)
   std::string robot_fault;  // why the robot went to its safe state, if it did
+  std::string bring_up;     // what the robot plugins checked and measured at configure and activate
 };
 
 // Runs the loop on each sequence, logging to <run_dir>/cycles/<sequence>.csv.

@@ -48,11 +48,17 @@ Plant::Plant(const Experiment& e, const PluginHost& host, bool dry_run)
 }
 
 void Plant::start(double* hand) {
+  const auto note = [&](const Robot& r) {
+    const std::string said = r.report();
+    if (!said.empty()) bring_up_report_ += r.name() + ": " + said + (said.back() == '\n' ? "" : "\n");
+  };
   robot_.configure();
-  if (arm_) arm_->configure();
+  note(robot_);
+  if (arm_) arm_->configure(), note(*arm_);
   if (!read(hand)) throw PluginError(DT_ERROR_GENERIC, robot_.name() + ": first read failed: " + robot_.fault());
   robot_.activate();
-  if (arm_) arm_->activate();
+  note(robot_);
+  if (arm_) arm_->activate(), note(*arm_);
 }
 
 void Plant::stop() {

@@ -35,6 +35,8 @@ class Plant {
   bool write(const double* command);  // dofs, already limited; false as read()
   void safe_stop(const std::string& why);
   std::string fault() const;  // the robot's, else the arm's; "" when none
+  // What the robot (and the arm) said they checked and measured while start() brought them up.
+  const std::string& bring_up_report() const { return bring_up_report_; }
   std::size_t writes() const { return robot_.writes(); }
 
   // The stand-in (dry run): ideal actuators or the simulated hand's joints; what they were given.
@@ -51,6 +53,7 @@ class Plant {
   Robot robot_;
   std::unique_ptr<Robot> arm_;
   std::vector<double> robot_io_, arm_io_, stand_in_io_;
+  std::string bring_up_report_;
 };
 
 }  // namespace dt

@@ -116,7 +116,8 @@ const std::vector<CapabilityFunction>& capability_functions(dt_plugin_kind kind)
       {DT_ROBOT_CAP_STAND_IN, "stand_in_follow", offsetof(dt_robot_vtable, stand_in_follow)},
       {DT_ROBOT_CAP_STAND_IN, "stand_in_set_present", offsetof(dt_robot_vtable, stand_in_set_present)},
       {DT_ROBOT_CAP_STAND_IN, "stand_in_goals", offsetof(dt_robot_vtable, stand_in_goals)},
-      {DT_ROBOT_CAP_STAND_IN, "stand_in_inject", offsetof(dt_robot_vtable, stand_in_inject)}};
+      {DT_ROBOT_CAP_STAND_IN, "stand_in_inject", offsetof(dt_robot_vtable, stand_in_inject)},
+      {DT_ROBOT_CAP_PROBE, "probe", offsetof(dt_robot_vtable, probe)}};
   static const std::vector<CapabilityFunction> none;
   return kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : kind == DT_KIND_ROBOT ? robot : none;
 }
@@ -166,7 +167,8 @@ std::string capability_names(dt_plugin_kind kind, uint64_t caps) {
   uint64_t known = 0;
   static const std::vector<std::pair<uint64_t, const char*>> perception = {
       {DT_PERCEPTION_CAP_NEEDS_TRUTH, "needs_truth"}};
-  static const std::vector<std::pair<uint64_t, const char*>> robot = {{DT_ROBOT_CAP_STAND_IN, "stand_in"}};
+  static const std::vector<std::pair<uint64_t, const char*>> robot = {{DT_ROBOT_CAP_STAND_IN, "stand_in"},
+                                                                      {DT_ROBOT_CAP_PROBE, "probe"}};
   static const std::vector<std::pair<uint64_t, const char*>> none;
   const auto& names = kind == DT_KIND_PHYSICS      ? physics
                       : kind == DT_KIND_PERCEPTION ? perception

@@ -72,8 +72,9 @@ _Static_assert(sizeof(dt_pose_estimate) == 112, "dt_pose_estimate layout");
 _Static_assert(sizeof(dt_perception_vtable) == 48, "dt_perception_vtable layout");
 _Static_assert(sizeof(dt_robot_spec) == 48, "dt_robot_spec layout");
 _Static_assert(sizeof(dt_robot_info) == 16, "dt_robot_info layout");
-_Static_assert(sizeof(dt_robot_vtable) == 128, "dt_robot_vtable layout");
+_Static_assert(sizeof(dt_robot_vtable) == 144, "dt_robot_vtable layout");
 _Static_assert(offsetof(dt_robot_vtable, write) == 88, "version 1 ends with write");
+_Static_assert(offsetof(dt_robot_vtable, stand_in_inject) == 120, "version 2 ends with stand_in_inject");
 _Static_assert(sizeof(dt_generator_spec) == 40, "dt_generator_spec layout");
 _Static_assert(sizeof(dt_generator_vtable) == 64, "dt_generator_vtable layout");
 #endif

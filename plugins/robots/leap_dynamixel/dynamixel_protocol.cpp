@@ -73,6 +73,20 @@ Bytes status_packet(std::uint8_t id, std::uint8_t error, const Bytes& parameters
 
 Bytes ping(std::uint8_t id) { return instruction_packet(id, kPing, {}); }
 
+Bytes read(std::uint8_t id, std::uint16_t address, std::uint16_t size) {
+  Bytes p;
+  put16(p, address);
+  put16(p, size);
+  return instruction_packet(id, kRead, p);
+}
+
+Bytes write(std::uint8_t id, std::uint16_t address, const Bytes& data) {
+  Bytes p;
+  put16(p, address);
+  p.insert(p.end(), data.begin(), data.end());
+  return instruction_packet(id, kWrite, p);
+}
+
 Bytes sync_read(std::uint16_t address, std::uint16_t size, const std::vector<std::uint8_t>& ids) {
   Bytes p;
   put16(p, address);
@@ -126,6 +140,45 @@ std::size_t parse(const std::uint8_t* data, std::size_t size, Packet& out) {
   }
   out.parameters.assign(body.begin() + static_cast<long>(first), body.end());
   return total;
+}
+
+std::string register_name(std::uint16_t address) {
+  const char* name = "register";
+  switch (address) {
+    case kModelNumber: name = "Model Number"; break;
+    case kFirmwareVersion: name = "Firmware Version"; break;
+    case kReturnDelayTime: name = "Return Delay Time"; break;
+    case kOperatingMode: name = "Operating Mode"; break;
+    case kCurrentLimit: name = "Current Limit"; break;
+    case kTorqueEnable: name = "Torque Enable"; break;
+    case kPositionDGain: name = "Position D Gain"; break;
+    case kPositionIGain: name = "Position I Gain"; break;
+    case kPositionPGain: name = "Position P Gain"; break;
+    case kGoalCurrent: name = "Goal Current"; break;
+    case kGoalPosition: name = "Goal Position"; break;
+    case kPresentCurrent: name = "Present Current"; break;
+    case kPresentVelocity: name = "Present Velocity"; break;
+    case kPresentPosition: name = "Present Position"; break;
+    default: break;
+  }
+  return std::string(name) + " (address " + std::to_string(address) + ")";
+}
+
+std::string status_error_name(std::uint8_t error) {
+  std::string out;
+  switch (error & 0x7F) {
+    case 0: break;
+    case kErrorResultFail: out = "result fail"; break;
+    case kErrorInstruction: out = "instruction error"; break;
+    case kErrorCrc: out = "CRC error"; break;
+    case kErrorDataRange: out = "data range error"; break;
+    case kErrorDataLength: out = "data length error"; break;
+    case kErrorDataLimit: out = "data limit error (value out of the register's range)"; break;
+    case kErrorAccess: out = "access error (read-only, or EEPROM while torque is on)"; break;
+    default: out = "error " + std::to_string(error & 0x7F); break;
+  }
+  if (error & kErrorAlert) out += std::string(out.empty() ? "" : ", ") + "hardware alert (see Hardware Error Status)";
+  return out;
 }
 
 std::int32_t ticks_from_radians(double sim_angle, double offset_rad) {

@@ -20,10 +20,26 @@ using Bytes = std::vector<std::uint8_t>;
 
 constexpr std::uint8_t kBroadcastId = 0xFE;
 constexpr std::uint8_t kPing = 0x01, kRead = 0x02, kWrite = 0x03, kSyncRead = 0x82, kSyncWrite = 0x83, kStatus = 0x55;
-// X-series control table (XC330/XM430, as the LEAP hand's motors): addresses and sizes.
-constexpr std::uint16_t kTorqueEnable = 64, kGoalPosition = 116, kPresentPosition = 132;
+// X-series control table (e-manual, XC330/XM430, the LEAP hand's motors): the registers this plugin
+// touches, by address. EEPROM (below kEepromEnd) takes writes only while torque is off.
+constexpr std::uint16_t kModelNumber = 0, kFirmwareVersion = 6, kReturnDelayTime = 9, kOperatingMode = 11,
+                        kCurrentLimit = 38, kTorqueEnable = 64, kPositionDGain = 80, kPositionIGain = 82,
+                        kPositionPGain = 84, kGoalCurrent = 102, kGoalPosition = 116, kPresentCurrent = 126,
+                        kPresentVelocity = 128, kPresentPosition = 132;
+constexpr std::uint16_t kEepromEnd = 64, kControlTableSize = 147;
 constexpr std::uint16_t kPositionBytes = 4;
+// Present current, velocity and position are consecutive: one sync read of 10 bytes from 126.
+constexpr std::uint16_t kPresentStateBytes = 10;
+constexpr std::uint8_t kCurrentBasedPositionMode = 5;
 constexpr double kTicksPerRadian = 4096.0 / (2.0 * 3.14159265358979323846);  // 0.088 deg per tick
+constexpr double kVelocityUnitRpm = 0.229;                                     // Present Velocity's unit
+// A register's name as the e-manual's control table gives it, with its address: "Goal Current (102)".
+std::string register_name(std::uint16_t address);
+
+// The error byte of a status packet (bit 7 is the hardware-alert flag): its number, in words.
+constexpr std::uint8_t kErrorResultFail = 1, kErrorInstruction = 2, kErrorCrc = 3, kErrorDataRange = 4,
+                       kErrorDataLength = 5, kErrorDataLimit = 6, kErrorAccess = 7, kErrorAlert = 0x80;
+std::string status_error_name(std::uint8_t error);
 
 class ProtocolError : public std::runtime_error {
  public:
@@ -40,6 +56,9 @@ Bytes instruction_packet(std::uint8_t id, std::uint8_t instruction, const Bytes&
 Bytes ping(std::uint8_t id);
 // Sync read of `size` bytes at `address` from each id (one status packet per id comes back).
 Bytes sync_read(std::uint16_t address, std::uint16_t size, const std::vector<std::uint8_t>& ids);
+// Read or write one motor's registers (each answered by a status packet).
+Bytes read(std::uint8_t id, std::uint16_t address, std::uint16_t size);
+Bytes write(std::uint8_t id, std::uint16_t address, const Bytes& data);
 // Sync write of one value per id, `size` bytes each, little-endian.
 Bytes sync_write(std::uint16_t address, std::uint16_t size, const std::vector<std::uint8_t>& ids,
                  const std::vector<std::int32_t>& values);

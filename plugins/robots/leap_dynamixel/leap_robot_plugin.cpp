@@ -3,20 +3,30 @@
 // hardware facts through dt_robot_spec; the host owns the lifecycle, limits and watchdog, and this
 // plugin re-checks the lifecycle only as a second line of defence.
 //
-// Options: port (required; a device such as /dev/ttyUSB0, or the path of a simulated bus),
-// baud (default 4000000, the LEAP hand's), timeout_ms (answer timeout, default 8: half a 60 Hz cycle).
+// configure: checks the adapter's latency timer, pings every motor, writes the LEAP API's motor
+// settings (MotorSettings) and reads them back, then measures a sync read's round trip and refuses
+// a bus too slow for the control loop — all before torque. activate: holds where the hand is, then
+// torque on. Every read is one sync read of present current, velocity and position; a motor whose
+// current stays at or above overcurrent_ma for overcurrent_s fails the read (the host then holds
+// the hand where it is: a stalled finger must not cook its motor). probe: the same checks, changing
+// and moving nothing. The options and their defaults are in kOptionHelp.
 //
 // Stand-in (DT_ROBOT_CAP_STAND_IN, a dry run): the plugin opens its own simulated bus, a
-// pseudo-terminal that answers like the hand's motors, and speaks the same protocol to it; port
-// is then not needed and timeout_ms defaults to 100 (the simulated motors answer from a thread
-// that shares the CPU with the control loop).
+// pseudo-terminal that answers like the hand's motors (with their registers, and the configured
+// latency and jitter of a USB adapter), and speaks the same protocol to it; port is then not
+// needed and timeout_ms defaults to 100 (the simulated motors answer from a thread that shares the
+// CPU with the control loop).
 #include <dextrack/dt_robot.h>
 #include <dextrack/sdk.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <memory>
+#include <iomanip>
 #include <map>
+#include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,10 +41,23 @@ constexpr const char* kName = "dextrack.robot.leap_dynamixel";
 
 enum class Lifecycle { unconfigured, inactive, active, finalized };
 
+constexpr const char* kOptionHelp =
+    "port, baud (4000000), timeout_ms (8; 100 for a stand-in), operating_mode (5: current-based position), "
+    "position_p (600), position_i (0), position_d (200), side_motors ('0,4,8'), side_gain_scale (0.75), "
+    "current_limit_ma (350: lite hand; 550: full), current_unit_ma (1: XC330; 2.69: XM430), return_delay_us (0), "
+    "latency_timer_max_ms (1), set_latency_timer (true), max_round_trip_ms (5; 10 for a stand-in), "
+    "overcurrent_ma (0.9 of current_limit_ma), overcurrent_s (3), stand_in_latency_ms (1), stand_in_jitter_ms (0)";
+
 struct Robot {
   std::string port;
   int baud = 4000000;
   int timeout_ms = 8;
+  dx::MotorSettings settings;
+  double current_limit_ma = 350, current_unit_ma = 1.0;
+  int latency_timer_max_ms = 1;
+  bool set_latency_timer = true;
+  double max_round_trip_ms = 5;
+  double overcurrent_ma = -1, overcurrent_s = 3;  // -1: 0.9 of current_limit_ma
   std::vector<std::uint8_t> ids;
   double offset = 0;
   Lifecycle state = Lifecycle::unconfigured;
@@ -42,6 +65,9 @@ struct Robot {
   std::unique_ptr<dx::MotorBus> bus;
   std::vector<std::int32_t> last_read;  // ticks: what safe_stop holds
   std::vector<std::int32_t> sent;       // ticks: the last goals put on the wire
+  using Clock = std::chrono::steady_clock;
+  std::vector<std::optional<Clock::time_point>> over_since;  // when each motor's current went over
+  std::string report;                                          // of the last configure, activate or probe
 };
 
 int parse_int(const std::string& key, const std::string& value, int lo, int hi) {
@@ -51,6 +77,38 @@ int parse_int(const std::string& key, const std::string& value, int lo, int hi) 
     throw Error(DT_ERROR_INVALID_ARGUMENT, "option " + key + ": expected an integer in [" + std::to_string(lo) + ", " +
                                                std::to_string(hi) + "], got '" + value + "'");
   return static_cast<int>(v);
+}
+
+double parse_double(const std::string& key, const std::string& value, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (end == value.c_str() || *end != '\0' || !(v >= lo && v <= hi)) {
+    std::ostringstream why;
+    why << "option " << key << ": expected a number in [" << lo << ", " << hi << "], got '" << value << "'";
+    throw Error(DT_ERROR_INVALID_ARGUMENT, why.str());
+  }
+  return v;
+}
+
+bool parse_bool(const std::string& key, const std::string& value) {
+  if (value == "true" || value == "1") return true;
+  if (value == "false" || value == "0") return false;
+  throw Error(DT_ERROR_INVALID_ARGUMENT, "option " + key + ": expected true or false, got '" + value + "'");
+}
+
+std::vector<std::uint8_t> parse_ids(const std::string& key, const std::string& value) {
+  std::vector<std::uint8_t> ids;
+  std::stringstream list(value);
+  std::string item;
+  while (std::getline(list, item, ','))
+    if (!item.empty()) ids.push_back(static_cast<std::uint8_t>(parse_int(key, item, 0, 252)));
+  return ids;
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
 }
 
 void require_state(const Robot& r, Lifecycle wanted, const char* what) {
@@ -71,19 +129,54 @@ dt_status create(const dt_robot_spec* spec_in, dt_robot** out) {
       r->ids.push_back(static_cast<std::uint8_t>(spec.motor_ids[i]));
     }
     r->offset = spec.motor_angle_offset_rad;
-    bool timeout_given = false;
+    bool timeout_given = false, round_trip_given = false;
+    double stand_in_latency_ms = 1, stand_in_jitter_ms = 0;
+    std::vector<std::string> stand_in_only;
     for (uint32_t i = 0; i < spec.option_count; ++i) {
       const std::string key = spec.options[i].key, value = spec.options[i].value;
+      dx::MotorSettings& m = r->settings;
       if (key == "port") r->port = value;
       else if (key == "baud") r->baud = parse_int(key, value, 9600, 4500000);
       else if (key == "timeout_ms") r->timeout_ms = parse_int(key, value, 1, 1000), timeout_given = true;
-      else throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key + "' (known: port, baud, timeout_ms)");
+      else if (key == "operating_mode") {
+        m.operating_mode = static_cast<std::uint8_t>(parse_int(key, value, 3, 5));
+        if (m.operating_mode == 4) throw Error(DT_ERROR_INVALID_ARGUMENT, "option operating_mode: 3 (position) or 5 (current-based position), not 4 (multi-turn)");
+      } else if (key == "position_p") m.position_p = static_cast<std::uint16_t>(parse_int(key, value, 0, 16383));
+      else if (key == "position_i") m.position_i = static_cast<std::uint16_t>(parse_int(key, value, 0, 16383));
+      else if (key == "position_d") m.position_d = static_cast<std::uint16_t>(parse_int(key, value, 0, 16383));
+      else if (key == "side_motors") m.side_motors = parse_ids(key, value);
+      else if (key == "side_gain_scale") m.side_gain_scale = parse_double(key, value, 0, 1);
+      else if (key == "current_limit_ma") r->current_limit_ma = parse_double(key, value, 1, 5000);
+      else if (key == "current_unit_ma") r->current_unit_ma = parse_double(key, value, 0.1, 10);
+      else if (key == "return_delay_us") {
+        const int us = parse_int(key, value, 0, 508);
+        if (us % 2) throw Error(DT_ERROR_INVALID_ARGUMENT, "option return_delay_us: the register counts 2 us steps; got " + value);
+        m.return_delay = static_cast<std::uint8_t>(us / 2);
+      } else if (key == "latency_timer_max_ms") r->latency_timer_max_ms = parse_int(key, value, 1, 255);
+      else if (key == "set_latency_timer") r->set_latency_timer = parse_bool(key, value);
+      else if (key == "max_round_trip_ms") r->max_round_trip_ms = parse_double(key, value, 0.1, 1000), round_trip_given = true;
+      else if (key == "overcurrent_ma") r->overcurrent_ma = parse_double(key, value, 1, 10000);
+      else if (key == "overcurrent_s") r->overcurrent_s = parse_double(key, value, 0, 3600);
+      else if (key == "stand_in_latency_ms") stand_in_latency_ms = parse_double(key, value, 0, 1000), stand_in_only.push_back(key);
+      else if (key == "stand_in_jitter_ms") stand_in_jitter_ms = parse_double(key, value, 0, 1000), stand_in_only.push_back(key);
+      else throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key + "' (known: " + kOptionHelp + ")");
     }
-    if (spec.flags & DT_ROBOT_STAND_IN) {
+    r->settings.goal_current = static_cast<std::uint16_t>(std::lround(r->current_limit_ma / r->current_unit_ma));
+    if (r->overcurrent_ma < 0) r->overcurrent_ma = 0.9 * r->current_limit_ma;
+    const bool stand_in = (spec.flags & DT_ROBOT_STAND_IN) != 0;
+    if (!stand_in && !stand_in_only.empty())
+      throw Error(DT_ERROR_INVALID_ARGUMENT, "option " + stand_in_only[0] + " applies to a dry run's stand-in only");
+    if (stand_in) {
       r->stand_in = std::make_unique<dx::SimulatedBus>(r->ids);
+      r->stand_in->set_latency(std::chrono::microseconds(std::lround(1e3 * stand_in_latency_ms)),
+                               std::chrono::microseconds(std::lround(1e3 * stand_in_jitter_ms)));
       r->port = r->stand_in->path();
       if (!timeout_given) r->timeout_ms = 100;
+      if (!round_trip_given) r->max_round_trip_ms = 10;
     }
+    if (r->max_round_trip_ms >= r->timeout_ms)
+      throw Error(DT_ERROR_INVALID_ARGUMENT, "option max_round_trip_ms (" + fixed(r->max_round_trip_ms, 1) +
+                                                 ") must be below timeout_ms (" + std::to_string(r->timeout_ms) + ")");
     if (r->port.empty()) throw Error(DT_ERROR_INVALID_ARGUMENT, "option port is required (e.g. /dev/ttyUSB0)");
     *out = reinterpret_cast<dt_robot*>(r.release());
   });
@@ -109,15 +202,57 @@ dt_status info(dt_robot* robot, dt_robot_info* out) {
   });
 }
 
+// The bring-up both configure and probe start with: the adapter and every motor's answer.
+std::unique_ptr<dx::MotorBus> open_bus(Robot& r, std::vector<std::string>& report, bool may_set_latency) {
+  auto bus = std::make_unique<dx::MotorBus>(r.port, r.baud, r.ids, std::chrono::milliseconds(r.timeout_ms));
+  report.push_back("port " + r.port + " at " + std::to_string(r.baud) + " baud");
+  if (!r.stand_in) report.push_back(dx::check_latency_timer(r.port, r.latency_timer_max_ms, may_set_latency && r.set_latency_timer));
+  return bus;
+}
+
+std::string join(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const std::string& l : lines) out += l + "\n";
+  return out;
+}
+
+std::string describe_ids(const std::vector<std::uint8_t>& ids) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size(); ++i) out += (i ? "," : "") + std::to_string(ids[i]);
+  return out;
+}
+
+// The round trip of the loop's one read, against what the loop can afford.
+std::string check_round_trip(Robot& r, dx::MotorBus& bus, bool refuse) {
+  const dx::RoundTrip t = bus.measure_round_trip(8);
+  const std::string line = "sync read of " + std::to_string(r.ids.size()) + " motors (current, velocity, position): round trip " +
+                           fixed(t.median_ms, 2) + " ms median, " + fixed(t.max_ms, 2) + " ms max over " +
+                           std::to_string(t.reads) + " reads";
+  if (refuse && t.median_ms > r.max_round_trip_ms)
+    throw dx::BusError(line + ", above max_round_trip_ms " + fixed(r.max_round_trip_ms, 1) + " (timeout_ms " +
+                       std::to_string(r.timeout_ms) +
+                       "). The usual cause is the USB-serial adapter's latency timer at the FTDI default of 16 ms: "
+                       "set it to 1 ms (echo 1 | sudo tee /sys/bus/usb-serial/devices/ttyUSB0/latency_timer, with your "
+                       "device's name), and the motors' Return Delay Time to 0");
+  return line;
+}
+
 dt_status configure(dt_robot* robot) {
   return dt::sdk::guard([&] {
     Robot& r = self(robot);
     require_state(r, Lifecycle::unconfigured, "configure");
-    auto bus = std::make_unique<dx::MotorBus>(r.port, r.baud, r.ids, std::chrono::milliseconds(r.timeout_ms));
+    std::vector<std::string> report;
+    r.report.clear();
+    auto bus = open_bus(r, report, true);
     bus->ping_all();
-    r.last_read = bus->read_positions();
+    report.push_back(std::to_string(r.ids.size()) + " motors answer (ids " + describe_ids(r.ids) + ")");
+    for (const std::string& line : bus->configure(r.settings)) report.push_back(line);
+    report.push_back(check_round_trip(r, *bus, true));
+    r.last_read = bus->read_state().position;
+    r.over_since.assign(r.ids.size(), std::nullopt);
     r.bus = std::move(bus);
     r.state = Lifecycle::inactive;
+    r.report = join(report);
   });
 }
 
@@ -125,12 +260,66 @@ dt_status activate(dt_robot* robot) {
   return dt::sdk::guard([&] {
     Robot& r = self(robot);
     require_state(r, Lifecycle::inactive, "activate");
-    r.last_read = r.bus->read_positions();
+    r.last_read = r.bus->read_state().position;
     r.bus->write_goals(r.last_read);  // hold where the hand is before the motors take force
     r.sent = r.last_read;
     r.bus->torque(true);
     r.state = Lifecycle::active;
+    r.report = "torque on, holding where the hand is\n";
   });
+}
+
+dt_status probe(dt_robot* robot) {
+  return dt::sdk::guard([&] {
+    Robot& r = self(robot);
+    require_state(r, Lifecycle::unconfigured, "probe");
+    std::vector<std::string> report;
+    r.report.clear();
+    try {
+      auto bus = open_bus(r, report, false);
+      std::vector<std::uint8_t> missing;
+      for (std::uint8_t id : r.ids) {
+        dx::MotorBus one(r.port, r.baud, {id}, std::chrono::milliseconds(r.timeout_ms));
+        try {
+          one.ping_all();
+        } catch (const dx::BusError&) {
+          missing.push_back(id);
+        }
+      }
+      if (!missing.empty()) throw dx::BusError("motors " + describe_ids(missing) + " do not answer a ping (of ids " + describe_ids(r.ids) + ")");
+      const std::vector<std::uint16_t> models = bus->ping_all();
+      report.push_back(std::to_string(r.ids.size()) + " motors answer (ids " + describe_ids(r.ids) + ", model " +
+                       std::to_string(models.at(0)) + ")");
+      report.push_back(check_round_trip(r, *bus, false));
+      const auto torque = bus->read_register(dx::kTorqueEnable, 1), mode = bus->read_register(dx::kOperatingMode, 1),
+                 delay = bus->read_register(dx::kReturnDelayTime, 1), p = bus->read_register(dx::kPositionPGain, 2),
+                 limit = bus->read_register(dx::kCurrentLimit, 2), goal = bus->read_register(dx::kGoalCurrent, 2);
+      if (std::any_of(delay.begin(), delay.end(), [&](std::uint32_t d) { return d != r.settings.return_delay; }))
+        report.back() += " (before configure sets the return delay)";
+      const dx::MotorState& now = bus->read_state();
+      std::ostringstream table;
+      table << "motor  torque  mode  return_delay_us  P_gain  current_limit  goal_current  position_rad  current_mA";
+      for (std::size_t i = 0; i < r.ids.size(); ++i)
+        table << "\n" << std::setw(5) << int(r.ids[i]) << std::setw(8) << (torque[i] ? "on" : "off") << std::setw(6) << mode[i]
+              << std::setw(17) << 2 * delay[i] << std::setw(8) << p[i] << std::setw(15) << limit[i] << std::setw(14) << goal[i]
+              << std::setw(14) << fixed(dx::radians_from_ticks(now.position[i], r.offset), 3) << std::setw(12)
+              << fixed(now.current[i] * r.current_unit_ma, 0);
+      report.push_back(table.str());
+      report.push_back("probe wrote nothing to the motors; configure would set operating mode " +
+                       std::to_string(r.settings.operating_mode) + ", P/I/D " + std::to_string(r.settings.position_p) + "/" +
+                       std::to_string(r.settings.position_i) + "/" + std::to_string(r.settings.position_d) + ", goal current " +
+                       std::to_string(r.settings.goal_current) + ", return delay " + std::to_string(2 * r.settings.return_delay) + " us");
+    } catch (...) {
+      r.report = join(report);
+      throw;
+    }
+    r.report = join(report);
+  });
+}
+
+const char* report(dt_robot* robot) {
+  Robot* r = reinterpret_cast<Robot*>(robot);
+  return r ? r->report.c_str() : "";
 }
 
 dt_status deactivate(dt_robot* robot) {
@@ -168,8 +357,24 @@ dt_status read(dt_robot* robot, double* positions, uint32_t count) {
       throw Error(DT_ERROR_INVALID_ARGUMENT, "read before configure");
     if (count != r.ids.size() || positions == nullptr)
       throw Error(DT_ERROR_INVALID_ARGUMENT, "read: expected " + std::to_string(r.ids.size()) + " positions");
-    r.last_read = r.bus->read_positions();
-    for (std::size_t i = 0; i < r.ids.size(); ++i) positions[i] = dx::radians_from_ticks(r.last_read[i], r.offset);
+    const dx::MotorState& s = r.bus->read_state();
+    std::copy(s.position.begin(), s.position.end(), r.last_read.begin());
+    for (std::size_t i = 0; i < r.ids.size(); ++i) positions[i] = dx::radians_from_ticks(s.position[i], r.offset);
+    // A motor held at its current cap is a finger pushing against something it cannot move.
+    const auto now = Robot::Clock::now();
+    for (std::size_t i = 0; i < r.ids.size(); ++i) {
+      const double ma = std::abs(s.current[i] * r.current_unit_ma);
+      if (ma < r.overcurrent_ma) {
+        r.over_since[i].reset();
+        continue;
+      }
+      if (!r.over_since[i]) r.over_since[i] = now;
+      const double held = std::chrono::duration<double>(now - *r.over_since[i]).count();
+      if (held >= r.overcurrent_s)
+        throw Error(DT_ERROR_GENERIC, "motor " + std::to_string(r.ids[i]) + " has drawn " + fixed(ma, 0) + " mA for " +
+                                          fixed(held, 2) + " s, at or above overcurrent_ma " + fixed(r.overcurrent_ma, 0) +
+                                          " for overcurrent_s " + fixed(r.overcurrent_s, 2) + ": a stalled finger");
+    }
   });
 }
 
@@ -237,7 +442,13 @@ dt_status stand_in_inject(dt_robot* robot, const char* fault_in) {
     else if (fault == "silent") bus.inject(dx::SimulatedBus::Fault::silent);
     else if (fault == "corrupt") bus.inject(dx::SimulatedBus::Fault::corrupt);
     else if (fault == "vanish") bus.vanish();
-    else throw Error(DT_ERROR_INVALID_ARGUMENT, "fault '" + fault + "': expected none, silent, corrupt or vanish");
+    else if (fault.rfind("refuse:", 0) == 0) {  // refuse:<motor>:<address>: that register takes no write
+      const std::size_t colon = fault.find(':', 7);
+      if (colon == std::string::npos) throw Error(DT_ERROR_INVALID_ARGUMENT, "fault '" + fault + "': expected refuse:<motor>:<address>");
+      bus.refuse_writes(static_cast<std::uint8_t>(parse_int("refuse motor", fault.substr(7, colon - 7), 0, 252)),
+                        static_cast<std::uint16_t>(parse_int("refuse address", fault.substr(colon + 1), 0, dx::kControlTableSize - 1)));
+    } else
+      throw Error(DT_ERROR_INVALID_ARGUMENT, "fault '" + fault + "': expected none, silent, corrupt, vanish or refuse:<motor>:<address>");
   });
 }
 
@@ -260,13 +471,15 @@ dt_robot_vtable make_vtable() {
   v.stand_in_set_present = stand_in_set_present;
   v.stand_in_goals = stand_in_goals;
   v.stand_in_inject = stand_in_inject;
+  v.probe = probe;
+  v.report = report;
   return v;
 }
 
 const dt_robot_vtable kVtable = make_vtable();
 const dt_plugin_descriptor kDescriptor =
-    dt::sdk::descriptor(DT_KIND_ROBOT, kName, "1.1.0", "LEAP hand: 16 Dynamixel motors, Protocol 2.0 over a serial port",
-                        DT_ROBOT_CAP_STAND_IN, &kVtable);
+    dt::sdk::descriptor(DT_KIND_ROBOT, kName, "1.2.0", "LEAP hand: 16 Dynamixel motors, Protocol 2.0 over a serial port",
+                        DT_ROBOT_CAP_STAND_IN | DT_ROBOT_CAP_PROBE, &kVtable);
 
 }  // namespace
 

@@ -37,6 +37,9 @@ typedef struct dt_robot dt_robot; /* opaque, owned by the plugin */
 #define DT_ROBOT_CAP_STAND_IN (1ull << 0)
 #define DT_ROBOT_STAND_IN 1u /* dt_robot_spec.flags */
 
+/* Capability (ABI 1.5): probe, a first contact with the hardware that changes and moves nothing. */
+#define DT_ROBOT_CAP_PROBE (1ull << 1)
+
 #define DT_ROBOT_SPEC_VERSION 1u
 typedef struct dt_robot_spec {
   uint32_t struct_size;
@@ -59,7 +62,7 @@ typedef struct dt_robot_info {
   uint32_t wrist_dof;   /* 0: no arm (the wrist is fixed) | 6: it also drives the floating base */
 } dt_robot_info;
 
-#define DT_ROBOT_VTABLE_VERSION 2u /* 2: the stand-in (ABI 1.4) */
+#define DT_ROBOT_VTABLE_VERSION 3u /* 2: the stand-in (ABI 1.4); 3: probe, report (ABI 1.5) */
 typedef struct dt_robot_vtable {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -93,8 +96,16 @@ typedef struct dt_robot_vtable {
    * their resolution (joint_count + wrist_dof values). An error before any was sent. */
   dt_status (*stand_in_goals)(dt_robot* robot, double* goals, uint32_t count);
   /* A fault drill: "none", "silent" (the device stops answering), "corrupt" (answers fail their
-   * checksum) or "vanish" (the device disappears). */
+   * checksum) or "vanish" (the device disappears); a plugin may take drills of its own. */
   dt_status (*stand_in_inject)(dt_robot* robot, const char* fault);
+  /* OPTIONAL (DT_ROBOT_CAP_PROBE), vtable version 3. Unconfigured only, and leaves it so: opens the
+   * device, checks that every actuator answers and reads how each is set up, writing nothing and
+   * moving nothing; what it found is in report(). An error when one does not answer. */
+  dt_status (*probe)(dt_robot* robot);
+  /* OPTIONAL, vtable version 3. What the last configure, activate or probe checked, set and
+   * measured (the adapter, each motor's settings, the bus's round trip), as lines of text for the
+   * user; never null, "" when there is nothing to say. Valid until the next call on this robot. */
+  const char* (*report)(dt_robot* robot);
 } dt_robot_vtable;
 
 #ifdef __cplusplus
