@@ -7,11 +7,3 @@ pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 target_link_libraries(dextrack PRIVATE dextrack_core CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::PNG MPI::MPI_C)
 dextrack_warnings(dextrack)
 install(TARGETS dextrack RUNTIME DESTINATION bin)
-# --version: the project version and the checkout's commit, refreshed at every build.
-add_custom_target(dextrack_version
-  COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
-          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/dextrack_version.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
-  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/dextrack_version.hpp
-  COMMENT "dextrack version and commit")
-add_dependencies(dextrack dextrack_version)
-target_include_directories(dextrack PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,6 +1,5 @@
 // dextrack: the command line. Parses arguments, loads the config and the plugins, runs a stage.
 #include <CLI/CLI.hpp>
-#include <dextrack_version.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -17,9 +16,12 @@
 #include "core/common/log.hpp"
 #include "core/common/spelling.hpp"
 #include "core/common/progress.hpp"
+#include "core/common/build_info.hpp"
 #include "core/config/config.hpp"
 #include "core/flywheel/flywheel.hpp"
 #include "core/host/plugin_host.hpp"
+#include "core/env/observation.hpp"
+#include "core/learning/export.hpp"
 #include "core/learning/features.hpp"
 #include "core/mining/tracking_prior.hpp"
 #include "core/references/human_source.hpp"
@@ -172,8 +174,7 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
 
 std::unique_ptr<dt::Controller> make_controller(const dt::Experiment& e) {
   if (e.config.eval.controller == "replay") return std::make_unique<dt::ReplayController>();
-  const std::string path =
-      e.config.eval.checkpoint.empty() ? (fs::path(e.config.run_dir) / "best.ckpt").string() : e.config.eval.checkpoint;
+  const std::string path = dt::policy_checkpoint(e.config);
   return std::make_unique<dt::LoadedPolicy>(e, path, "policy " + fs::path(path).filename().string());
 }
 
@@ -233,6 +234,11 @@ struct Args {
   bool dry_run = false;
   bool probe = false;
   double hold_s = 0;
+  std::string export_source;
+  std::string export_format = "torchscript";
+  std::string export_out;
+  std::size_t export_samples = 100;
+  std::string demos_in, demos_format = "robomimic", demos_out;
 };
 
 // The subcommands, to dispatch on.
@@ -240,13 +246,14 @@ struct Commands {
   CLI::App *plugins = nullptr, *schema = nullptr, *validate = nullptr, *simulate = nullptr, *generate = nullptr,
            *eval = nullptr, *sim2sim = nullptr, *track = nullptr, *train = nullptr, *flywheel = nullptr,
            *features = nullptr, *view = nullptr, *render = nullptr, *deploy = nullptr, *mine_cmd = nullptr,
-           *homotopy = nullptr, *retarget = nullptr;
+           *homotopy = nullptr, *retarget = nullptr, *export_cmd = nullptr,
+           *export_demos = nullptr;
 };
 
 // "dextrack 0.1.0 (commit 1a2b3c4d5e6f)", the commit where built from a git checkout.
 std::string version_text() {
-  const std::string commit = DEXTRACK_COMMIT;
-  return std::string("dextrack ") + DEXTRACK_VERSION + (commit.empty() ? "" : " (commit " + commit + ")");
+  const std::string commit = dt::build_commit();
+  return std::string("dextrack ") + dt::build_version() + (commit.empty() ? "" : " (commit " + commit + ")");
 }
 
 // The first word of the command line that is not an option, when it names no subcommand: what to
@@ -319,6 +326,16 @@ Commands define_commands(CLI::App& app, Args& a) {
   c.flywheel->add_option("--demonstrations", a.demonstrations_from, "reuse this demonstrations file instead of mining");
   c.features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
   add_config(c.features, a);
+  c.export_cmd = app.add_subcommand("export", "write a trained policy as a standard file (TorchScript), with a JSON spec of its inputs and outputs");
+  c.export_cmd->add_option("source", a.export_source, "a run directory of `dextrack train` (its best.ckpt) or a checkpoint in one")->required();
+  c.export_cmd->add_option("--format", a.export_format, "torchscript")->check(CLI::IsMember({"torchscript", "onnx"}));
+  c.export_cmd->add_option("--out", a.export_out, "where to write policy.pt, policy.json, policy_check.h5 (default: <run_dir>/export)");
+  c.export_cmd->add_option("--samples", a.export_samples, "observations recorded into policy_check.h5")->check(CLI::PositiveNumber);
+  c.export_demos = app.add_subcommand("export-demos", "write demonstrations in another tool's layout (robomimic's HDF5), with the observations of their replay");
+  add_config(c.export_demos, a);
+  c.export_demos->add_option("--demonstrations", a.demos_in, "the demonstrations file (default: train.demonstrations, else <run_dir>/<track.demonstrations>)");
+  c.export_demos->add_option("--format", a.demos_format, "robomimic")->check(CLI::IsMember({"robomimic"}));
+  c.export_demos->add_option("--out", a.demos_out, "the file to write (default: <demonstrations>.robomimic.hdf5)");
   c.view = app.add_subcommand("view", "write RUN_DIR/viewer.html: a self-contained browser replay of an eval run");
   c.view->add_option("run_dirs", a.view_dirs, "run directories of `dextrack eval` (several: methods side by side)")->required();
   c.view->add_option("--out", a.view_out, "where to write the page (default: <first run_dir>/viewer.html)");
@@ -595,6 +612,49 @@ int run_render(const Args& a, const Overrides&, dt::PluginHost& host, const dt::
   return 0;
 }
 
+int run_export(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  if (a.export_format == "onnx")
+    throw dt::ConfigError("--format onnx: not shipped. No Debian package can run an ONNX model to check its actions "
+                          "(onnxruntime is not packaged; python3-onnx 1.12 only checks a model's structure), and an "
+                          "export that cannot be checked is not offered; torch.onnx.export on policy.pt makes one");
+  const fs::path source(a.export_source);
+  if (!fs::exists(source))
+    throw dt::InputError(source.string() + ": no such run directory or checkpoint (a run directory of `dextrack train`, or a .ckpt in one)");
+  const bool is_dir = fs::is_directory(source);
+  const fs::path run_dir = is_dir ? source : source.parent_path();
+  const fs::path checkpoint = is_dir ? (fs::exists(source / "best.ckpt") ? source / "best.ckpt" : source / "last.ckpt") : source;
+  const fs::path config = run_dir / "config.yaml";
+  if (!fs::exists(checkpoint)) throw dt::InputError(checkpoint.string() + ": missing; is " + run_dir.string() + " a run directory of `dextrack train`?");
+  if (!fs::exists(config)) throw dt::InputError(config.string() + ": missing (the run's config, beside its checkpoints)");
+  const dt::Experiment e = load_experiment(config.string(), overrides, host, a.plugin_paths);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  const std::string out = a.export_out.empty() ? (run_dir / "export").string() : a.export_out;
+  const dt::ExportedPolicy x = dt::export_policy(e, refs, checkpoint.string(), a.export_format, out, a.export_samples);
+  std::cout << "exported " << checkpoint.string() << " (" << e.learner->name << ", " << dt::observation_dim(e)
+            << " observations -> " << e.scene.dof_count() << " actions)\n  " << x.policy << "  the policy ("
+            << a.export_format << "; torch.jit.load)\n  " << x.spec << "  its observation slices and action rule\n  "
+            << x.check << "  " << x.samples << " recorded observations and dextrack's actions on them\n";
+  return 0;
+}
+
+int run_export_demos(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+  const dt::Experiment e = load_experiment(a.config_path, overrides, host, a.plugin_paths);
+  const std::string in = !a.demos_in.empty()                         ? a.demos_in
+                         : !e.config.train.demonstrations.empty() ? e.config.train.demonstrations
+                                                                  : (fs::path(e.config.run_dir) / e.config.track.demonstrations).string();
+  const dt::DemonstrationSet demos = dt::read_demonstrations(in);
+  const dt::ReferenceSet refs = dt::load_experiment_references(e);
+  const fs::path in_path(in);
+  const std::string out = !a.demos_out.empty() ? a.demos_out
+                                               : (in_path.parent_path() / (in_path.stem().string() + ".robomimic.hdf5")).string();
+  const dt::ExportedDemonstrations x = dt::export_demonstrations_robomimic(e, refs, demos, out);
+  std::cout << "wrote " << x.path << ": " << x.demos << " demos, " << x.samples << " samples in robomimic's layout "
+            << "(data/demo_i/: obs/ and next_obs/ with " << x.observation_keys
+            << " keys, actions, rewards, dones; mask/<split>)\n  replayed: PD targets within "
+            << std::setprecision(3) << x.worst_target_error << " of the demonstrations'\n";
+  return 0;
+}
+
 int run_view(const Args& a, const Overrides&, dt::PluginHost& host, const dt::cli::Ranks&) {
   const auto& plugin_paths = a.plugin_paths;
   const auto& view_dirs = a.view_dirs;
@@ -774,6 +834,8 @@ int main(int argc, char** argv) {
         {c.track, run_track},
         {c.homotopy, run_homotopy},
         {c.mine_cmd, run_mine_cmd},
+        {c.export_cmd, run_export},
+        {c.export_demos, run_export_demos},
     };
     for (const auto& [command, run] : commands)
       if (command->parsed()) return run(a, overrides, host, ranks);

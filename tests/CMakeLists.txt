@@ -47,6 +47,7 @@ endforeach()
 # --- the command line and the installed SDK, end to end -----------------------------------------
 add_test(NAME cli/commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:dextrack>
   ${PROJECT_SOURCE_DIR})
+add_test(NAME cli/interop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh $<TARGET_FILE:dextrack>)
 add_test(NAME sdk/out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.sh
   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

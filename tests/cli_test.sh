@@ -13,7 +13,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
 echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.5 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.0\.0 +1\.5" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.1\.0 +1\.5" || fail "plugins lacks ppo_il: $out"
 echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.5" || fail "plugins lacks allegro: $out"
 echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.5 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
 echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.5" || fail "plugins lacks the UDP perception: $out"

@@ -178,6 +178,18 @@ TEST_CASE("a learner refuses an unknown option by name") {
   }
 }
 
+TEST_CASE("a learner that exports refuses a format it lacks as unsupported; one that does not says so") {
+  auto a = make(1);
+  try {
+    (void)a->export_policy("no-such-format");
+    FAIL("an unknown export format was accepted");
+  } catch (const dt::PluginError& e) {
+    INFO(e.what());
+    CHECK(e.status() == DT_ERROR_UNSUPPORTED);
+  }
+  if (!plugin()->has(DT_LEARNER_CAP_EXPORT)) WARN(plugin()->name << " has no capability export");
+}
+
 TEST_CASE("a learner imitates expert actions where the mask allows, and only there") {
   // Zero reward: only the expert labels pull the policy toward a*; without labels it drifts on
   // its critic's noise at most.

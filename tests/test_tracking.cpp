@@ -4,15 +4,19 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
 
 #include "core/common/error.hpp"
 #include "core/data/reference.hpp"
+#include "core/data/tensorboard.hpp"
 #include "core/env/control_step.hpp"
+#include "core/env/observation.hpp"
 #include "core/env/rollout.hpp"
 #include "core/references/human_source.hpp"
 #include "core/references/perturbation.hpp"
@@ -543,6 +547,44 @@ TEST_CASE("the environment: replay tracks a reference to its end with finite met
   CHECK(m.wrist_error < 0.05);  // the stiff wrist PD follows the reference closely
 }
 
+TEST_CASE("the observation layout names what write_observation writes, contiguously", "[env]") {
+  const dt::Experiment e = experiment();
+  const dt::ReferenceSet& set = benchmark();
+  dt::TrackingEnv env(e, set, 1);
+  const std::vector<dt::ObservationSlice> layout = dt::observation_layout(kDofs, 4, 8);
+  std::size_t at = 0;
+  std::map<std::string, dt::ObservationSlice> by_name;
+  for (const dt::ObservationSlice& s : layout) {
+    CHECK(s.offset == at);
+    at += s.size;
+    by_name[s.name] = s;
+  }
+  CHECK(at == dt::observation_size(kDofs, 4) + 8);
+  CHECK(layout.back().name == "object_feature");
+  CHECK(dt::observation_layout(kDofs, 4, 0).back().name == "time_left");
+
+  // The slices' meanings hold on a real observation, mid-sequence, after the hand has moved.
+  const dt::Reference& ref = set.sequences.front();
+  env.reset(0, ref, 20);
+  std::vector<double> action(kDofs, 0.3);
+  for (int k = 0; k < 5; ++k) env.step(action.data());
+  const double* o = env.observations();
+  const auto at_slice = [&](const char* name, std::size_t k) { return o[by_name.at(name).offset + k]; };
+  for (std::size_t d = 0; d < kDofs; ++d) {
+    CHECK(at_slice("delta_qpos", d) == Approx(at_slice("next_reference_qpos", d) - at_slice("hand_qpos", d)));
+    CHECK(at_slice("next_reference_qpos", d) == Approx(ref.qpos(env.frame(0) + 1)[d]));
+    CHECK(at_slice("previous_action", d) == Approx(0.3));
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(at_slice("palm_euler", k) == at_slice("hand_qpos", 3 + k));
+    CHECK(at_slice("delta_wrist_position", k) == Approx(at_slice("delta_qpos", k)));
+  }
+  CHECK(at_slice("time_left", 0) > 0);
+  double norm = 0;
+  for (std::size_t k = 0; k < 4; ++k) norm += std::pow(at_slice("object_quaternion", k), 2);
+  CHECK(norm == Approx(1.0));
+}
+
 TEST_CASE("eval.sequences picks sequences by name instead of the splits; an unknown one is named", "[env]") {
   const dt::ReferenceSet& set = benchmark();
   dt::ExperimentConfig c;
@@ -853,6 +895,26 @@ dt::Experiment learning_experiment(const std::string& extra = "") {
 }
 
 }  // namespace
+
+TEST_CASE("TensorBoard events: CRC-32C's check value, one framed scalar record by hand", "[data]") {
+  CHECK(dt::crc32c("123456789", 9) == 0xe3069283u);  // the CRC-32C catalogue's check value
+  dt::EventFile events(1.5);
+  const std::size_t first = events.bytes().size();
+  CHECK(first == 12 + (1 + 8 + 2 + 13) + 4);  // framing + wall_time + file_version "brain.Event:2"
+  events.scalar(300, 2.0, "a/b", 0.25f);
+  const std::string record = events.bytes().substr(first);
+  uint64_t length = 0;
+  std::memcpy(&length, record.data(), 8);
+  // wall_time 9 + step (tag, varint 300 = 2 bytes) 3 + summary (tag, len) 2 + value (tag, len) 2 +
+  // tag (tag, len, "a/b") 5 + simple_value 5
+  CHECK(length == 26);
+  CHECK(record.size() == 12 + length + 4);
+  const std::string body = record.substr(12, length);
+  CHECK(body.substr(9, 3) == std::string("\x10\xac\x02", 3));
+  float value = 0;
+  std::memcpy(&value, body.data() + body.size() - 4, 4);
+  CHECK(value == 0.25f);
+}
 
 TEST_CASE("demonstrations read back as written; a wrong file is refused by name", "[learn]") {
   const dt::ReferenceSet& set = benchmark();

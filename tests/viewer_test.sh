@@ -37,7 +37,15 @@ if grep -q "Uncaught" chromium.log; then fail "console errors: $(grep Uncaught c
 [ -s runs/v/report.html ] || fail "eval wrote no report.html"
 grep -q "<a href=\"viewer.html\">" runs/v/report.html || fail "the report does not link the viewer"
 title=$(run_page "$work/runs/v/report.html")
-echo "$title" | grep -q "REPORT PASS charts=1 drawn=1 errors=0" || fail "eval report: $title"
+echo "$title" | grep -q "REPORT PASS charts=1 drawn=1 errors=0 sequences_sorted=yes" || fail "eval report: $title"
+seq_link=$(grep -o 'viewer.html#sequence=[^"]*' runs/v/report.html | tail -1)
+[ -n "$seq_link" ] || fail "the report's sequence table links no sequence in the viewer"
+# The link opens the viewer on that sequence (the page's title names the sequence shown).
+page=$(timeout 120 "$chromium" --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+  --window-size=960,640 --host-resolver-rules="MAP * ~NOTFOUND" --virtual-time-budget=5000 \
+  --user-data-dir="$work/profile_link" --dump-dom "file://$work/runs/v/$seq_link" 2> /dev/null || true)
+grep -q "<title>dextrack viewer: ${seq_link#viewer.html#sequence=}</title>" <<< "$page" ||
+  fail "viewer at $seq_link: $(echo "$page" | grep -o "<title>[^<]*</title>\|id=.status.[^<]*" | head -3)"
 printf 'experiment: t\nreferences: {path: runs/v/refs.h5}\nenv: {worlds: 2}\nlearner: {options: {hidden: "16", minibatch: 16, mini_epochs: 1, threads: 1}}\ntrain: {split: S0, iterations: 3, horizon: 4, validation_split: S2, validation_count: 1, eval_every: 1}\n' > t.yaml
 "$dextrack" train t.yaml > t.log 2>&1 || fail "train: $(cat t.log)"
 title=$(run_page "$work/runs/t/report.html")

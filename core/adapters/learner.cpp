@@ -77,6 +77,14 @@ std::string Learner::save() const {
 
 void Learner::load(const std::string& bytes) { check(vt_.load(handle_, bytes.data(), bytes.size()), "load"); }
 
+std::string Learner::export_policy(const std::string& format) const {
+  if (!plugin_->has(DT_LEARNER_CAP_EXPORT) || vt_.export_policy == nullptr)
+    throw PluginError(DT_ERROR_UNSUPPORTED, plugin_->name + " cannot export its policy (capability export)");
+  std::string bytes;
+  check(vt_.export_policy(handle_, format.c_str(), append_bytes, &bytes), "export_policy");
+  return bytes;
+}
+
 nlohmann::json checkpoint_metadata(const Learner& learner, uint64_t seed) {
   nlohmann::json j;
   j["learner"] = learner.plugin().name;

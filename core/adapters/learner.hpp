@@ -43,6 +43,9 @@ class Learner {
   dt_learner_stats update(const RolloutBatch& batch);
   std::string save() const;
   void load(const std::string& bytes);
+  // The deterministic policy as a file of `format` (capability export; dt_learner.h says what
+  // each format holds). PluginError when the plugin has no such format.
+  std::string export_policy(const std::string& format) const;
 
  private:
   void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }

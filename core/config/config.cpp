@@ -773,4 +773,8 @@ std::string to_yaml(const ExperimentConfig& config) {
   return header + p.str();
 }
 
+std::string policy_checkpoint(const ExperimentConfig& c) {
+  return c.eval.checkpoint.empty() ? (std::filesystem::path(c.run_dir) / "best.ckpt").string() : c.eval.checkpoint;
+}
+
 }  // namespace dt

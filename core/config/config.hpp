@@ -312,4 +312,8 @@ std::string config_schema();
 // The resolved configuration as YAML (written into the run directory).
 std::string to_yaml(const ExperimentConfig& config);
 
+// The checkpoint eval, deploy and report use with eval.controller: policy: eval.checkpoint, or
+// <run_dir>/best.ckpt.
+std::string policy_checkpoint(const ExperimentConfig& config);
+
 }  // namespace dt

@@ -33,11 +33,14 @@ void write_demonstrations(const std::string& path, const std::string& hand, cons
       write_attr(g.get(), "R_err_rad", d.metrics.rotation_error);
       write_attr(g.get(), "E_wrist", d.metrics.wrist_error);
       write_attr(g.get(), "E_finger", d.metrics.finger_error);
-      write_dataset(g.get(), "hand_qpos", d.qpos, {frames, d.dofs});
-      write_dataset(g.get(), "object_pose", d.object, {frames, 7});
-      write_dataset(g.get(), "targets", d.targets, {frames, d.dofs});
-      write_dataset(g.get(), "actions", d.actions, {frames, d.dofs});
-      write_dataset(g.get(), "rewards", d.rewards, {frames});
+      write_dataset(g.get(), "hand_qpos", d.qpos, {frames, d.dofs}, {"the simulated hand's joint positions after each control step (dof_names order)", "m (wrist x, y, z), rad (the rest)"});
+      write_dataset(g.get(), "object_pose", d.object, {frames, 7}, {"the simulated object's pose after each control step: position 3, quaternion w x y z (world frame)", "m, -"});
+      write_dataset(g.get(), "targets", d.targets, {frames, d.dofs}, {"the PD position targets the tracker sent at each control step (dof_names order)", "m (wrist x, y, z), rad (the rest)"});
+      write_dataset(g.get(), "actions", d.actions, {frames, d.dofs}, {"the residual actions that give those targets from the reference (the action rule of policy.json)", "[-1, 1]"});
+      write_dataset(g.get(), "rewards", d.rewards, {frames}, {"the tracking reward of each control step (DexTrack's reward, unscaled)", "-"});
+      std::vector<double> dones(frames, 0.0);
+      if (frames > 0) dones.back() = 1.0;
+      write_dataset(g.get(), "dones", dones, {frames}, {"1 at the demonstration's last control step (the reference's end), else 0", "-"});
     }
   });
 }

@@ -81,8 +81,15 @@ inline Handle untimed(hid_t property_class) {
   return p;
 }
 
+// What a dataset holds, written as its `description` and `units` attributes: every dataset
+// dextrack writes says both, so a file explains itself to h5py or HDFView.
+struct Meaning {
+  std::string description, units;
+};
+
 template <class T>
-inline void write_dataset(hid_t loc, const char* name, const std::vector<T>& data, const std::vector<hsize_t>& dims) {
+inline void write_dataset(hid_t loc, const char* name, const std::vector<T>& data, const std::vector<hsize_t>& dims,
+                          const Meaning& meaning) {
   const hid_t file_type = std::is_same<T, double>::value ? H5T_IEEE_F64LE : H5T_STD_I32LE;
   const hid_t mem_type = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
@@ -90,6 +97,33 @@ inline void write_dataset(hid_t loc, const char* name, const std::vector<T>& dat
   Handle set(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
   if (!set.ok() || H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     throw Error(std::string("HDF5: cannot write dataset ") + name);
+  write_attr(set.get(), "description", meaning.description);
+  write_attr(set.get(), "units", meaning.units);
+}
+
+// A 1-d dataset of fixed-length strings (h5py reads bytes, as robomimic's masks are).
+inline void write_strings(hid_t loc, const char* name, const std::vector<std::string>& values, const Meaning& meaning) {
+  std::size_t width = 1;
+  for (const auto& v : values) width = std::max(width, v.size() + 1);
+  std::vector<char> buffer(width * values.size(), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i)
+    std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<long>(i * width));
+  Handle type = string_type(width);
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle dcpl = untimed(H5P_DATASET_CREATE);
+  Handle set(H5Dcreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+  if (!set.ok() || (n > 0 && H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0))
+    throw Error(std::string("HDF5: cannot write dataset ") + name);
+  write_attr(set.get(), "description", meaning.description);
+  write_attr(set.get(), "units", meaning.units);
+}
+
+inline void write_attr_int(hid_t loc, const char* name, long long value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name, H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), H5T_NATIVE_LLONG, &value) < 0)
+    throw Error(std::string("HDF5: cannot write attribute ") + name);
 }
 
 inline Handle create_group(hid_t loc, const std::string& name) {

@@ -27,7 +27,8 @@ void write_object_features(const std::string& path, const ObjectFeatures& f) {
     write_attr(file, "encoder", f.encoder);
     write_attr(file, "latent_dim", static_cast<double>(f.latent_dim));
     Handle all = create_group(file, "features");
-    for (const auto& [id, v] : f.by_object) write_dataset(all.get(), id.c_str(), v, {v.size()});
+    for (const auto& [id, v] : f.by_object)
+      write_dataset(all.get(), id.c_str(), v, {v.size()}, {"the object encoder's latent of this object (the observation's object_feature)", "-"});
   });
 }
 

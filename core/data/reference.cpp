@@ -76,6 +76,8 @@ void write_references(const std::string& path, const ReferenceSet& set) {
     check("object_quat", r.object_quat.size(), 4);
     if (!r.mano.empty()) check("mano_keypoints", r.mano.size(), 63);
     if (!r.contacts.empty()) check("contacts", r.contacts.size(), 1);
+    if (!r.actions.empty()) check("actions", r.actions.size(), r.dofs);
+    if (!r.rewards.empty()) check("rewards", r.rewards.size(), 1);
   }
   write_atomically(path, [&](hid_t file) {
     write_attr(file, "schema", std::string(kSchema));
@@ -94,10 +96,13 @@ void write_references(const std::string& path, const ReferenceSet& set) {
         parts.insert(parts.end(), {static_cast<double>(p.type), p.size[0], p.size[1], p.size[2], p.pose.position[0],
                                    p.pose.position[1], p.pose.position[2], q.w(), q.x(), q.y(), q.z()});
       }
-      write_dataset(g.get(), "parts", parts, {o.parts.size(), 11});
+      write_dataset(g.get(), "parts", parts, {o.parts.size(), 11},
+                    {"one row per part: type (dt_scene.h: 1 sphere, 2 box, 3 capsule, 4 cylinder, 5 convex mesh), size 3 (radius; box half-extents; radius, half-length along z), position 3, quaternion w x y z, in the object frame", "-, m, m, -"});
       if (!o.mesh_vertices.empty()) {
-        write_dataset(g.get(), "mesh_vertices", o.mesh_vertices, {o.mesh_vertices.size() / 3, 3});
-        write_dataset(g.get(), "mesh_faces", o.mesh_faces, {o.mesh_faces.size() / 3, 3});
+        write_dataset(g.get(), "mesh_vertices", o.mesh_vertices, {o.mesh_vertices.size() / 3, 3},
+                      {"the convex mesh part's vertices in the object frame", "m"});
+        write_dataset(g.get(), "mesh_faces", o.mesh_faces, {o.mesh_faces.size() / 3, 3},
+                      {"triangles as indices into mesh_vertices (counter-clockwise seen from outside)", "index"});
       }
     }
     Handle sequences = create_group(file, "sequences");
@@ -108,11 +113,22 @@ void write_references(const std::string& path, const ReferenceSet& set) {
       write_attr(g.get(), "split", r.split);
       write_attr(g.get(), "fps", r.fps);
       const hsize_t T = r.frames();
-      if (r.dofs > 0) write_dataset(g.get(), "hand_qpos", r.hand_qpos, {T, r.dofs});
-      write_dataset(g.get(), "object_pos", r.object_pos, {T, 3});
-      write_dataset(g.get(), "object_quat", r.object_quat, {T, 4});
-      if (!r.mano.empty()) write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3});
-      if (!r.contacts.empty()) write_dataset(g.get(), "contacts", r.contacts, {T});
+      if (r.dofs > 0)
+        write_dataset(g.get(), "hand_qpos", r.hand_qpos, {T, r.dofs},
+                      {"the hand's joint positions per frame, in the file's dof_names order (wrist x y z, roll pitch yaw, then the fingers)", "m (wrist x, y, z), rad (the rest)"});
+      write_dataset(g.get(), "object_pos", r.object_pos, {T, 3}, {"the object's position per frame (world frame, z up)", "m"});
+      write_dataset(g.get(), "object_quat", r.object_quat, {T, 4}, {"the object's orientation per frame, w x y z (world frame)", "-"});
+      if (!r.mano.empty())
+        write_dataset(g.get(), "mano_keypoints", r.mano, {T, 21, 3},
+                      {"the human hand's 21 MANO keypoints per frame (wrist, then 4 per digit from thumb to little finger, base to tip; world frame)", "m"});
+      if (!r.contacts.empty())
+        write_dataset(g.get(), "contacts", r.contacts, {T}, {"1 where the hand touches the object in this frame, else 0", "-"});
+      if (!r.actions.empty())
+        write_dataset(g.get(), "actions", r.actions, {T, r.dofs},
+                      {"the controller's action that led to this frame (the residual action rule; frame 0, the reset, 0)", "[-1, 1]"});
+      if (!r.rewards.empty())
+        write_dataset(g.get(), "rewards", r.rewards, {T},
+                      {"the tracking reward earned by the step into this frame (frame 0, the reset, 0)", "-"});
     }
   });
 }
@@ -200,7 +216,11 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     if (T < 2) rd.fail(where, "needs at least 2 frames");
     hsize_t t5 = 0;
     r.contacts = rd.dataset(g.get(), "contacts", {}, t5, where, false);
-    if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T) || (!r.contacts.empty() && t5 != T))
+    hsize_t t6 = 0, t7 = 0;
+    if (!human) r.actions = rd.dataset(g.get(), "actions", {dofs}, t6, where, false);
+    r.rewards = rd.dataset(g.get(), "rewards", {}, t7, where, false);
+    if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T) || (!r.contacts.empty() && t5 != T) ||
+        (!r.actions.empty() && t6 != T) || (!r.rewards.empty() && t7 != T))
       rd.fail(where, "datasets disagree on the number of frames (hand_qpos has " + std::to_string(T) + ")");
     for (hsize_t t = 0; t < T; ++t) {
       double* q = r.object_quat.data() + 4 * t;

@@ -23,6 +23,9 @@ struct Reference {
   std::vector<double> object_quat;  // frames x 4 (w, x, y, z)
   std::vector<double> mano;         // frames x 21 x 3, or empty
   std::vector<double> contacts;     // frames: hand-object contacts (recorded rollouts), or empty
+  // Recorded rollouts: the action that led to each frame and the reward it earned (frames x dofs,
+  // frames; frame 0, the reset, has zeros), or empty.
+  std::vector<double> actions, rewards;
 
   std::size_t frames() const { return dofs ? hand_qpos.size() / dofs : mano.size() / 63; }
   const double* qpos(std::size_t t) const { return hand_qpos.data() + t * dofs; }

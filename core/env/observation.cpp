@@ -61,4 +61,35 @@ void write_observation(const ObservationInput& in, double* o) {
   for (std::size_t k = 0; k < in.feature_dim; ++k) put(in.feature[k]);
 }
 
+std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t fingertips, std::size_t feature_dim) {
+  const std::string qpos_units = "m (x, y, z), rad (wrist roll, pitch, yaw; finger joints)";
+  std::vector<ObservationSlice> out;
+  std::size_t at = 0;
+  const auto add = [&](const char* name, std::size_t size, const char* meaning, const std::string& units) {
+    out.push_back({name, at, size, meaning, units});
+    at += size;
+  };
+  add("hand_qpos", dofs, "the hand's joint positions, wrist DoF first (x, y, z, roll, pitch, yaw), then the fingers", qpos_units);
+  add("hand_qvel", dofs, "0.2 x the hand's joint velocities", "0.2 m/s, 0.2 rad/s");
+  add("fingertips", 13 * fingertips,
+      "per fingertip: position 3, quaternion (w, x, y, z) 4, linear velocity 3, angular velocity 3 (finite differences over a control step)",
+      "m, -, m/s, rad/s (world frame)");
+  add("palm_position", 3, "the palm centre", "m (world)");
+  add("palm_euler", 3, "the wrist's roll, pitch, yaw (hand_qpos 3..5)", "rad");
+  add("previous_action", dofs, "the action of the previous step", "[-1, 1]");
+  add("object_position", 3, "the object's position", "m (world)");
+  add("object_quaternion", 4, "the object's orientation (w, x, y, z)", "-");
+  add("object_linear_velocity", 3, "the object's linear velocity", "m/s");
+  add("object_angular_velocity", 3, "0.2 x the object's angular velocity", "0.2 rad/s");
+  add("goal_minus_object_position", 3, "the reference object position at the next frame minus the object's", "m");
+  add("delta_wrist_position", 3, "the reference wrist position at the next frame minus the wrist's", "m");
+  add("delta_wrist_rotation", 4, "q_ref_next * q_wrist^-1 (w, x, y, z), the wrist's rotations from its Euler angles", "-");
+  add("delta_qpos", dofs, "the reference qpos at the next frame minus hand_qpos", qpos_units);
+  add("next_reference_qpos", dofs, "the reference qpos at the next frame", qpos_units);
+  add("cumulative_residual", dofs, "the action rule's cumulative residual (PD target minus baseline)", qpos_units);
+  add("time_left", 1, "time until the reference's last frame", "s");
+  if (feature_dim > 0) add("object_feature", feature_dim, "the object encoder's latent (env.object_features)", "-");
+  return out;
+}
+
 }  // namespace dt

@@ -27,6 +27,8 @@
 
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <string>
+#include <vector>
 
 #include "core/adapters/physics.hpp"
 #include "core/data/reference.hpp"
@@ -61,5 +63,14 @@ struct ObservationInput {
 
 // Writes observation_size(dofs, fingertips) + feature_dim values. Allocates nothing.
 void write_observation(const ObservationInput& in, double* out);
+
+// The layout above as data, for programs that rebuild the observation outside dextrack (export's
+// spec): one slice per line of the table, in order, contiguous.
+struct ObservationSlice {
+  std::string name;
+  std::size_t offset = 0, size = 0;
+  std::string meaning, units;
+};
+std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t fingertips, std::size_t feature_dim);
 
 }  // namespace dt

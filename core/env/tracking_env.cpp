@@ -26,7 +26,7 @@ struct TrackingEnv::Slot {
   Eigen::Vector3d palm = Eigen::Vector3d::Zero();
   MetricsAccumulator metrics;
   double episode_reward = 0;
-  std::vector<double> recorded_object, recorded_qpos, recorded_contacts;
+  std::vector<double> recorded_object, recorded_qpos, recorded_contacts, recorded_actions, recorded_rewards;
   bool object_observed = false;  // observe_object(): the observation's object comes from outside
   double observed_pose[7] = {0, 0, 0, 1, 0, 0, 0}, observed_velocity[6] = {0, 0, 0, 0, 0, 0};
   std::chrono::steady_clock::duration physics_time{}, step_time{};
@@ -96,6 +96,8 @@ TrackingEnv::Timing TrackingEnv::timing() const {
 const std::vector<double>& TrackingEnv::recorded_object(std::size_t world) const { return slots_[world].recorded_object; }
 const std::vector<double>& TrackingEnv::recorded_qpos(std::size_t world) const { return slots_[world].recorded_qpos; }
 const std::vector<double>& TrackingEnv::recorded_contacts(std::size_t world) const { return slots_[world].recorded_contacts; }
+const std::vector<double>& TrackingEnv::recorded_actions(std::size_t world) const { return slots_[world].recorded_actions; }
+const std::vector<double>& TrackingEnv::recorded_rewards(std::size_t world) const { return slots_[world].recorded_rewards; }
 
 std::shared_ptr<PhysicsModel> TrackingEnv::model_for(const std::string& object_id) {
   auto it = models_.find(object_id);
@@ -145,10 +147,14 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   s.recorded_object.clear();
   s.recorded_qpos.clear();
   s.recorded_contacts.clear();
+  s.recorded_actions.clear();
+  s.recorded_rewards.clear();
   if (recording_) {
     s.recorded_object.reserve(7 * ref.frames());
     s.recorded_qpos.reserve(dofs_ * ref.frames());
     s.recorded_contacts.reserve(ref.frames());
+    s.recorded_actions.reserve(dofs_ * ref.frames());
+    s.recorded_rewards.reserve(ref.frames());
   }
   s.world->read(s.state, false);
   update_tips(s, true);
@@ -202,6 +208,8 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
     int touching = 0;
     for (std::size_t c = 0; c < held; ++c) touching += s.state.contacts[c].other_body == experiment_.scene.object_body;
     s.recorded_contacts.push_back(touching);
+    s.recorded_actions.insert(s.recorded_actions.end(), action, action + dofs_);
+    s.recorded_rewards.push_back(reward);
   }
   s.t = next;
   const std::size_t i = static_cast<std::size_t>(&s - slots_.data());

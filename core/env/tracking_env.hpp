@@ -77,6 +77,8 @@ class TrackingEnv {
   const std::vector<double>& recorded_object(std::size_t world) const;
   const std::vector<double>& recorded_qpos(std::size_t world) const;
   const std::vector<double>& recorded_contacts(std::size_t world) const;  // hand-object contacts per frame
+  const std::vector<double>& recorded_actions(std::size_t world) const;   // the actions stepped with, per frame
+  const std::vector<double>& recorded_rewards(std::size_t world) const;   // each step's reward
 
  private:
   struct Slot;

@@ -118,8 +118,14 @@ const std::vector<CapabilityFunction>& capability_functions(dt_plugin_kind kind)
       {DT_ROBOT_CAP_STAND_IN, "stand_in_goals", offsetof(dt_robot_vtable, stand_in_goals)},
       {DT_ROBOT_CAP_STAND_IN, "stand_in_inject", offsetof(dt_robot_vtable, stand_in_inject)},
       {DT_ROBOT_CAP_PROBE, "probe", offsetof(dt_robot_vtable, probe)}};
+  static const std::vector<CapabilityFunction> learner = {
+      {DT_LEARNER_CAP_EXPORT, "export_policy", offsetof(dt_learner_vtable, export_policy)}};
   static const std::vector<CapabilityFunction> none;
-  return kind == DT_KIND_PHYSICS ? physics : kind == DT_KIND_PERCEPTION ? perception : kind == DT_KIND_ROBOT ? robot : none;
+  return kind == DT_KIND_PHYSICS      ? physics
+         : kind == DT_KIND_PERCEPTION ? perception
+         : kind == DT_KIND_ROBOT      ? robot
+         : kind == DT_KIND_LEARNER    ? learner
+                                      : none;
 }
 
 // A function pointer inside a vtable whose struct_size says how much of it the plugin filled.
@@ -169,10 +175,12 @@ std::string capability_names(dt_plugin_kind kind, uint64_t caps) {
       {DT_PERCEPTION_CAP_NEEDS_TRUTH, "needs_truth"}};
   static const std::vector<std::pair<uint64_t, const char*>> robot = {{DT_ROBOT_CAP_STAND_IN, "stand_in"},
                                                                       {DT_ROBOT_CAP_PROBE, "probe"}};
+  static const std::vector<std::pair<uint64_t, const char*>> learner = {{DT_LEARNER_CAP_EXPORT, "export"}};
   static const std::vector<std::pair<uint64_t, const char*>> none;
   const auto& names = kind == DT_KIND_PHYSICS      ? physics
                       : kind == DT_KIND_PERCEPTION ? perception
                       : kind == DT_KIND_ROBOT      ? robot
+                      : kind == DT_KIND_LEARNER    ? learner
                                                    : none;
   {
     for (const auto& [bit, name] : names) {

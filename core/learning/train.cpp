@@ -11,10 +11,13 @@
 #include <sstream>
 
 #include "core/common/atomic_file.hpp"
+#include "core/common/build_info.hpp"
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
 #include "core/common/progress.hpp"
+#include "core/data/tensorboard.hpp"
 #include "core/env/tracking_env.hpp"
+#include "core/setup/provenance.hpp"
 
 namespace dt {
 namespace {
@@ -25,7 +28,53 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 const char* kCsvHeader =
     "iteration,transitions,wall_s,transitions_per_s,env_s,learner_s,mean_reward,episodes,episode_reward,"
-    "episode_success,policy_loss,value_loss,imitation_loss,kl,learning_rate,sigma,val_success,val_T_err_cm,val_reward";
+    "episode_success,policy_loss,value_loss,imitation_loss,kl,learning_rate,sigma,val_success,val_T_err_cm,val_reward,"
+    "unix_time,seed,dextrack,commit,plugins";
+
+// The curves TensorBoard shows, by train.csv column.
+const std::pair<const char*, const char*> kScalarTags[] = {
+    {"mean_reward", "rollout/reward_per_step"},   {"episode_reward", "rollout/episode_reward"},
+    {"episode_success", "rollout/success"},       {"episodes", "rollout/episodes"},
+    {"policy_loss", "loss/policy"},               {"value_loss", "loss/value"},
+    {"imitation_loss", "loss/imitation"},         {"kl", "train/kl"},
+    {"learning_rate", "train/learning_rate"},     {"sigma", "train/sigma"},
+    {"val_success", "validation/success"},        {"val_T_err_cm", "validation/T_err_cm"},
+    {"val_reward", "validation/reward_per_step"}, {"transitions_per_s", "throughput/transitions_per_s"},
+    {"env_s", "time/env_s"},                      {"learner_s", "time/learner_s"}};
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+// The event file of train.csv's rows: rebuilt whole from them, so a resumed run's curves are the
+// csv's (rows past the last checkpoint are dropped from both).
+std::string tensorboard_events(const std::vector<std::string>& rows) {
+  const std::vector<std::string> names = split_csv(kCsvHeader);
+  const auto column = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::size_t step_at = column("transitions"), time_at = column("unix_time"), wall_at = column("wall_s");
+  std::vector<std::vector<std::string>> cells;
+  for (const std::string& r : rows) cells.push_back(split_csv(r));
+  const double start = cells.empty() || cells[0].size() != names.size() ? unix_now() : std::stod(cells[0][time_at]) - std::stod(cells[0][wall_at]);
+  EventFile events(start);
+  for (const auto& row : cells) {
+    if (row.size() != names.size()) continue;  // a row of an older train.csv, resumed
+    for (const auto& [name, tag] : kScalarTags) {
+      const double v = std::stod(row[column(name)]);
+      if (std::isfinite(v))
+        events.scalar(std::stoll(row[step_at]), std::stod(row[time_at]), tag, static_cast<float>(v));
+    }
+  }
+  return events.bytes();
+}
 
 // A validation: the deterministic policy on each validation reference from its first frame.
 struct Validation {
@@ -75,6 +124,10 @@ std::string csv_text(const std::vector<std::string>& rows) {
 }
 
 }  // namespace
+
+bool train_csv_text_column(const std::string& name) {
+  return name == "dextrack" || name == "commit" || name == "plugins";
+}
 
 std::unique_ptr<Learner> make_learner(const Experiment& e, std::size_t observation_dim, std::size_t dofs) {
   require_learner(e);
@@ -268,7 +321,9 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   if (run.references.empty()) throw Error("train: no references to train on");
   std::filesystem::create_directories(run.run_dir);
   const std::string last_path = run.run_dir + "/last.ckpt", best_path = run.run_dir + "/best.ckpt",
-                    csv_path = run.run_dir + "/train.csv";
+                    csv_path = run.run_dir + "/train.csv", events_path = run.run_dir + "/events.out.tfevents.dextrack";
+  const std::string provenance_cells = std::to_string(e.config.learner.seed) + "," + build_version() + "," +
+                                       build_commit() + "," + plugin_versions(e);
   TrackingEnv env(e, refs);
   const std::size_t D = env.dofs(), O = env.observation_dim();
   const unsigned iterations = run.iterations ? run.iterations : c.iterations;
@@ -350,11 +405,13 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
         << (t.episodes ? t.episode_reward / t.episodes : std::nan("")) << ','
         << (t.episodes ? 100.0 * t.successes / t.episodes : std::nan("")) << ',' << s.policy_loss << ','
         << s.value_loss << ',' << s.imitation_loss << ',' << s.kl << ',' << s.learning_rate << ',' << s.sigma << ','
-        << val_success << ',' << 100.0 * val_t_err << ',' << val_reward;
+        << val_success << ',' << 100.0 * val_t_err << ',' << val_reward << ',' << std::setprecision(15)
+        << unix_now() << ',' << provenance_cells;
     csv_rows.push_back(row.str());
     if (done_iterations % c.checkpoint_every == 0 || final_iteration) {
       write_checkpoint(last_path, *learner, meta_now(done_iterations));
       write_file_atomic(csv_path, csv_text(csv_rows));
+      write_file_atomic(events_path, tensorboard_events(csv_rows));
     }
     if (run.show_progress) {
       std::ostringstream note;

@@ -5,7 +5,9 @@
 //
 // A run directory holds train.csv (one row per iteration, rewritten atomically), last.ckpt (every
 // train.checkpoint_every iterations: learner state + the loop's counters, so --resume continues)
-// and best.ckpt (the best validation so far: success rate, then median T_err).
+// and best.ckpt (the best validation so far: success rate, then median T_err). Beside train.csv,
+// events.out.tfevents.dextrack holds the same curves for TensorBoard (step = transitions), and
+// every row of train.csv ends with the run's provenance (seed, dextrack version, commit, plugins).
 #pragma once
 
 #include <limits>
@@ -49,6 +51,9 @@ struct TrainResult {
 };
 
 TrainResult train_policy(const Experiment& experiment, const ReferenceSet& references, const TrainRun& run);
+
+// train.csv's columns that hold text, not numbers (the provenance: version, commit, plugins).
+bool train_csv_text_column(const std::string& name);
 
 // train.split / train.sequences, resolved (throws ConfigError naming the key).
 std::vector<const Reference*> training_references(const Experiment& experiment, const ReferenceSet& references);

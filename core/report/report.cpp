@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "core/common/atomic_file.hpp"
 #include "core/common/error.hpp"
+#include "core/learning/train.hpp"
 #include "core/report/page.hpp"
 
 namespace dt {
@@ -60,6 +62,7 @@ nlohmann::json training_curves(const fs::path& path) {
     std::stringstream ls(line);
     std::size_t k = 0;
     for (std::string cell; std::getline(ls, cell, ',') && k < names.size(); ++k) {
+      if (train_csv_text_column(names[k])) continue;
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (end == cell.c_str()) throw InputError(path.string() + ":" + std::to_string(row) + ": '" + cell + "' in column " + names[k] + " is not a number");
@@ -78,10 +81,29 @@ std::string write_report(const std::string& run_dir) {
   nlohmann::json data;
   std::ostringstream body;
   body << "<h1>" << escape(dir.filename().string()) << "</h1>\n<p class=\"links\">";
-  for (const char* f : {"viewer.html", "metrics.json", "metrics.txt", "train.csv", "robustness.txt", "config.yaml"})
+  for (const char* f : {"viewer.html", "metrics.json", "metrics.txt", "train.csv", "robustness.txt", "config.yaml",
+                        "events.out.tfevents.dextrack", "rollouts.h5", "demonstrations.h5"})
     if (fs::exists(dir / f)) body << "<a href=\"" << f << "\">" << f << "</a> ";
   if (fs::exists(dir / "frames")) body << "<a href=\"frames/\">rendered frames</a> ";
   body << "</p>\n";
+  // The checkpoints (a training run's, or the one an eval ran), and the export of one.
+  std::vector<std::string> checkpoints;
+  for (const char* f : {"best.ckpt", "last.ckpt"})
+    if (fs::exists(dir / f)) checkpoints.push_back(f);
+  if (fs::exists(dir / "metrics.json")) {  // an eval of a policy names its checkpoint
+    const nlohmann::json m = read_json_file((dir / "metrics.json").string());
+    if (m.contains("checkpoint") && fs::exists(m["checkpoint"].get<std::string>())) {
+      const std::string link = fs::relative(fs::absolute(m["checkpoint"].get<std::string>()), fs::absolute(dir)).string();
+      if (std::find(checkpoints.begin(), checkpoints.end(), link) == checkpoints.end()) checkpoints.push_back(link);
+    }
+  }
+  if (!checkpoints.empty() || fs::exists(dir / "export")) {
+    body << "<p class=\"links\">checkpoints: ";
+    for (const std::string& c : checkpoints) body << "<a href=\"" << escape(c) << "\">" << escape(c) << "</a> ";
+    if (fs::exists(dir / "export/policy.pt"))
+      body << "exported: <a href=\"export/policy.pt\">policy.pt</a> <a href=\"export/policy.json\">policy.json</a>";
+    body << "</p>\n";
+  }
 
   if (fs::exists(dir / "metrics.json")) {
     const nlohmann::json m = read_json_file((dir / "metrics.json").string());
@@ -120,6 +142,31 @@ std::string write_report(const std::string& run_dir) {
                                                                   : nlohmann::json::array()}});
       }
     body << "</table>\n";
+    // Every sequence, sortable by any column (report.js), each linked to itself in the viewer.
+    const nlohmann::json sequences = m.value("sequences", nlohmann::json::array());
+    if (!sequences.empty()) {
+      const bool viewer = fs::exists(dir / "viewer.html");
+      body << "<h2>Sequences</h2>\n<p>" << sequences.size()
+           << " sequences; click a column to sort" << (viewer ? ", a name to watch it in the viewer" : "")
+           << "; success at the first threshold</p>\n<table class=\"sortable\" id=\"sequences\"><tr><th>sequence</th>"
+              "<th>split</th><th>object</th><th>motion</th><th>frames</th><th>tracked</th><th>outcome</th>"
+              "<th>T_err (cm)</th><th>R_err (rad)</th><th>E_wrist</th><th>E_finger</th><th>success</th></tr>\n";
+      for (const nlohmann::json& q : sequences) {
+        const std::string name = q.value("name", std::string("?"));
+        const nlohmann::json success = q.value("success", nlohmann::json::array());
+        body << "<tr><td style=\"text-align:left\">"
+             << (viewer ? "<a href=\"viewer.html#sequence=" + escape(name) + "\">" + escape(name) + "</a>" : escape(name))
+             << "</td><td>" << escape(q.value("split", std::string())) << "</td><td>" << escape(q.value("object", std::string()))
+             << "</td><td>" << escape(q.value("motion", std::string())) << "</td><td>"
+             << number(q.value("frames", nlohmann::json()), 0) << "</td><td>" << number(q.value("tracked_frames", nlohmann::json()), 0)
+             << "</td><td>" << escape(q.value("outcome", std::string())) << "</td><td>"
+             << number(q.value("T_err_cm", nlohmann::json()), 2) << "</td><td>" << number(q.value("R_err_rad", nlohmann::json()), 4)
+             << "</td><td>" << number(q.value("E_wrist", nlohmann::json()), 4) << "</td><td>"
+             << number(q.value("E_finger", nlohmann::json()), 4) << "</td><td>"
+             << (!success.empty() && success[0].get<bool>() ? "yes" : "no") << "</td></tr>\n";
+      }
+      body << "</table>\n";
+    }
   }
   if (fs::exists(dir / "robustness.txt"))
     body << "<h2>Robustness</h2>\n<pre>" << escape(read_text(dir / "robustness.txt")) << "</pre>\n";
@@ -143,7 +190,7 @@ std::string write_report(const std::string& run_dir) {
        << "</title><style>\nbody{font:14px system-ui,sans-serif;margin:20px;color:#222;max-width:1200px}\n"
           "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}\n"
           "pre{background:#f4f4f0;padding:8px;overflow:auto;max-height:400px}figure{display:inline-block;margin:6px}\n"
-          ".links a{margin-right:12px}\n</style></head><body>\n"
+          ".links a{margin-right:12px}table.sortable th{cursor:pointer}\n</style></head><body>\n"
        << body.str() << "<script type=\"application/json\" id=\"dextrack-report\">" << inline_json(data) << "</script>\n<script>\n"
        << script << "\n</script>\n</body></html>\n";
   const std::string out = (dir / "report.html").string();

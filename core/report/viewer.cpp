@@ -80,6 +80,12 @@ void write_run_recording(const std::string& run_dir, const EvalResult& result, c
     a.contacts.assign(1, 0.0);  // the reset frame, before any step
     a.contacts.insert(a.contacts.end(), tr.contacts.begin(), tr.contacts.end());
     if (a.contacts.size() != T) a.contacts.clear();  // not recorded
+    a.actions.assign(D, 0.0);
+    a.actions.insert(a.actions.end(), tr.actions.begin(), tr.actions.end());
+    if (a.actions.size() != T * D) a.actions.clear();
+    a.rewards.assign(1, 0.0);
+    a.rewards.insert(a.rewards.end(), tr.rewards.begin(), tr.rewards.end());
+    if (a.rewards.size() != T) a.rewards.clear();
     achieved.sequences.push_back(std::move(a));
   }
   achieved.objects = tracked.objects;
@@ -196,7 +202,7 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
   html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dextrack viewer</title><style>\n"
           "html,body{height:100%;overflow:hidden}body{margin:0;font:13px system-ui,sans-serif;background:#fafaf7;color:#222}\n"
           "#bar{display:flex;gap:10px;align-items:center;padding:6px 10px;flex-wrap:wrap}\n"
-          "#view{width:100%;height:calc(100% - 120px)}#view canvas{width:100%;height:100%;display:block}\n"
+          "#view{width:100%;height:calc(100% - 220px)}#plot{width:100%;height:100px;display:block;cursor:pointer}#view canvas{width:100%;height:100%;display:block}\n"
           "#timeline{flex:1;min-width:200px}#readout{padding:2px 10px;font-family:monospace}\n"
           ".error{color:#b00;font-weight:bold;padding:10px}\n"
           "</style></head><body>\n<div id=\"bar\"><b id=\"title\"></b> sequence <select id=\"sequence\"></select>"
@@ -204,7 +210,8 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
           " <button id=\"play\">pause</button> speed <select id=\"speed\"><option>0.25</option><option>0.5</option>"
           "<option selected>1</option><option>2</option><option>4</option></select>"
           "<input id=\"timeline\" type=\"range\" min=\"0\" max=\"0\" value=\"0\"></div>\n"
-          "<div id=\"readout\"></div><div id=\"status\"></div><div id=\"view\"></div>\n"
+          "<div id=\"readout\"></div><canvas id=\"plot\" height=\"100\"></canvas><div id=\"status\"></div>"
+          "<div id=\"view\"></div>\n"
           "<p style=\"padding:0 10px;color:#666\">blue: the hand as tracked, orange: the object; green and translucent: "
           "the reference. contacts: <span id=\"contacts-source\"></span>.</p>\n"
        << "<script type=\"application/json\" id=\"dextrack-data\">" << inline_json(j) << "</script>\n"

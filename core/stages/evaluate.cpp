@@ -1,6 +1,7 @@
 #include "core/stages/evaluate.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -9,6 +10,7 @@
 #include "core/common/error.hpp"
 #include "core/common/progress.hpp"
 #include "core/env/tracking_env.hpp"
+#include "core/setup/provenance.hpp"
 
 namespace dt {
 
@@ -41,8 +43,10 @@ EvalResult evaluate(const Experiment& e, const ReferenceSet& refs, const std::ve
     for (std::size_t w = 0; w < B; ++w) {
       if (!busy[w] || !env.done(w)) continue;
       result.sequences.push_back(env.metrics(w));
-      if (record) result.trajectories[env.reference(w)->name] = {env.recorded_object(w), env.recorded_qpos(w),
-                                                                    env.recorded_contacts(w)};
+      if (record)
+        result.trajectories[env.reference(w)->name] = {env.recorded_object(w), env.recorded_qpos(w),
+                                                       env.recorded_contacts(w), env.recorded_actions(w),
+                                                       env.recorded_rewards(w)};
       ++finished;
       report(static_cast<long>(finished));
       busy[w] = next < sequences.size();
@@ -112,7 +116,10 @@ void print_row(std::ostream& out, const std::string& split, const std::string& m
 
 std::string metrics_json(const EvalResult& r, const Experiment& e) {
   nlohmann::json j;
+  j["provenance"] = provenance(e);
   j["controller"] = r.controller;
+  if (e.config.eval.controller == "policy")
+    j["checkpoint"] = std::filesystem::absolute(policy_checkpoint(e.config)).string();
   j["physics"] = e.physics->name;
   j["hand"] = e.hand.plugin_name;
   j["references"] = e.config.references.path;

@@ -21,6 +21,8 @@ struct Trajectory {
   std::vector<double> object;  // frames x 7: position, quaternion w, x, y, z
   std::vector<double> qpos;    // frames x dofs
   std::vector<double> contacts;  // frames: hand-object contacts the engine reported
+  std::vector<double> actions;   // frames x dofs: the actions the controller stepped with (or empty)
+  std::vector<double> rewards;   // frames: the reward of each step (or empty)
 };
 
 struct EvalResult {

@@ -64,7 +64,7 @@ _Static_assert(sizeof(dt_option) == 16, "dt_option layout");
 _Static_assert(sizeof(dt_learner_spec) == 40, "dt_learner_spec layout");
 _Static_assert(sizeof(dt_learner_batch) == 88, "dt_learner_batch layout");
 _Static_assert(sizeof(dt_learner_stats) == 72, "dt_learner_stats layout");
-_Static_assert(sizeof(dt_learner_vtable) == 64, "dt_learner_vtable layout");
+_Static_assert(sizeof(dt_learner_vtable) == 72, "dt_learner_vtable layout");
 _Static_assert(sizeof(dt_encoder_spec) == 40, "dt_encoder_spec layout");
 _Static_assert(sizeof(dt_encoder_vtable) == 72, "dt_encoder_vtable layout");
 _Static_assert(sizeof(dt_perception_spec) == 32, "dt_perception_spec layout");

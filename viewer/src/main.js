@@ -1,10 +1,12 @@
 // The dextrack replay viewer: the hand and object of recorded rollouts, the reference as a
-// translucent ghost, a timeline, play/pause and speed, per-frame errors; a second sequence (of the
-// same run or of another run: another method) can be shown beside the first. Reads the JSON that
+// translucent ghost, a timeline, play/pause and speed, orbit controls (drag: rotate, wheel: zoom,
+// right drag: pan), per-frame errors as a plot under the timeline (click it to go to a frame); a
+// second sequence (of the same run or of another run: another method) can be shown beside the first. Reads the JSON that
 // `dextrack view` embeds (core/viewer.cpp documents it); bundled with three.js at build time, so
 // the page needs no network.
 import * as THREE from 'three';
 import { ConvexGeometry } from 'three/examples/jsm/geometries/ConvexGeometry.js';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
 const errors = [];
 window.addEventListener('error', (e) => errors.push(String(e.message || e)));
@@ -36,6 +38,8 @@ scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
 const sun = new THREE.DirectionalLight(0xffffff, 1.6);
 sun.position.set(0.6, -0.8, 1.5);
 scene.add(sun);
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.addEventListener('change', () => renderer.render(scene, camera));
 const table = new THREE.Mesh(new THREE.PlaneGeometry(2, 2), new THREE.MeshLambertMaterial({ color: 0xd9d2c5 }));
 table.position.z = data.table_height;
 scene.add(table);
@@ -114,10 +118,18 @@ data.sequences.forEach((s, i) => {
 });
 let shown = [];
 let frame = 0, playing = true, last = performance.now(), clock = 0;
+// viewer.html#sequence=NAME (the report's links) opens on that sequence.
+if (location.hash.startsWith('#sequence=')) {
+  const name = decodeURIComponent(location.hash.slice(10));
+  const i = data.sequences.findIndex((s) => s.name === name);
+  if (i < 0) fail(`sequence ${name} is not in this viewer (dextrack view RUN_DIR --sequences ${name})`);
+  first.value = i;
+}
 
 function select() {
   for (const s of shown) s.dispose();
   shown = [new Shown(data.sequences[+first.value], 0)];
+  document.title = `dextrack viewer: ${data.sequences[+first.value].name}`;
   if (second.value !== '') shown.push(new Shown(data.sequences[+second.value], 0.45));
   const T = Math.max(...shown.map((s) => s.frames()));
   $('timeline').max = T - 1;
@@ -125,8 +137,48 @@ function select() {
   const center = new THREE.Vector3(shown.length > 1 ? 0.22 : 0, 0, data.table_height + 0.08);
   camera.position.set(center.x + 0.55, center.y - 0.75, center.z + 0.45);
   camera.lookAt(center);
+  controls.target.copy(center);
+  controls.update();
   setFrame(frame);
 }
+
+// --- the per-frame error plot: object position error (cm, solid) and rotation error (deg / 10,
+// dashed) of each shown sequence, the current frame as a vertical line ---------------------------
+const plot = $('plot');
+const COLORS = ['#3b5b92', '#c0392b'];
+function drawPlot() {
+  const w = (plot.width = plot.clientWidth || 960), h = plot.height;
+  const g = plot.getContext('2d');
+  g.fillStyle = '#fafaf7';
+  g.fillRect(0, 0, w, h);
+  const T = +$('timeline').max + 1;
+  let top = 1;
+  for (const s of shown) for (let i = 0; i < s.s.frames; ++i) top = Math.max(top, s.s.errors.object_cm[i], s.s.errors.rotation_deg[i] / 10);
+  const x = (t) => 40 + (w - 50) * t / Math.max(1, T - 1), y = (v) => h - 14 - (h - 22) * v / top;
+  g.strokeStyle = '#bbb';
+  g.beginPath(); g.moveTo(40, y(0)); g.lineTo(w - 10, y(0)); g.stroke();
+  g.fillStyle = '#666';
+  g.font = '10px sans-serif';
+  g.fillText(`${top.toFixed(0)} cm`, 2, y(top) + 8);
+  g.fillText('0', 28, y(0));
+  g.fillText('object cm (solid), rotation deg/10 (dashed)', 48, 10);
+  shown.forEach((s, k) => {
+    for (const [series, scale, dash] of [[s.s.errors.object_cm, 1, []], [s.s.errors.rotation_deg, 0.1, [4, 3]]]) {
+      g.strokeStyle = COLORS[k % COLORS.length];
+      g.setLineDash(dash);
+      g.beginPath();
+      for (let i = 0; i < s.s.frames; ++i) (i ? g.lineTo : g.moveTo).call(g, x(i), y(series[i] * scale));
+      g.stroke();
+    }
+  });
+  g.setLineDash([]);
+  g.strokeStyle = '#222';
+  g.beginPath(); g.moveTo(x(frame), 12); g.lineTo(x(frame), h - 14); g.stroke();
+}
+plot.onclick = (e) => {
+  const w = plot.clientWidth || 960, T = +$('timeline').max + 1;
+  setFrame(Math.max(0, Math.min(T - 1, Math.round((e.offsetX - 40) / (w - 50) * (T - 1)))));
+};
 
 function setFrame(t) {
   frame = t;
@@ -139,6 +191,7 @@ function setFrame(t) {
     `${s.errors.rotation_deg[i].toFixed(1)} deg   fingertips ` +
     tips.map((v, k) => `${names[k]} ${v.toFixed(0)} mm`).join(', ') + `   contacts ${s.contacts[i]}`;
   $('contacts-source').textContent = s.contacts_source;
+  drawPlot();
   renderer.render(scene, camera);
 }
 
@@ -189,9 +242,20 @@ if (location.hash === '#selftest') {
   let changed = 0;
   for (let i = 0; i < before.length; ++i) if (before[i] !== after[i]) ++changed;
   const moved = palm0.distanceTo(palm1) * 1000;
-  const ok = errors.length === 0 && moved > 1 && changed > 0 && distinct > 0;
+  // Orbit: turning the camera about the target through the controls changes the picture.
+  const offset = camera.position.clone().sub(controls.target).applyAxisAngle(new THREE.Vector3(0, 0, 1), 1.0);
+  camera.position.copy(controls.target).add(offset);
+  controls.update();
+  const turned = pixels();
+  let orbited = 0;
+  for (let i = 0; i < after.length; ++i) if (after[i] !== turned[i]) ++orbited;
+  // The plot is drawn: pixels other than its background.
+  const p = plot.getContext('2d').getImageData(0, 0, plot.width, plot.height).data;
+  let plotted = 0;
+  for (let i = 0; i < p.length; i += 4) if (p[i] !== 0xfa || p[i + 1] !== 0xfa || p[i + 2] !== 0xf7) ++plotted;
+  const ok = errors.length === 0 && moved > 1 && changed > 0 && distinct > 0 && orbited > 0 && plotted > 100;
   document.title = `SELFTEST ${ok ? 'PASS' : 'FAIL'} moved=${moved.toFixed(1)}mm changed=${changed} ` +
-    `nonblank=${distinct} errors=${errors.length}${errors.length ? ': ' + errors.join(' | ') : ''}`;
+    `nonblank=${distinct} orbited=${orbited} plotted=${plotted} errors=${errors.length}${errors.length ? ': ' + errors.join(' | ') : ''}`;
 } else {
   requestAnimationFrame(tick);
 }

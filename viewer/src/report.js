@@ -1,5 +1,6 @@
 // The run report's plots: training curves (reward, success, losses against environment steps) and
-// per-split success bars, drawn with Chart.js from the JSON that core/report.cpp embeds.
+// per-split success bars, drawn with Chart.js from the JSON that core/report.cpp embeds; its
+// sortable tables (a click on a column sorts by it, again reverses).
 import {
   Chart, BarController, BarElement, LineController, LineElement, PointElement, CategoryScale, LinearScale,
   Legend, Tooltip, Title,
@@ -64,6 +65,24 @@ if (train && train.transitions && train.transitions.length) {
     line('imitation', xy(train.imitation_loss), 2)] }, options: { scales: { x } } });
 }
 
+// Sorting: numbers as numbers (an empty or non-numeric cell last), text as text.
+function sortBy(table, column) {
+  const rows = Array.from(table.rows).slice(1);
+  const key = (row) => row.cells[column].textContent.trim();
+  const ascending = table.dataset.sorted !== String(column);
+  const value = (text) => (text === '' || isNaN(+text) ? null : +text);
+  rows.sort((a, b) => {
+    const x = value(key(a)), y = value(key(b));
+    const order = x !== null && y !== null ? x - y : x !== null ? -1 : y !== null ? 1 : key(a).localeCompare(key(b));
+    return ascending ? order : -order;
+  });
+  for (const row of rows) row.parentNode.appendChild(row);
+  table.dataset.sorted = ascending ? String(column) : '';
+}
+for (const table of document.querySelectorAll('table.sortable')) {
+  Array.from(table.rows[0].cells).forEach((cell, column) => { cell.onclick = () => sortBy(table, column); });
+}
+
 if (location.hash === '#selftest') {
   const drawn = charts.filter((c) => {
     const ctx = c.canvas.getContext('2d');
@@ -71,7 +90,16 @@ if (location.hash === '#selftest') {
     for (let i = 3; i < px.length; i += 4) if (px[i] !== 0) return true;
     return false;
   }).length;
-  const ok = errors.length === 0 && charts.length > 0 && drawn === charts.length;
+  // The sequence table sorts by T_err when its header is clicked.
+  const table = document.getElementById('sequences');
+  let sorted = 'none';
+  if (table) {
+    const column = Array.from(table.rows[0].cells).findIndex((c) => c.textContent.startsWith('T_err'));
+    table.rows[0].cells[column].click();
+    const values = Array.from(table.rows).slice(1).map((r) => +r.cells[column].textContent);
+    sorted = values.every((v, i) => i === 0 || values[i - 1] <= v) ? 'yes' : 'no';
+  }
+  const ok = errors.length === 0 && charts.length > 0 && drawn === charts.length && sorted !== 'no';
   document.title = `REPORT ${ok ? 'PASS' : 'FAIL'} charts=${charts.length} drawn=${drawn} errors=${errors.length}` +
-    (errors.length ? ': ' + errors.join(' | ') : '');
+    (errors.length ? ': ' + errors.join(' | ') : '') + ` sequences_sorted=${sorted}`;
 }

@@ -1,6 +1,7 @@
 #include "ppo.hpp"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/script.h>
 #include <torch/torch.h>
 
 #include <cmath>
@@ -517,6 +518,41 @@ std::string Learner::save() const {
   archive.write("optimizer", optimizer);
   std::ostringstream out;
   archive.save_to(out);
+  return out.str();
+}
+
+std::string Learner::export_torchscript() const {
+  Impl& m = *impl_;
+  m.sync();
+  const Net& net = *m.net;
+  torch::NoGradGuard no_grad;
+  torch::jit::Module module("__torch__.dextrack.Policy");
+  module.register_attribute("observation_dim", c10::IntType::get(), m.obs_dim);
+  module.register_attribute("action_dim", c10::IntType::get(), m.act_dim);
+  std::ostringstream source;
+  source << "def forward(self, observation: Tensor) -> Tensor:\n"
+         << "    x = observation.float()\n";
+  if (m.o.normalize_observations) {
+    module.register_buffer("observation_mean", net.obs_mean.to(torch::kFloat32).clone());
+    module.register_buffer("observation_scale", torch::rsqrt(net.obs_var + 1e-8).to(torch::kFloat32).clone());
+    source << "    x = torch.clamp((x - self.observation_mean) * self.observation_scale, " << -kObsClip << ", " << kObsClip
+           << ")\n";
+  }
+  int layer = 0;
+  for (const auto& child : net.actor->children()) {
+    if (const auto* linear = child->as<torch::nn::Linear>()) {
+      module.register_buffer("weight_" + std::to_string(layer), linear->weight.detach().clone());
+      module.register_buffer("bias_" + std::to_string(layer), linear->bias.detach().clone());
+      source << "    x = torch.linear(x, self.weight_" << layer << ", self.bias_" << layer << ")\n";
+      ++layer;
+    } else {
+      source << "    x = torch.elu(x)\n";  // torch::nn::ELU, alpha 1
+    }
+  }
+  source << "    return torch.clamp(x, -1.0, 1.0)\n";
+  module.define(source.str());
+  std::ostringstream out;
+  module.save(out);
   return out.str();
 }
 

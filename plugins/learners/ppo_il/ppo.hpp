@@ -98,6 +98,10 @@ class Learner {
   Stats update(const Batch& batch);
   std::string save() const;
   void load(const std::string& bytes);  // throws std::invalid_argument saying why
+  // The deterministic policy as a TorchScript module (torch.jit.load opens it): forward(raw
+  // observations, float64 or float32) = clamp(actor(normalised observations), -1, 1) in float32,
+  // the same operations as act(deterministic) and the host's clamp.
+  std::string export_torchscript() const;
 
  private:
   struct Impl;

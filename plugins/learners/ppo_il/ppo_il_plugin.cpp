@@ -114,6 +114,16 @@ dt_status load(dt_learner* l, const void* data, uint64_t size) {
   });
 }
 
+dt_status export_policy(dt_learner* l, const char* format, dt_write_fn write, void* context) {
+  return guard([&] {
+    Handle& h = handle(l);
+    if (write == nullptr) throw Error(DT_ERROR_INVALID_ARGUMENT, "write is null");
+    const std::string f = require_ptr(format, "format");
+    if (f != "torchscript") throw Error(DT_ERROR_UNSUPPORTED, "format '" + f + "': ppo_il exports torchscript");
+    dt::sdk::write_state(write, context, h.learner.export_torchscript());
+  });
+}
+
 const dt_learner_vtable vtable = [] {
   dt_learner_vtable v{};
   v.struct_size = sizeof(v);
@@ -125,12 +135,13 @@ const dt_learner_vtable vtable = [] {
   v.update = update;
   v.save = save;
   v.load = load;
+  v.export_policy = export_policy;
   return v;
 }();
 
 const dt_plugin_descriptor descriptor = dt::sdk::descriptor(
-    DT_KIND_LEARNER, "dextrack.learner.ppo_il", "1.0.0",
-    "PPO + action supervision (DexTrack eq. 4), Gaussian MLP policy, libtorch CPU", 0, &vtable);
+    DT_KIND_LEARNER, "dextrack.learner.ppo_il", "1.1.0",
+    "PPO + action supervision (DexTrack eq. 4), Gaussian MLP policy, libtorch CPU", DT_LEARNER_CAP_EXPORT, &vtable);
 
 }  // namespace
 

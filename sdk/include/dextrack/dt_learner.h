@@ -64,7 +64,10 @@ typedef struct dt_learner_stats {
   double sigma; /* mean action standard deviation */
 } dt_learner_stats;
 
-#define DT_LEARNER_VTABLE_VERSION 1u
+/* Capability (ABI 1.5): the deterministic policy leaves dextrack as a standard file. */
+#define DT_LEARNER_CAP_EXPORT (1ull << 0)
+
+#define DT_LEARNER_VTABLE_VERSION 2u /* 2: export_policy (ABI 1.5) */
 typedef struct dt_learner_vtable {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -86,6 +89,12 @@ typedef struct dt_learner_vtable {
   /* REQUIRED. Replaces the state with a saved one of a learner made with the same spec; refuses
    * (DT_ERROR_INVALID_ARGUMENT, saying why) bytes that are not such a state. */
   dt_status (*load)(dt_learner* learner, const void* data, uint64_t size);
+  /* OPTIONAL (DT_LEARNER_CAP_EXPORT), vtable version 2. The deterministic policy as a file of
+   * `format` ("torchscript": a TorchScript module whose forward takes a (count, observation_dim)
+   * tensor of raw observations and returns the (count, action_dim) actions the host acts with,
+   * clamped to [-1, 1], the observation normalisation included). DT_ERROR_UNSUPPORTED, naming
+   * the formats it has, for another format. */
+  dt_status (*export_policy)(dt_learner* learner, const char* format, dt_write_fn write, void* context);
 } dt_learner_vtable;
 
 #ifdef __cplusplus
