@@ -39,7 +39,10 @@
 #include "core/mining/mining.hpp"
 #include "render.hpp"
 #include "core/env/tracking_env.hpp"
+#include "core/learning/policy_controller.hpp"
 #include "core/learning/train.hpp"
+#include "core/data/object_features.hpp"
+#include "core/setup/experiment_references.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "core/stages/sim2sim.hpp"
 #include "core/stages/simulate.hpp"
@@ -381,8 +384,41 @@ int run_validate(const Args& a, const Overrides& overrides, dt::PluginHost& host
   const auto& plugin_paths = a.plugin_paths;
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
+  const dt::ExperimentConfig& c = e.config;
+  // Every check that needs no simulation, so a config that passes does not fail at the first real
+  // command: the run directory, the learner's options, the references and their splits (those the
+  // file names), the checkpoint eval would load. Files a stage writes first are noted, not refused.
+  if (fs::exists(c.run_dir) && !fs::is_directory(c.run_dir))
+    throw dt::ConfigError(c.where("run_dir") + ": " + c.run_dir + " is a file, not a run directory");
+  std::vector<std::string> notes;
+  if (e.learner) (void)dt::make_learner(e, dt::observation_size(e.scene.dof_count(), e.hand.fingertips.size()), e.scene.dof_count());
+  const bool features_ready = !c.env.object_features || fs::exists(dt::features_path(c));
+  if (!features_ready) notes.push_back("object features " + dt::features_path(c) + ": not there yet (`dextrack features CONFIG`)");
+  if (fs::exists(c.references.path)) {
+    const dt::ReferenceSet refs = dt::load_experiment_references(e);  // hand, joint order, checksums, values
+    const std::size_t evaluated = dt::select_splits(refs, c).size();
+    const auto named = [&](const char* key) { return c.locations.count(key) > 0; };
+    if (named("train.split") || named("train.sequences")) (void)dt::training_references(e, refs);
+    if (named("train.validation_split")) (void)dt::validation_references(e, refs);
+    notes.push_back("references " + c.references.path + ": " + std::to_string(refs.sequences.size()) + " sequences; eval takes " +
+                    std::to_string(evaluated));
+  } else {
+    notes.push_back("references " + c.references.path + ": not there yet (`dextrack generate CONFIG` or an importer writes them)");
+  }
+  if (c.eval.controller == "policy") {
+    const std::string checkpoint = dt::policy_checkpoint(c);
+    if (fs::exists(checkpoint) && features_ready) {
+      (void)dt::LoadedPolicy(e, checkpoint, "policy");  // the envelope, the learner, the dimensions
+      notes.push_back("checkpoint " + checkpoint + ": loads");
+    } else if (!c.eval.checkpoint.empty() && !fs::exists(checkpoint)) {
+      throw dt::ConfigError(c.where("eval.checkpoint") + ": " + checkpoint + ": no such checkpoint");
+    } else if (!fs::exists(checkpoint)) {
+      notes.push_back("checkpoint " + checkpoint + ": not there yet (`dextrack train CONFIG`)");
+    }
+  }
   std::cout << config_path << ": OK (" << e.physics->name << ", " << e.hand_plugin->name << ", "
             << e.scene.bodies.size() << " bodies, " << e.scene.dof_count() << " hand DoF)\n";
+  for (const std::string& n : notes) std::cout << "  " << n << "\n";
   return 0;
 }
 

@@ -50,5 +50,7 @@ deploy:
     options: {port: '5005'}
   target: sim_state
   rate_hz: 60
-  # The four test sequences this controller tracks in `dextrack eval` (success at 10cm-40deg-1.2).
-  sequences: [S2_0000_cylinder_stir, S2_0003_cylinder_stir, S2_0004_rod_pour, S3_0000_shovel_stir]
+  # One test sequence of each split. The controller this config trains tracks none of them to
+  # success (nor any test sequence: README); the dry run checks the loop, its timing and that it
+  # scores what eval scores.
+  sequences: [S0_0000_sphere_lift, S1_0000_hammer_place, S2_0000_hammer_pour, S3_0000_shovel_pour]

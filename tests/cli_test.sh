@@ -110,6 +110,65 @@ set +e
 msg=$("$dextrack" eval badsplit.yaml 2>&1); status=$?
 set -e
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "no split 'S9'" || fail "unknown split: $msg"
+# validate runs every check that needs no simulation: each of these passed it before and failed later.
+set +e
+msg=$("$dextrack" validate badsplit.yaml 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "no split 'S9'" || fail "validate: unknown split: $msg"
+msg=$("$dextrack" validate tiny.yaml 'learner.options={gama: 0.9}' 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "unknown option 'gama'" || fail "validate: learner option: $msg"
+touch afile
+msg=$("$dextrack" validate tiny.yaml run_dir=afile 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "afile is a file, not a run directory" || fail "validate: run_dir: $msg"
+msg=$("$dextrack" validate tiny.yaml eval.controller=policy eval.checkpoint=nope.ckpt 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "nope.ckpt: no such checkpoint" || fail "validate: checkpoint: $msg"
+msg=$("$dextrack" validate tiny.yaml 2>&1); status=$?
+[ "$status" -eq 0 ] && echo "$msg" | grep -q "references runs/tiny/refs.h5: 5 sequences; eval takes 5" || fail "validate: $msg"
+printf 'experiment: a\n---\nexperiment: b\n' > two.yaml
+msg=$("$dextrack" validate two.yaml 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "two.yaml: holds 2 YAML documents" || fail "validate: two documents: $msg"
+msg=$("$dextrack" validate . 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "is a directory, not a config file" || fail "validate: a directory: $msg"
+set -e
+# Damaged references are refused by dataset: a flipped bit (Fletcher32 checksums), a header that
+# claims 2x10^9 frames in a small file (refused before allocating), another joint order.
+damage() {  # damage KIND OUT: a copy of the tiny benchmark, damaged
+  /usr/bin/python3 - runs/tiny/refs.h5 "$2" "$1" <<'PY'
+import shutil, sys, h5py, numpy as np
+src, out, kind = sys.argv[1:4]
+shutil.copy(src, out)
+if kind == "flip":
+    with h5py.File(out, "r") as f:
+        name = next(iter(f["sequences"]))
+        d = f["sequences"][name]["object_pos"]
+        offset, value = d.id.get_offset() if d.chunks is None else d.id.get_chunk_info(0).byte_offset, d[()]
+    data = bytearray(open(out, "rb").read())
+    data[offset + 8 * 5] ^= 0x01  # the low mantissa bit of one coordinate: a silent change without a checksum
+    open(out, "wb").write(bytes(data))
+elif kind == "huge":
+    with h5py.File(out, "r+") as f:
+        g = f["sequences"][next(iter(f["sequences"]))]
+        del g["hand_qpos"]
+        g.create_dataset("hand_qpos", shape=(2_000_000_000, 22), chunks=(1000, 22), dtype="f8")
+elif kind == "order":
+    with h5py.File(out, "r+") as f:
+        names = list(f.attrs["dof_names"])
+        names[6], names[7] = names[7], names[6]
+        f.attrs["dof_names"] = np.array(names, dtype=f.attrs["dof_names"].dtype)
+PY
+}
+set +e
+for kind in flip huge order; do
+  damage "$kind" "runs/tiny/$kind.h5" || fail "damage $kind"
+  msg=$("$dextrack" eval tiny.yaml references.path="runs/tiny/$kind.h5" run_dir=runs/damaged 2>&1); status=$?
+  case "$kind" in
+    flip) want="object_pos: its checksum (Fletcher32) does not match" ;;
+    huge) want="hand_qpos: claims 44000000000 values but the file stores 0 bytes" ;;
+    order) want="dof_names\[6\] is " ;;
+  esac
+  [ "$status" -ne 0 ] && echo "$msg" | grep -q "$want" || fail "damaged references ($kind): $status $msg"
+  [ ! -e runs/damaged ] || fail "a refused eval ($kind) wrote runs/damaged"
+done
+set -e
 # sim2sim over the tiny benchmark in two engines.
 printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\nenv: {worlds: 4, threads: 2}\nsim2sim: {engines: [dextrack.physics.mujoco, dextrack.physics.ode]}\n' > s2s.yaml
 "$dextrack" sim2sim s2s.yaml > s2s.log 2>&1 || fail "sim2sim: $(cat s2s.log)"

@@ -33,6 +33,9 @@ TEST_CASE("the quickstart config is valid against the plugins", "[config]") {
 
 TEST_CASE("malformed YAML names the file, line and column", "[config]") {
   CHECK_THROWS_WITH(parse("experiment: a\nscene: [1, 2\n"), Contains("test.yaml:") && Contains("malformed YAML"));
+  CHECK_THROWS_WITH(parse("experiment: a\n---\nexperiment: b\n"),
+                    Contains("test.yaml: holds 2 YAML documents") && Contains("an experiment is one document"));
+  CHECK_THROWS_WITH(dt::load_config(std::filesystem::temp_directory_path().string()), Contains("is a directory, not a config file"));
 }
 
 TEST_CASE("an unknown key is an error that lists the known ones", "[config]") {

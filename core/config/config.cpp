@@ -725,7 +725,12 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
   c.overrides = overrides;
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // One document: a second one (after `---`) would otherwise be dropped without a word.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1)
+      throw ConfigError(source_name + ": holds " + std::to_string(documents.size()) +
+                        " YAML documents (separated by ---); an experiment is one document");
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::ParserException& e) {
     throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                       ": malformed YAML: " + e.msg);
@@ -746,6 +751,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
 }
 
 ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  if (std::filesystem::is_directory(path)) throw ConfigError(path + ": is a directory, not a config file (an experiment YAML)");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the config file");
   std::stringstream s;

@@ -101,9 +101,23 @@ class Reader {
     rows = dims[0];
     std::size_t n = 1;
     for (hsize_t d : dims) n *= d;
+    // Allocation is bounded by what the file stores: a header claiming 10^9 frames is refused
+    // before anything is allocated.
+    Handle type(H5Dget_type(set.get()), H5Tclose);
+    const hsize_t stored = H5Dget_storage_size(set.get());
+    if (n > 0 && stored / std::max<std::size_t>(1, H5Tget_size(type.get())) < n)
+      fail(where, std::string(name) + ": claims " + std::to_string(n) + " values but the file stores " +
+                      std::to_string(stored) + " bytes for it (truncated or damaged)");
     std::vector<double> out(n);
-    if (n > 0 && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-      fail(where, std::string(name) + ": not numeric");
+    if (n > 0 && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
+      Handle dcpl(H5Dget_create_plist(set.get()), H5Pclose);
+      unsigned flags = 0;
+      std::size_t count = 0;
+      const bool checksummed = H5Pget_filter_by_id2(dcpl.get(), H5Z_FILTER_FLETCHER32, &flags, &count, nullptr, 0,
+                                                    nullptr, nullptr) >= 0;
+      fail(where, std::string(name) + (checksummed ? ": its checksum (Fletcher32) does not match: the file is damaged"
+                                                   : ": not numeric"));
+    }
     for (std::size_t i = 0; i < n; ++i)
       if (!std::isfinite(out[i]))
         fail(where, std::string(name) + ": value " + std::to_string(out[i]) + " at row " +

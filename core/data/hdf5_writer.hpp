@@ -4,6 +4,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <functional>
 #include <string>
 #include <type_traits>
@@ -94,6 +95,11 @@ inline void write_dataset(hid_t loc, const char* name, const std::vector<T>& dat
   const hid_t mem_type = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   Handle dcpl = untimed(H5P_DATASET_CREATE);
+  // Fletcher32 on every non-empty dataset (a filter needs a chunked layout: one chunk, the whole
+  // dataset): the reader refuses a damaged dataset instead of returning altered values.
+  if (!dims.empty() && std::all_of(dims.begin(), dims.end(), [](hsize_t d) { return d > 0; }) &&
+      (H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()) < 0 || H5Pset_fletcher32(dcpl.get()) < 0))
+    throw Error(std::string("HDF5: cannot set the checksum of dataset ") + name);
   Handle set(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
   if (!set.ok() || H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     throw Error(std::string("HDF5: cannot write dataset ") + name);

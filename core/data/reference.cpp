@@ -152,6 +152,16 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
   const bool human = set.hand == kHumanHand;  // human references: keypoints instead of joints
   if (!human || rd.has_attr(file.get(), "dof_names")) set.dof_names = rd.attr_strings(file.get(), "dof_names", "/");
   const std::size_t dofs = set.dof_names.size();
+  if (!human && !options.expected_dof_names.empty()) {
+    if (set.dof_names.size() != options.expected_dof_names.size())
+      rd.fail("/", "dof_names has " + std::to_string(dofs) + " entries, the hand has " +
+                       std::to_string(options.expected_dof_names.size()) + " DoF");
+    for (std::size_t d = 0; d < dofs; ++d)
+      if (set.dof_names[d] != options.expected_dof_names[d])
+        rd.fail("/", "dof_names[" + std::to_string(d) + "] is '" + set.dof_names[d] + "', the hand's DoF " +
+                         std::to_string(d) + " is '" + options.expected_dof_names[d] +
+                         "' (a file in another joint order; retarget or re-import it)");
+  }
   if (options.limits && options.limits->lower.size() != dofs)
     rd.fail("/", "dof_names has " + std::to_string(dofs) + " entries, the hand has " +
                      std::to_string(options.limits->lower.size()) + " DoF");

@@ -56,6 +56,7 @@ struct ReadOptions {
   double fps = 60.0;           // sequences at another rate are refused
   const JointLimits* limits = nullptr;  // values outside are clamped, with a warning
   std::string expected_hand;   // refuse a file made for another hand ("" = any)
+  std::vector<std::string> expected_dof_names;  // refuse another joint order (empty = any)
 };
 
 // Atomic: writes path.tmp.<pid>, then renames.

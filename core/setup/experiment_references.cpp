@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/common/error.hpp"
+#include "core/scene/scene_builder.hpp"
 
 namespace dt {
 
@@ -12,6 +13,7 @@ ReferenceSet load_experiment_references(const Experiment& e) {
   options.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);
   options.limits = &limits;
   options.expected_hand = e.hand.plugin_name;
+  options.expected_dof_names = dof_names(e.hand);
   return read_references(e.config.references.path, options);
 }
 
