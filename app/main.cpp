@@ -560,6 +560,12 @@ int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
     demos = dt::read_demonstrations(e.config.train.demonstrations);
     run.demonstrations = &demos;
   }
+  // Everything that can refuse does so before the run directory is touched: its config.yaml must
+  // keep describing the checkpoints beside it.
+  const std::size_t O = dt::observation_dim(e), D = e.scene.dof_count();
+  const fs::path last = fs::path(run.run_dir) / "last.ckpt";
+  if (resume && fs::exists(last)) (void)dt::load_policy(e, last.string(), O, D);
+  else (void)dt::make_learner(e, O, D);
   dt::write_run_config(run.run_dir, e.config);
   const dt::TrainResult r = dt::train_policy(e, refs, run);
   print_training(r, std::cout);

@@ -24,6 +24,7 @@ PACKAGES=(
   chromium                                # the viewer's browser test (headless)
   libosmesa6-dev libpng-dev ffmpeg        # dextrack render: MuJoCo offscreen on OSMesa, PNG, MP4
   python3-matplotlib                      # tools/plot_run.py: plots as SVG/PNG files
+  clang libclang-rt-14-dev                # fuzz/: libFuzzer harnesses with ASan/UBSan (CTest fuzz/smoke)
 )
 # The viewer is bundled with npm at build time. A machine may have Node.js and npm from elsewhere
 # (NodeSource); take Debian's only when there is no npm at all.

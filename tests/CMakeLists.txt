@@ -47,7 +47,13 @@ endforeach()
 # --- the command line and the installed SDK, end to end -----------------------------------------
 add_test(NAME cli/commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:dextrack>
   ${PROJECT_SOURCE_DIR})
+# The end-to-end scripts run many commands: ~3.5 min for cli/commands alone on two cores, more
+# beside other tests, so they get longer than the preset's 300 s.
+set_tests_properties(cli/commands PROPERTIES TIMEOUT 900)
 add_test(NAME cli/interop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh $<TARGET_FILE:dextrack>)
+# The fuzz harnesses (fuzz/, clang + libFuzzer), a few seconds each; skipped without clang.
+add_test(NAME fuzz/smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_smoke.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(fuzz/smoke PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 add_test(NAME sdk/out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.sh
   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 

@@ -218,8 +218,15 @@ set +e
 msg=$("$dextrack" eval cut.yaml 2>&1); status=$?
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "checkpoint runs/learn/cut.ckpt: truncated" || fail "cut checkpoint: $msg"
 printf 'experiment: learn\nreferences: {path: runs/tiny/refs.h5}\nlearner: {options: {gama: 0.9}}\ntrain: {split: S0, validation_split: S1}\n' > opt.yaml
+config_before=$(md5sum runs/learn/config.yaml)
 msg=$("$dextrack" train opt.yaml 2>&1); status=$?
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "learner.options: .*unknown option 'gama'" || fail "bad option: $msg"
+[ "$(md5sum runs/learn/config.yaml)" = "$config_before" ] || fail "a refused train rewrote runs/learn/config.yaml"
+cp runs/learn/last.ckpt last.bak && cp runs/learn/cut.ckpt runs/learn/last.ckpt
+msg=$("$dextrack" train learn.yaml --resume train.iterations=9 2>&1); status=$?
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "last.ckpt: truncated" || fail "resume from a cut checkpoint: $msg"
+[ "$(md5sum runs/learn/config.yaml)" = "$config_before" ] || fail "a refused resume rewrote runs/learn/config.yaml"
+cp last.bak runs/learn/last.ckpt
 set -e
 # Human keypoints -> import -> retarget -> robot references -> eval (Debian's python3: numpy, h5py).
 py=/usr/bin/python3

@@ -243,6 +243,17 @@ TEST_CASE("references round-trip through HDF5, atomically", "[references]") {
   CHECK(dt::read_references(path, options()).sequences.size() == 1);
 }
 
+TEST_CASE("an atomic write removes the temporaries killed writers of that file left, and only those", "[references]") {
+  const std::string path = temp("dextrack_litter.h5");
+  const std::string dead = path + ".tmp.999999999", alive = path + ".tmp.1", other = temp("dextrack_other.h5.tmp.999999999");
+  for (const std::string& f : {dead, alive, other}) std::ofstream(f) << "half written";
+  dt::write_references(path, tiny_set());
+  CHECK_FALSE(std::filesystem::exists(dead));  // no process 999999999: its writer is gone
+  CHECK(std::filesystem::exists(alive));       // process 1 lives: it may still be writing
+  CHECK(std::filesystem::exists(other));       // another file's
+  for (const std::string& f : {alive, other}) std::filesystem::remove(f);
+}
+
 TEST_CASE("the reference reader refuses bad data, naming file, sequence and field", "[references]") {
   const std::string path = temp("dextrack_refs_bad.h5");
   auto refused = [&](dt::ReferenceSet set, const dt::ReadOptions& o = options()) {

@@ -7,4 +7,9 @@ namespace dt {
 
 void write_file_atomic(const std::string& path, const std::string& content);
 
+// The temporary an atomic write of `path` goes through, <path>.tmp.<pid>. Removes the ones of the
+// same target that a killed writer left behind (their process is gone), so a kill -9 leaves no
+// litter past the next write of that file.
+std::string atomic_temporary(const std::string& path);
+
 }  // namespace dt

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/common/atomic_file.hpp"
 #include "core/common/error.hpp"
 
 namespace dt::hdf5 {
@@ -13,7 +14,7 @@ void write_atomically(const std::string& path, const std::function<void(hid_t fi
   quiet();
   const std::filesystem::path target(path);
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  const std::string temp = atomic_temporary(path);
   try {
     Handle file(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!file.ok()) throw Error(path + ": cannot create the file");
