@@ -62,11 +62,20 @@ inline void write_attr(hid_t loc, const char* name, double value) {
     throw Error(std::string("HDF5: cannot write attribute ") + name);
 }
 
-inline void write_attr(hid_t loc, const char* name, const std::vector<std::string>& values) {
-  std::size_t width = 1;
+// Strings as one buffer of fixed-width, NUL-padded cells (HDF5's fixed-length string arrays);
+// `width` gets the cell size.
+inline std::vector<char> fixed_width(const std::vector<std::string>& values, std::size_t& width) {
+  width = 1;
   for (const auto& v : values) width = std::max(width, v.size() + 1);
   std::vector<char> buffer(width * values.size(), '\0');
-  for (std::size_t i = 0; i < values.size(); ++i) std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<long>(i * width));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<long>(i * width));
+  return buffer;
+}
+
+inline void write_attr(hid_t loc, const char* name, const std::vector<std::string>& values) {
+  std::size_t width = 1;
+  const std::vector<char> buffer = fixed_width(values, width);
   Handle type = string_type(width);
   const hsize_t n = values.size();
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
@@ -110,10 +119,7 @@ inline void write_dataset(hid_t loc, const char* name, const std::vector<T>& dat
 // A 1-d dataset of fixed-length strings (h5py reads bytes, as robomimic's masks are).
 inline void write_strings(hid_t loc, const char* name, const std::vector<std::string>& values, const Meaning& meaning) {
   std::size_t width = 1;
-  for (const auto& v : values) width = std::max(width, v.size() + 1);
-  std::vector<char> buffer(width * values.size(), '\0');
-  for (std::size_t i = 0; i < values.size(); ++i)
-    std::copy(values[i].begin(), values[i].end(), buffer.begin() + static_cast<long>(i * width));
+  const std::vector<char> buffer = fixed_width(values, width);
   Handle type = string_type(width);
   const hsize_t n = values.size();
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);

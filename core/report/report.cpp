@@ -90,8 +90,10 @@ std::string write_report(const std::string& run_dir) {
   std::vector<std::string> checkpoints;
   for (const char* f : {"best.ckpt", "last.ckpt"})
     if (fs::exists(dir / f)) checkpoints.push_back(f);
-  if (fs::exists(dir / "metrics.json")) {  // an eval of a policy names its checkpoint
-    const nlohmann::json m = read_json_file((dir / "metrics.json").string());
+  const nlohmann::json metrics =
+      fs::exists(dir / "metrics.json") ? read_json_file((dir / "metrics.json").string()) : nlohmann::json();
+  if (!metrics.is_null()) {  // an eval of a policy names its checkpoint
+    const nlohmann::json& m = metrics;
     if (m.contains("checkpoint") && fs::exists(m["checkpoint"].get<std::string>())) {
       const std::string link = fs::relative(fs::absolute(m["checkpoint"].get<std::string>()), fs::absolute(dir)).string();
       if (std::find(checkpoints.begin(), checkpoints.end(), link) == checkpoints.end()) checkpoints.push_back(link);
@@ -105,8 +107,8 @@ std::string write_report(const std::string& run_dir) {
     body << "</p>\n";
   }
 
-  if (fs::exists(dir / "metrics.json")) {
-    const nlohmann::json m = read_json_file((dir / "metrics.json").string());
+  if (!metrics.is_null()) {
+    const nlohmann::json& m = metrics;
     body << "<h2>Metrics: " << escape(m.value("controller", std::string("?"))) << " on " << escape(m.value("physics", std::string("?")))
          << ", " << escape(m.value("hand", std::string("?"))) << "</h2>\n<p>medians per split; success in %; references "
          << escape(m.value("references", std::string("?")))
