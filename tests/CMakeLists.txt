@@ -21,7 +21,7 @@ file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not
 
 add_executable(unit_tests
   test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
-  test_sdk_helper.cpp test_tracking.cpp test_deploy.cpp test_mining.cpp)
+  test_sdk_helper.cpp test_tracking.cpp test_retarget.cpp test_deploy.cpp test_mining.cpp)
 target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
@@ -91,6 +91,9 @@ catch_discover_tests(ppo_il_tests)
 add_test(NAME viewer/render_view_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:dextrack>)
 
 # --- the walls between the layers, from the includes and the link lines -------------------------
+# --- the human-capture importers (Debian's python3: numpy, h5py) on files the test writes ----------
+add_test(NAME importers/python COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/importers_test.py ${PROJECT_SOURCE_DIR})
+
 add_test(NAME layering/walls COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layering/self_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py --self-test)
 

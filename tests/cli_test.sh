@@ -234,7 +234,7 @@ $py "$src/tests/make_hand_keypoints.py" hand.npy
 $py "$src/tools/import_keypoints.py" hand.npy human.h5 --object box:0.03,0.03,0.03 --split S0 > imp.log 2>&1 || fail "import: $(cat imp.log)"
 set +e
 msg=$($py "$src/tools/import_keypoints.py" hand.npy bad.h5 --object cone:1 2>&1); status=$?
-[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected one of sphere, box, capsule, cylinder, got 'cone'" || fail "bad object: $msg"
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected one of sphere, box, capsule, cylinder or mesh:PATH.obj, got 'cone'" || fail "bad object: $msg"
 $py -c "import numpy as np; np.savez('k.npz', other=np.zeros((4, 21, 3)))"
 msg=$($py "$src/tools/import_keypoints.py" k.npz bad.h5 --object box:0.03,0.03,0.03 2>&1); status=$?
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "no array 'keypoints' (it has: other)" || fail "missing key: $msg"

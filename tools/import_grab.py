@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """Imports a GRAB sequence (grab/sN/<object>_<intent>_<n>.npz) as dextrack human references: the
 right hand's MANO parameters become the 21 keypoints (MANO_RIGHT.pkl is the user's own), the
-object's pose its trajectory, resampled from GRAB's 120 fps to --fps.
+object's pose its trajectory, resampled from GRAB's 120 fps to --fps, lowered onto our table (the
+object's lowest point) and centred on the object's start.
 
   /usr/bin/python3 tools/import_grab.py SEQ.npz OUT.h5 --mano MANO_RIGHT.pkl --object box:0.03,0.03,0.03 \
-      [--hand-template rhand.npy] [--fps 60] [--name NAME] [--split S0] [--append]
+      [--hand-template rhand.npy] [--fps 60] [--table-height auto] [--name NAME] [--split S0] [--append]
 
 GRAB conventions (shared/reference/datasets.md): every key is a 0-d object array (.item());
 rhand.params holds global_orient (T, 3), hand_pose (T, n_comps, PCA) and transl (T, 3), evaluated
@@ -52,10 +53,7 @@ def main():
     ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
     ap.add_argument("--object", required=True, help="a primitive approximation of the object, e.g. box:0.03,0.03,0.03")
     ap.add_argument("--hand-template", help="the subject's 778 x 3 right-hand template (.npy)")
-    ap.add_argument("--fps", type=float, default=60.0)
-    ap.add_argument("--name")
-    ap.add_argument("--split", default="all")
-    ap.add_argument("--append", action="store_true")
+    human_refs.add_arguments(ap, input_fps="the file's framerate")
     args = ap.parse_args()
 
     if not os.path.exists(args.sequence):
@@ -71,11 +69,8 @@ def main():
     transl = array(rhand, ["params", "transl"], args.sequence, (3,), T)
     obj_orient = array(obj, ["params", "global_orient"], args.sequence, (3,), T)
     obj_transl = array(obj, ["params", "transl"], args.sequence, (3,), T)
-    step = framerate / args.fps
-    if abs(step - round(step)) > 1e-9 or step < 1:
-        fail(f"{args.sequence}: framerate {framerate} is not a multiple of --fps {args.fps}")
-    frames = np.arange(0, T, int(round(step)))
-
+    if args.input_fps is None:
+        args.input_fps = framerate
     try:
         model = mano.load(args.mano)
     except mano.ManoError as e:
@@ -87,12 +82,11 @@ def main():
         template = np.load(args.hand_template)
         if template.shape != (778, 3):
             fail(f"{args.hand_template}: expected shape (778, 3), got {template.shape}")
-    keypoints = np.stack([mano.keypoints(model, orient[t], pose[t], transl[t], v_template=template) for t in frames])
-    R = mano.rodrigues(obj_orient[frames]).transpose(0, 2, 1)  # GRAB: world = R^T v + t
-    category, parts, _ = human_refs.parse_object(TOOL, args.object)
-    name = args.name or os.path.splitext(os.path.basename(args.sequence))[0]
-    human_refs.write(TOOL, args.output, name, keypoints, obj_transl[frames], human_refs.quat_wxyz(R), category, parts,
-                     args.fps, args.split, append=args.append)
+    keypoints = np.stack([mano.keypoints(model, orient[t], pose[t], transl[t], v_template=template) for t in range(T)])
+    R = mano.rodrigues(obj_orient).transpose(0, 2, 1)  # GRAB: world = R^T v + t
+    shape = human_refs.parse_object(TOOL, args.object, args.mesh_units)
+    name = os.path.splitext(os.path.basename(args.sequence))[0]
+    human_refs.finish(TOOL, args, name, keypoints, obj_transl, human_refs.quat_wxyz(R), shape)
 
 
 if __name__ == "__main__":

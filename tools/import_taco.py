@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """Imports a TACO sequence as dextrack human references: the right hand's MANO parameters become
 the 21 keypoints (MANO_RIGHT.pkl is the user's own), the tool's (or target's) pose its trajectory
-and its mesh its geometry, resampled from TACO's 30 fps to --fps.
+and its mesh its geometry, resampled from TACO's 30 fps to --fps, lowered onto our table (the
+object's lowest point) and centred on the object's start.
 
   /usr/bin/python3 tools/import_taco.py TACO_ROOT TRIPLET SEQUENCE OUT.h5 --mano MANO_RIGHT.pkl \\
-      [--role tool|target] [--object box:0.03,0.03,0.03] [--fps 60] [--name NAME] [--split S0] [--append]
+      [--role tool|target] [--object box:0.03,0.03,0.03] [--fps 60] [--table-height auto] [--name NAME] [--split S0]
 
 TACO layout and conventions (shared/reference/datasets.md):
   Hand_Poses/<triplet>/<seq>/right_hand.pkl        {frame: {hand_pose (48,), hand_trans (3,)}} (torch
@@ -19,7 +20,6 @@ Unpickling TACO's tensors needs torch (Debian: python3-torch).
 import argparse
 import glob
 import os
-import pickle
 
 import numpy as np
 
@@ -35,14 +35,7 @@ def fail(message):
 
 
 def unpickle(path):
-    try:
-        with open(path, "rb") as f:
-            return pickle.load(f)
-    except ModuleNotFoundError as e:
-        fail(f"{path}: unpickling needs the Python module '{e.name}' (TACO stores torch tensors: "
-             f"apt-get install python3-torch)")
-    except (pickle.UnpicklingError, EOFError) as e:
-        fail(f"{path}: not a readable pickle ({e})")
+    return human_refs.unpickle(TOOL, path)
 
 
 def vector(value, where, size):
@@ -83,31 +76,6 @@ def load_hand(path):
     return np.stack(pose), np.stack(trans)
 
 
-def load_obj(path):
-    """Vertices (metres: TACO's models are in centimetres) and triangles of an OBJ file."""
-    vertices, faces = [], []
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
-            fields = line.split()
-            if not fields:
-                continue
-            try:
-                if fields[0] == "v":
-                    vertices.append([float(x) for x in fields[1:4]])
-                elif fields[0] == "f":
-                    ids = [int(x.split("/")[0]) for x in fields[1:]]
-                    ids = [i - 1 if i > 0 else len(vertices) + i for i in ids]
-                    faces.extend([ids[0], ids[i], ids[i + 1]] for i in range(1, len(ids) - 1))
-            except (ValueError, IndexError):
-                fail(f"{path}:{number}: malformed '{fields[0]}' line")
-    if len(vertices) < 4 or not faces:
-        fail(f"{path}: expected a mesh (at least 4 vertices and a face), got {len(vertices)} vertices, {len(faces)} faces")
-    v, fa = 0.01 * np.asarray(vertices), np.asarray(faces, dtype=np.int64)
-    if fa.min() < 0 or fa.max() >= len(v):
-        fail(f"{path}: a face refers to a vertex that does not exist")
-    return v, fa
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("root", help="the TACO folder (Hand_Poses, Object_Poses, Object_Models)")
@@ -117,10 +85,7 @@ def main():
     ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
     ap.add_argument("--role", choices=["tool", "target"], default="tool", help="which object the hand manipulates")
     ap.add_argument("--object", help="a primitive instead of the object's mesh, e.g. box:0.03,0.03,0.03")
-    ap.add_argument("--fps", type=float, default=60.0)
-    ap.add_argument("--name")
-    ap.add_argument("--split", default="all")
-    ap.add_argument("--append", action="store_true")
+    human_refs.add_arguments(ap, input_fps=TACO_FPS)
     args = ap.parse_args()
 
     hand_dir = os.path.join(args.root, "Hand_Poses", args.triplet, args.sequence)
@@ -153,15 +118,13 @@ def main():
     if not np.isfinite(M).all():
         fail(f"{objects[0]}: not finite")
 
-    mesh = None
     if args.object:
-        category, parts, _ = human_refs.parse_object(TOOL, args.object)
+        shape = human_refs.parse_object(TOOL, args.object, args.mesh_units)
     else:
         model_path = os.path.join(args.root, "Object_Models", f"{object_id}_cm.obj")
         if not os.path.exists(model_path):
             fail(f"{model_path}: no such file (or give --object)")
-        mesh = load_obj(model_path)
-        category, parts = f"taco_{object_id}", np.zeros((0, 11))
+        shape = human_refs.Shape(f"taco_{object_id}", np.zeros((0, 11)), human_refs.load_obj(TOOL, model_path, 0.01))
 
     try:
         model = mano.load(args.mano)
@@ -170,14 +133,7 @@ def main():
     keypoints = np.stack([mano.keypoints(model, pose[t, :3], pose[t, 3:], trans[t], betas=betas, pca=False,
                                          flat_hand_mean=True, centre_on_wrist=True, tips=mano.TIPS_MANOPTH)
                           for t in range(T)])
-    times = np.arange(T) / TACO_FPS
-    new_times = np.arange(0.0, times[-1] + 1e-9, 1.0 / args.fps)
-    name = args.name or f"taco_{args.sequence}"
-    human_refs.write(TOOL, args.output, name, human_refs.resample(times, keypoints, new_times),
-                     human_refs.resample(times, M[:, :3, 3], new_times),
-                     human_refs.resample_quat(times, human_refs.quat_wxyz(M[:, :3, :3]), new_times), category, parts,
-                     args.fps, args.split, append=args.append, mesh=mesh)
-
+    human_refs.finish(TOOL, args, f"taco_{args.sequence}", keypoints, M[:, :3, 3], human_refs.quat_wxyz(M[:, :3, :3]), shape)
 
 if __name__ == "__main__":
     main()
