@@ -124,6 +124,7 @@ dt::RetargetOptions retarget_options(const dt::RetargetConfig& c) {
   o.scale = c.scale;
   o.penetration = c.penetration;
   o.clearance = c.clearance;
+  o.approach_clearance = c.approach_clearance;
   return o;
 }
 
@@ -173,6 +174,7 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
             << std::setprecision(0) << frames / seconds << " frames/s on one core)\n"
             << "wrote " << e.config.references.path << ": " << robot.sequences.size() << " robot references; "
             << "per-frame residuals in " << csv_path << "\n";
+  for (const std::string& w : dt::joint_limit_warnings(e, reports)) dt::log::write(dt::log::Level::warning, "retarget", w);
 }
 
 std::unique_ptr<dt::Controller> make_controller(const dt::Experiment& e) {

@@ -689,6 +689,7 @@ TEST_CASE("retargeting round trip: robot keypoints back to joints, for every han
     dt::RetargetOptions options;
     options.smoothness = 1e-4;
     options.max_iterations = 100;
+    options.penetration = 0;  // kinematics only: a generated target may press a link into the table
     dt::Retargeter retargeter(e.scene, e.hand, options);
     std::vector<double> keypoints(ref.frames() * 63, 0.0);
     for (std::size_t t = 0; t < ref.frames(); ++t) {

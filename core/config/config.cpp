@@ -264,8 +264,11 @@ void visit(V& v, RetargetConfig& c) {
         "wrist-to-middle-fingertip length",
         Range{0, 10});
   v.key("smoothness", c.smoothness, "weight of the frame-to-frame smoothness term", Range{0, 1e3});
-  v.key("penetration", c.penetration, "weight of the hand-object penetration term (0 = off)", Range{0, 1e6});
-  v.key("clearance", c.clearance, "distance (m) the keypoint links keep from the object's surface", Range{0, 0.05});
+  v.key("penetration", c.penetration, "weight of the penetration term: the whole hand's depth inside the object, every frame (0 = off)", Range{0, 1e6});
+  v.key("clearance", c.clearance, "distance (m) the hand's collision geometry keeps from the object's surface", Range{0, 0.05});
+  v.key("approach_clearance", c.approach_clearance,
+        "distance (m) more the hand keeps while the human hand is as far clear of the object (the approach)",
+        Range{0, 0.05});
 }
 
 template <class V>

@@ -175,10 +175,11 @@ struct TrackConfig {
 // Retargeting human references (`dextrack retarget`) into references.path.
 struct RetargetConfig {
   std::string input;         // human references (hand "mano"), relative to the working directory
-  double scale = 1.0;        // human keypoints scaled about the wrist keypoint
+  double scale = 0.0;        // human keypoints scaled about the wrist keypoint; 0 = auto (robot over human hand length)
   double smoothness = 1e-3;  // weight of |q - q_previous|^2
-  double penetration = 10.0; // weight of the keypoint links' depth inside the object (squared, m^2)
-  double clearance = 0.0;    // m the keypoint links keep from the object's surface
+  double penetration = 1000.0; // weight of the hand geometry's depth inside the object (squared, m^2)
+  double clearance = 0.0;    // m the hand's geometry keeps from the object's surface
+  double approach_clearance = 0.01;  // m more while the human hand is that far clear of the object
 };
 
 // The learner plugin and its options (text, checked by the plugin: `dextrack schema` lists ours).

@@ -1,5 +1,6 @@
 #include "core/references/perturbation.hpp"
 
+#include <algorithm>
 #include <random>
 
 #include "core/common/error.hpp"
@@ -19,6 +20,12 @@ ReferenceSet perturb(const ReferenceSet& in, const std::string& kind, double lev
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const std::vector<double> lower = scene.dof_lower(), upper = scene.dof_upper();
+  // An outlier's wrist rotation is drawn from one turn: that already covers every orientation.
+  std::vector<double> draw_lower = lower, draw_upper = upper;
+  for (std::size_t d = 3; d < 6 && d < lower.size(); ++d) {
+    draw_lower[d] = std::max(lower[d], -3.14);
+    draw_upper[d] = std::min(upper[d], 3.14);
+  }
   for (Reference& r : out.sequences) {
     const std::size_t D = r.dofs;
     for (std::size_t t = 0; t < r.frames(); ++t) {
@@ -32,7 +39,7 @@ ReferenceSet perturb(const ReferenceSet& in, const std::string& kind, double lev
         for (int k = 0; k < 3; ++k) q[k] += level * n[k];
       } else if (kind == "outliers") {
         if (unit(rng) < level)
-          for (std::size_t d = 0; d < D; ++d) q[d] = lower[d] + unit(rng) * (upper[d] - lower[d]);
+          for (std::size_t d = 0; d < D; ++d) q[d] = draw_lower[d] + unit(rng) * (draw_upper[d] - draw_lower[d]);
       } else {
         throw ConfigError("unknown perturbation '" + kind + "'");
       }

@@ -182,7 +182,13 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
                          const Motion& motion, std::size_t frames, std::mt19937_64& rng, std::string& why) {
   const GenerateConfig& g = e.config.generate;
   const std::size_t D = e.scene.dof_count();
-  const std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
+  std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
+  // Wrist angles stay within one turn of zero whatever the hand allows (its range may span two
+  // turns, for retargeting): a benchmark does not change with a hand's wrist range.
+  for (std::size_t d = 3; d < 6 && d < D; ++d) {
+    lower[d] = std::max(lower[d], -3.14);
+    upper[d] = std::min(upper[d], 3.14);
+  }
   Reference r;
   r.name = name;
   r.object_id = inst.object.id;

@@ -2,13 +2,16 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/SVD>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "core/common/error.hpp"
+#include "core/common/pose.hpp"
 #include "core/scene/scene_builder.hpp"
-
-#include <algorithm>
 
 namespace dt {
 namespace {
@@ -20,6 +23,31 @@ template <class T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;
 template <class T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+double scalar(double v) { return v; }
+template <class T, int N>
+double scalar(const ceres::Jet<T, N>& v) { return v.a; }
+
+// A unit quaternion (w, x, y, z) as a rotation matrix, for doubles and Jets.
+template <class T>
+Mat3<T> rotation_matrix(const T* q) {
+  const T w = q[0], x = q[1], y = q[2], z = q[3];
+  Mat3<T> R;
+  R << T(1) - T(2) * (y * y + z * z), T(2) * (x * y - w * z), T(2) * (x * z + w * y),  //
+      T(2) * (x * y + w * z), T(1) - T(2) * (x * x + z * z), T(2) * (y * z - w * x),  //
+      T(2) * (x * z - w * y), T(2) * (y * z + w * x), T(1) - T(2) * (x * x + y * y);
+  return R;
+}
+
+// Wrist angles (R = Rx(a) Ry(b) Rz(c)) for a rotation, nearest the previous frame's: of the two
+// Euler solutions, the one closer to `previous`, each angle unwrapped next to it. Through gimbal
+// lock the chain then turns the short way instead of flipping.
+Eigen::Vector3d continuous_wrist_euler(const Eigen::Quaterniond& q, const Eigen::Vector3d& previous) {
+  const Eigen::Vector3d e = wrist_euler_from_quat(q, previous);
+  Eigen::Vector3d other(e[0] + M_PI, M_PI - e[1], e[2] + M_PI);
+  for (int k = 0; k < 3; ++k) other[k] = previous[k] + std::remainder(other[k] - previous[k], 2.0 * M_PI);
+  return (other - previous).squaredNorm() < (e - previous).squaredNorm() ? other : e;
+}
 
 }  // namespace
 
@@ -39,21 +67,36 @@ struct Retargeter::Chain {
     int keypoint;
     double weight;
   };
+  // The hand's collision geometry as spheres (centre in the link's body frame): what the
+  // penetration term keeps out of the object, all of the hand and not only its keypoint links.
+  struct Sphere {
+    int link;
+    Eigen::Vector3d centre;
+    double radius;
+  };
   std::vector<Link> links;
   std::vector<Point> points;
+  std::vector<Sphere> spheres;
   std::vector<int> keypoints;
   std::vector<double> lower, upper, initial;
-  int wrist_keypoint = -1;
+  bool table = false;  // the scene's table top, which the hand stays above: its height and extent
+  double table_top = 0, table_half_x = 0, table_half_y = 0;
 
+  // Keypoint link positions (points.size() x 3) into `out` and, when `centres` is given, the
+  // spheres' centres (spheres.size() x 3): one forward kinematics for both. With `wrist` (a unit
+  // quaternion w, x, y, z), the palm's rotation is that quaternion and q[3..5] are not read: the
+  // solver's singularity-free wrist (the Euler chain locks where the palm's z axis meets world x).
   template <class T>
-  void points_at(const T* q, T* out) const {
+  void points_at(const T* q, T* out, T* centres = nullptr, const T* wrist = nullptr, const char* only = nullptr) const {
     std::vector<Mat3<T>> R(links.size());
     std::vector<Vec3<T>> p(links.size());
     for (std::size_t i = 0; i < links.size(); ++i) {
       const Link& l = links[i];
       Mat3<T> local = l.rot.cast<T>();
       Vec3<T> origin = l.pos.cast<T>();
-      if (l.type == DT_JOINT_REVOLUTE) {
+      if (wrist && l.type == DT_JOINT_REVOLUTE && l.dof >= 3 && l.dof < 6) {
+        if (l.dof == 3) local = local * rotation_matrix(wrist);
+      } else if (l.type == DT_JOINT_REVOLUTE) {
         const T a = q[l.dof];
         const Vec3<T> k = l.axis.cast<T>();
         Mat3<T> K;
@@ -74,6 +117,12 @@ struct Retargeter::Chain {
       const Vec3<T> w = p[static_cast<std::size_t>(points[j].link)] + R[static_cast<std::size_t>(points[j].link)] * points[j].offset.cast<T>();
       for (int k = 0; k < 3; ++k) out[3 * j + static_cast<std::size_t>(k)] = w[k];
     }
+    for (std::size_t j = 0; centres && j < spheres.size(); ++j) {
+      if (only && !only[j]) continue;
+      const std::size_t l = static_cast<std::size_t>(spheres[j].link);
+      const Vec3<T> w = p[l] + R[l] * spheres[j].centre.cast<T>();
+      for (int k = 0; k < 3; ++k) centres[3 * j + static_cast<std::size_t>(k)] = w[k];
+    }
   }
 };
 
@@ -86,44 +135,137 @@ struct Frame {
   Eigen::Vector3d object_position = Eigen::Vector3d::Zero();
   double smoothness = 0;  // sqrt(lambda); 0 on the first frame
   std::vector<double> previous;
+  double previous_wrist[4] = {1, 0, 0, 0};
+  double clearance = 0;  // m the hand's geometry keeps from the object this frame
+  // Spheres within reach of the object or the table at the frame's warm start; the others cannot
+  // touch either within one frame's motion and get no residual (most of the hand, most frames).
+  std::vector<char> near;                   // near_object or near_table: the spheres placed at all
+  std::vector<char> near_object, near_table;  // which residuals each sphere gets
 };
+constexpr double kNear = 0.03;  // m: far more than a hand moves in a frame
 
-// The keypoint term and, with an object, the penetration term: one forward kinematics for both.
+// A human keypoint this close to the object's surface is a digit touching it (a phalanx's radius).
+constexpr double kHumanDigitRadius = 0.009;
+
+// The keypoint term and, with an object, the penetration term (one residual per hand sphere):
+// one forward kinematics for both.
 struct HandCost {
   const Retargeter::Chain* chain;
   const Frame* frame;
   const ObjectSdf* sdf;  // null: no penetration residuals
-  double penetration, clearance;
+  double penetration;
+  bool table;  // residuals for the hand's depth below the table top
   template <class T>
-  bool operator()(const T* q, T* residual) const {
+  bool operator()(const T* q, const T* wrist, T* residual) const {
     T points[3 * kMaxPoints];
-    chain->points_at(q, points);
-    const std::size_t M = chain->points.size();
+    const std::size_t M = chain->points.size(), S = chain->spheres.size();
+    const bool geometry = sdf || table;
+    std::vector<T> centres(geometry ? 3 * S : 0);
+    chain->points_at(q, points, geometry ? centres.data() : nullptr, wrist, frame->near.data());
     for (std::size_t j = 0; j < M; ++j) {
       const double w = std::sqrt(chain->points[j].weight);
       for (std::size_t k = 0; k < 3; ++k) residual[3 * j + k] = w * (points[3 * j + k] - frame->target[3 * j + k]);
     }
+    std::size_t next = 3 * M;
+    for (std::size_t j = 0; table && j < S; ++j) {
+      if (!frame->near_table[j]) {
+        residual[next++] = T(0);
+        continue;
+      }
+      const T depth = T(chain->spheres[j].radius + chain->table_top) - centres[3 * j + 2];
+      const bool over = std::abs(scalar(centres[3 * j])) < chain->table_half_x && std::abs(scalar(centres[3 * j + 1])) < chain->table_half_y;
+      residual[next++] = over && depth > T(0) ? T(penetration) * depth : T(0);
+    }
     if (!sdf) return true;
     const Mat3<T> R = frame->world_to_object.cast<T>();
     const Vec3<T> o = frame->object_position.cast<T>();
-    for (std::size_t j = 0; j < M; ++j) {
-      const Vec3<T> p(points[3 * j], points[3 * j + 1], points[3 * j + 2]);
-      const T depth = T(clearance) - (*sdf)(Vec3<T>(R * (p - o)));
-      residual[3 * M + j] = depth > T(0) ? T(penetration) * depth : T(0);
+    for (std::size_t j = 0; j < S; ++j) {
+      if (!frame->near_object[j]) {
+        residual[next + j] = T(0);
+        continue;
+      }
+      const Vec3<T> c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
+      const T depth = T(frame->clearance + chain->spheres[j].radius) - (*sdf)(Vec3<T>(R * (c - o)));
+      residual[next + j] = depth > T(0) ? T(penetration) * depth : T(0);
     }
     return true;
   }
 };
 
+// lambda |q - q_previous|^2 over the translations and fingers, and the wrist's rotation from the
+// previous frame's (twice the vector part of previous^-1 * wrist: its angle for small turns).
 struct SmoothnessCost {
   const Frame* frame;
   template <class T>
-  bool operator()(const T* q, T* residual) const {
+  bool operator()(const T* q, const T* wrist, T* residual) const {
     for (int d = 0; d < kDofs; ++d)
-      residual[d] = frame->smoothness * (q[d] - frame->previous[static_cast<std::size_t>(d)]);
+      residual[d] = d >= 3 && d < 6 ? T(0) : frame->smoothness * (q[d] - frame->previous[static_cast<std::size_t>(d)]);
+    const double* p = frame->previous_wrist;
+    const T x = p[0] * wrist[1] - p[1] * wrist[0] - p[2] * wrist[3] + p[3] * wrist[2];
+    const T y = p[0] * wrist[2] + p[1] * wrist[3] - p[2] * wrist[0] - p[3] * wrist[1];
+    const T z = p[0] * wrist[3] - p[1] * wrist[2] + p[2] * wrist[1] - p[3] * wrist[0];
+    residual[3] = T(2 * frame->smoothness) * x;
+    residual[4] = T(2 * frame->smoothness) * y;
+    residual[5] = T(2 * frame->smoothness) * z;
     return true;
   }
 };
+
+// A collision geom as spheres that cover it (centres in the geom's frame): a sphere is itself; a
+// capsule or cylinder spheres of its radius along its axis (a cylinder's rims as points); a box
+// spheres of its smallest half extent on a grid over the other two, and its corners as points; a
+// convex mesh its vertices. Spacing at most a radius, so the gaps between neighbours stay shallow
+// against millimetre clearances.
+std::vector<std::pair<Eigen::Vector3d, double>> geom_spheres(const Geom& g) {
+  std::vector<std::pair<Eigen::Vector3d, double>> out;
+  const auto along = [](double half, double radius) {  // sphere centres covering [-half, half]
+    const double reach = std::max(0.0, half - radius);
+    const int n = std::min(8, static_cast<int>(std::ceil(reach / std::max(radius, 1e-3))) + 1);
+    std::vector<double> c;
+    for (int i = 0; i < n; ++i) c.push_back(n == 1 ? 0.0 : -reach + 2 * reach * i / (n - 1));
+    return c;
+  };
+  switch (g.type) {
+    case DT_GEOM_SPHERE:
+      out.emplace_back(Eigen::Vector3d::Zero(), g.size[0]);
+      break;
+    case DT_GEOM_CAPSULE:
+    case DT_GEOM_CYLINDER: {
+      const double half = g.size[1] + (g.type == DT_GEOM_CAPSULE ? g.size[0] : 0.0);
+      for (double z : along(half, g.size[0])) out.emplace_back(Eigen::Vector3d(0, 0, z), g.size[0]);
+      for (int i = 0; g.type == DT_GEOM_CYLINDER && i < 6; ++i)  // the rims the end spheres round off
+        for (const double z : {-half, half})
+          out.emplace_back(Eigen::Vector3d(g.size[0] * std::cos(i * M_PI / 3), g.size[0] * std::sin(i * M_PI / 3), z), 0.0);
+      break;
+    }
+    case DT_GEOM_BOX: {
+      int thin = 0;
+      for (int k = 1; k < 3; ++k)
+        if (g.size[k] < g.size[thin]) thin = k;
+      const int a = (thin + 1) % 3, b = (thin + 2) % 3;
+      const double r = g.size[thin];
+      for (double u : along(g.size[a], r))
+        for (double v : along(g.size[b], r)) {
+          Eigen::Vector3d c = Eigen::Vector3d::Zero();
+          c[a] = u;
+          c[b] = v;
+          out.emplace_back(c, r);
+        }
+      for (int i = 0; i < 8; ++i)  // the corners the spheres round off
+        out.emplace_back(Eigen::Vector3d((i & 1 ? 1 : -1) * g.size[0], (i & 2 ? 1 : -1) * g.size[1], (i & 4 ? 1 : -1) * g.size[2]), 0.0);
+      break;
+    }
+    case DT_GEOM_CONVEX_MESH: {
+      const std::size_t n = g.mesh_vertices.size() / 3, step = std::max<std::size_t>(1, n / 32);
+      for (std::size_t i = 0; i < n; i += step)
+        out.emplace_back(Eigen::Vector3d(g.mesh_vertices[3 * i], g.mesh_vertices[3 * i + 1], g.mesh_vertices[3 * i + 2]), 0.0);
+      break;
+    }
+    default:
+      break;
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -147,8 +289,20 @@ Retargeter::Retargeter(const Scene& scene, const HandDescription& hand, Retarget
     const LinkFrame& f = scene.link(m.link);
     chain_->points.push_back({link_of.at(static_cast<std::size_t>(f.body)), f.in_body * m.offset, m.keypoint, m.weight});
     chain_->keypoints.push_back(m.keypoint);
-    if (m.keypoint == 0) chain_->wrist_keypoint = 0;
   }
+  for (const Body& b : scene.bodies)
+    for (const Geom& g : b.geoms)
+      if (b.name == "table" && g.collision_group == DT_COLLISION_TABLE && g.type == DT_GEOM_BOX) {
+        chain_->table = true;
+        chain_->table_top = b.pose.position.z() + g.pose.position.z() + g.size.z();
+        chain_->table_half_x = g.size.x();
+        chain_->table_half_y = g.size.y();
+      }
+  for (std::size_t i = 0; i < scene.bodies.size(); ++i)
+    for (const Geom& g : scene.bodies[i].geoms)
+      if (link_of[i] >= 0 && g.collision_group == DT_COLLISION_HAND)
+        for (const auto& [centre, radius] : geom_spheres(g))
+          chain_->spheres.push_back({link_of[i], g.pose.position + g.pose.rotation * centre, radius});
   chain_->lower = scene.dof_lower();
   chain_->upper = scene.dof_upper();
   chain_->initial = scene.hand_initial_qpos;
@@ -165,6 +319,54 @@ std::vector<double> Retargeter::robot_keypoints(const double* q) const {
   return out;
 }
 
+double Retargeter::deepest_penetration(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
+                                       const Eigen::Vector3d& object_position) const {
+  std::vector<double> points(3 * chain_->points.size()), centres(3 * chain_->spheres.size());
+  chain_->points_at(q, points.data(), centres.data());
+  double deepest = 0;
+  for (std::size_t j = 0; j < chain_->spheres.size(); ++j) {
+    const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
+    deepest = std::max(deepest, chain_->spheres[j].radius - sdf(Eigen::Vector3d(world_to_object * (c - object_position))));
+  }
+  return deepest;
+}
+
+std::size_t Retargeter::hand_spheres() const { return chain_->spheres.size(); }
+
+void Retargeter::align_wrist(const double* frame_keypoints, std::vector<double>& q) const {
+  // Robot keypoint links with the wrist at the world's origin and unrotated (palm frame = world):
+  // then the palm's pose is the rigid motion that carries them onto the scaled human keypoints.
+  std::vector<double> at_origin = q;
+  std::fill(at_origin.begin(), at_origin.begin() + 6, 0.0);
+  const std::vector<double> robot = robot_keypoints(at_origin.data());
+  const Eigen::Vector3d wrist(frame_keypoints[0], frame_keypoints[1], frame_keypoints[2]);
+  const std::size_t M = chain_->points.size();
+  Eigen::Vector3d robot_mean = Eigen::Vector3d::Zero(), human_mean = Eigen::Vector3d::Zero();
+  double total = 0;
+  std::vector<Eigen::Vector3d> P(M), X(M);
+  for (std::size_t j = 0; j < M; ++j) {
+    const double* k = frame_keypoints + 3 * chain_->points[j].keypoint;
+    P[j] = Eigen::Vector3d(robot[3 * j], robot[3 * j + 1], robot[3 * j + 2]);
+    X[j] = wrist + options_.scale * (Eigen::Vector3d(k[0], k[1], k[2]) - wrist);
+    const double w = chain_->points[j].weight;
+    robot_mean += w * P[j], human_mean += w * X[j], total += w;
+  }
+  if (!(total > 0)) return;
+  robot_mean /= total, human_mean /= total;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (std::size_t j = 0; j < M; ++j) H += chain_->points[j].weight * (P[j] - robot_mean) * (X[j] - human_mean).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
+  flip(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d R = svd.matrixV() * flip * svd.matrixU().transpose();
+  const Eigen::Vector3d t = human_mean - R * robot_mean;
+  const Eigen::Vector3d euler = wrist_euler_from_quat(Eigen::Quaterniond(R), Eigen::Vector3d::Zero());
+  for (int k = 0; k < 3; ++k) {
+    q[static_cast<std::size_t>(k)] = t[k];
+    q[static_cast<std::size_t>(3 + k)] = euler[k];
+  }
+}
+
 RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std::vector<double>& initial,
                                  const RetargetObject& object) const {
   const auto start = std::chrono::steady_clock::now();
@@ -174,22 +376,37 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   r.qpos.resize(frames * kDofs);
   r.residuals.resize(frames * M);
   r.penetration.assign(frames, 0.0);
+  r.frames_at_lower.assign(kDofs, 0);
+  r.frames_at_upper.assign(kDofs, 0);
   std::vector<double> q = initial.empty() ? chain_->initial : initial;
   if (q.size() != kDofs) throw Error("retarget: the initial guess needs 22 values");
+  const std::size_t S = chain_->spheres.size();
   Frame frame;
   frame.target.resize(3 * M);
   frame.previous = q;
-  const bool penetration = object.sdf && options_.penetration > 0;
+  frame.near.assign(S, 1);
+  frame.near_object.assign(S, 1);
+  frame.near_table.assign(S, 1);
+  std::vector<double> points(3 * M), centres(3 * S);
+  // The solver turns the palm by a unit quaternion (no lock, no bound); q[3..5] are held and set
+  // from it after each frame, unwrapped next to the previous frame's angles.
+  const Eigen::Quaterniond initial_wrist = quat_from_wrist_euler(q[3], q[4], q[5]);
+  double wrist[4] = {initial_wrist.w(), initial_wrist.x(), initial_wrist.y(), initial_wrist.z()};
+  std::copy(wrist, wrist + 4, frame.previous_wrist);
+  const bool penetration = object.sdf && options_.penetration > 0, table = chain_->table && options_.penetration > 0;
   ceres::Problem problem;
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs>(
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs, 4>(
                                new HandCost{chain_.get(), &frame, penetration ? object.sdf : nullptr,
-                                            std::sqrt(options_.penetration), options_.clearance},
-                               static_cast<int>(penetration ? 4 * M : 3 * M)),
-                           nullptr, q.data());
+                                            std::sqrt(options_.penetration), table},
+                               static_cast<int>(3 * M + ((penetration ? 1 : 0) + (table ? 1 : 0)) * S)),
+                           nullptr, q.data(), wrist);
   if (options_.smoothness > 0)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothnessCost, kDofs, kDofs>(new SmoothnessCost{&frame}),
-                             nullptr, q.data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothnessCost, kDofs, kDofs, 4>(new SmoothnessCost{&frame}),
+                             nullptr, q.data(), wrist);
+  problem.SetManifold(q.data(), new ceres::SubsetManifold(kDofs, {3, 4, 5}));
+  problem.SetManifold(wrist, new ceres::QuaternionManifold);
   for (int d = 0; d < kDofs; ++d) {
+    if (d >= 3 && d < 6) continue;
     problem.SetParameterLowerBound(q.data(), d, chain_->lower[static_cast<std::size_t>(d)]);
     problem.SetParameterUpperBound(q.data(), d, chain_->upper[static_cast<std::size_t>(d)]);
   }
@@ -204,12 +421,13 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   first.function_tolerance = 1e-10;
   first.max_num_iterations = 4 * options_.max_iterations;
   options.function_tolerance = 1e-4;
+  Eigen::Vector3d euler(q[3], q[4], q[5]);
   for (std::size_t t = 0; t < frames; ++t) {
     const double* k = keypoints.data() + 63 * t;
-    const Eigen::Vector3d wrist(k[0], k[1], k[2]);
+    const Eigen::Vector3d wrist_keypoint(k[0], k[1], k[2]);
     for (std::size_t j = 0; j < M; ++j) {
       const double* kp = k + 3 * chain_->points[j].keypoint;
-      const Eigen::Vector3d scaled = wrist + options_.scale * (Eigen::Vector3d(kp[0], kp[1], kp[2]) - wrist);
+      const Eigen::Vector3d scaled = wrist_keypoint + options_.scale * (Eigen::Vector3d(kp[0], kp[1], kp[2]) - wrist_keypoint);
       for (int c = 0; c < 3; ++c) frame.target[3 * j + static_cast<std::size_t>(c)] = scaled[c];
     }
     frame.smoothness = t > 0 ? std::sqrt(options_.smoothness) : 0.0;
@@ -217,10 +435,34 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
       const double* o = object.quaternion + 4 * t;
       frame.world_to_object = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
       frame.object_position = Eigen::Vector3d(object.position[3 * t], object.position[3 * t + 1], object.position[3 * t + 2]);
+      // Where the human hand is clear of the object, the robot's keeps (up to approach_clearance)
+      // the human's own gap: a tracking error on the approach then does not push the object.
+      double gap = 1e9;
+      for (int j = 0; j < 21; ++j) {
+        const Eigen::Vector3d p(k[3 * j], k[3 * j + 1], k[3 * j + 2]);
+        gap = std::min(gap, (*object.sdf)(Eigen::Vector3d(frame.world_to_object * (p - frame.object_position))));
+      }
+      frame.clearance = options_.clearance + std::clamp(gap - kHumanDigitRadius, 0.0, options_.approach_clearance);
     }
-    for (std::size_t d = 0; d < kDofs; ++d) q[d] = std::clamp(q[d], chain_->lower[d], chain_->upper[d]);
+    for (std::size_t d = 0; d < kDofs; ++d)
+      if (d < 3 || d >= 6) q[d] = std::clamp(q[d], chain_->lower[d], chain_->upper[d]);
+    if (t > 0 && (penetration || table)) {
+      chain_->points_at(q.data(), points.data(), centres.data(), wrist);
+      for (std::size_t j = 0; j < S; ++j) {
+        const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
+        const double reach = chain_->spheres[j].radius + kNear;
+        frame.near_table[j] = table && c.z() - chain_->table_top < reach;
+        frame.near_object[j] =
+            penetration &&
+            (*object.sdf)(Eigen::Vector3d(frame.world_to_object * (c - frame.object_position))) < reach + frame.clearance;
+        frame.near[j] = frame.near_table[j] || frame.near_object[j];
+      }
+    }
     ceres::Solver::Summary summary;
     ceres::Solve(t == 0 ? first : options, &problem, &summary);
+    const Eigen::Quaterniond turned = Eigen::Quaterniond(wrist[0], wrist[1], wrist[2], wrist[3]).normalized();
+    euler = continuous_wrist_euler(turned, t == 0 ? Eigen::Vector3d::Zero() : euler);
+    for (std::size_t k3 = 0; k3 < 3; ++k3) q[3 + k3] = std::clamp(euler[static_cast<long>(k3)], chain_->lower[3 + k3], chain_->upper[3 + k3]);
     std::copy(q.begin(), q.end(), r.qpos.begin() + static_cast<long>(t * kDofs));
     const std::vector<double> achieved = robot_keypoints(q.data());
     const std::vector<double>& target = frame.target;
@@ -228,11 +470,14 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
       r.residuals[t * M + j] = (Eigen::Vector3d(achieved[3 * j], achieved[3 * j + 1], achieved[3 * j + 2]) -
                                 Eigen::Vector3d(target[3 * j], target[3 * j + 1], target[3 * j + 2]))
                                    .norm();
-    for (std::size_t j = 0; object.sdf && j < M; ++j) {
-      const Eigen::Vector3d p(achieved[3 * j], achieved[3 * j + 1], achieved[3 * j + 2]);
-      r.penetration[t] = std::max(r.penetration[t], -(*object.sdf)(Eigen::Vector3d(frame.world_to_object * (p - frame.object_position))));
+    if (object.sdf) r.penetration[t] = deepest_penetration(q.data(), *object.sdf, frame.world_to_object, frame.object_position);
+    for (std::size_t d = 0; d < kDofs; ++d) {
+      const double margin = 1e-4 * std::max(1.0, chain_->upper[d] - chain_->lower[d]);
+      if (q[d] <= chain_->lower[d] + margin) ++r.frames_at_lower[d];
+      if (q[d] >= chain_->upper[d] - margin) ++r.frames_at_upper[d];
     }
     frame.previous = q;
+    std::copy(wrist, wrist + 4, frame.previous_wrist);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
@@ -279,9 +524,10 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
       o.scale = robot_length / human_length;
     }
     const Retargeter retargeter(e.scene, e.hand, o);
-    // The first frame starts from the experiment's initial hand, moved onto the wrist keypoint.
+    // The first frame starts from the experiment's initial fingers, the palm placed where it best
+    // fits the human keypoints: the basin then does not depend on which way the world points.
     std::vector<double> start = e.scene.hand_initial_qpos;
-    for (int k = 0; k < 3; ++k) start[static_cast<std::size_t>(k)] = h.mano[static_cast<std::size_t>(k)];
+    retargeter.align_wrist(h.mano.data(), start);
     const ObjectSdf sdf(human.object(h.object_id));
     const RetargetResult r =
         retargeter.solve(h.mano, start, RetargetObject{&sdf, h.object_pos.data(), h.object_quat.data()});
@@ -298,6 +544,8 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
       rep.max_penetration = *std::max_element(r.penetration.begin(), r.penetration.end());
       rep.residuals = r.residuals;
       rep.penetration = r.penetration;
+      rep.frames_at_lower = r.frames_at_lower;
+      rep.frames_at_upper = r.frames_at_upper;
       const std::size_t M = retargeter.correspondences();
       for (std::size_t j = 0; j < M; ++j) {
         std::vector<double> v;
@@ -308,6 +556,31 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
       reports->push_back(std::move(rep));
     }
   }
+  return out;
+}
+
+std::vector<std::string> joint_limit_warnings(const Experiment& e, const std::vector<RetargetReport>& reports) {
+  const std::vector<std::string> names = dof_names(e.hand);
+  const std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
+  std::vector<std::string> out;
+  for (std::size_t d = 0; d < names.size(); ++d)
+    for (const bool at_upper : {false, true}) {
+      std::size_t on = 0, frames = 0, worst = 0;
+      const RetargetReport* worst_sequence = nullptr;
+      for (const RetargetReport& r : reports) {
+        const std::size_t n = d < r.frames_at_lower.size() ? (at_upper ? r.frames_at_upper : r.frames_at_lower)[d] : 0;
+        on += n, frames += r.frames;
+        if (n > worst) worst = n, worst_sequence = &r;
+      }
+      if (on == 0) continue;
+      std::ostringstream m;
+      m << std::fixed << std::setprecision(3) << "joint '" << names[d] << "' sits on its " << (at_upper ? "upper" : "lower")
+        << " limit (" << (at_upper ? upper : lower)[d] << (d < 3 ? " m" : " rad") << ") in " << on << " of " << frames
+        << " frames (" << std::setprecision(0) << 100.0 * static_cast<double>(on) / static_cast<double>(frames)
+        << " %); most in '" << worst_sequence->sequence << "' (" << worst << " of " << worst_sequence->frames << ")";
+      if (d < 3) m << ": the capture's wrist leaves the hand's reach; move the scene (an importer's --table-height) or widen the range";
+      out.push_back(m.str());
+    }
   return out;
 }
 

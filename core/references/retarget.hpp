@@ -2,10 +2,14 @@
 // MANO correspondences) on the 21 human keypoints. A bounded nonlinear least-squares problem
 // solved with Ceres (Levenberg-Marquardt, automatic derivatives through our own kinematics):
 //   sum_i w_i |p_i(q) - s * k_i|^2  +  lambda |q - q_previous|^2
-//     + mu sum_i max(0, clearance - sdf(p_i(q)))^2,      lower <= q <= upper
-// warm-started from the previous frame. The human keypoints are scaled by `scale` about the
-// wrist keypoint (robot hands are larger than human ones); the last term, where the object is
-// known, keeps the robot's keypoint links out of it (sdf: core/object_sdf.hpp).
+//     + mu sum_j max(0, clearance_t + r_j - sdf(c_j(q)))^2,      lower <= q <= upper
+// warm-started from the previous frame; the first frame starts from the rigid fit of the palm
+// (align_wrist), so the solution does not depend on the world's yaw. The wrist angles stay
+// continuous from frame to frame (no wrap at +-pi; the hands' wrist range spans two turns). The
+// human keypoints are scaled by `scale` about the wrist keypoint (robot hands are larger than
+// human ones); the last term, where the object is known, keeps the whole hand out of it: every
+// collision geom of the hand as spheres (c_j, r_j), in every frame (sdf: core/object_sdf.hpp),
+// and, while the human hand is clear of the object, as clear as it up to approach_clearance.
 #pragma once
 
 #include <vector>
@@ -21,8 +25,9 @@ namespace dt {
 struct RetargetOptions {
   double smoothness = 1e-3;  // lambda, per DoF (rad^2 or m^2 against m^2 of keypoint error)
   double scale = 1.0;        // human keypoints scaled about the wrist keypoint (retarget_references: 0 = auto)
-  double penetration = 10.0;  // mu, against m^2 of keypoint error; 0 = no penetration term
-  double clearance = 0.0;     // m the keypoint links keep from the object's surface
+  double penetration = 1000.0;  // mu, against m^2 of keypoint error; 0 = no penetration term
+  double clearance = 0.0;     // m the hand's geometry keeps from the object's surface
+  double approach_clearance = 0.01;  // m more, while the human hand is that far clear of the object
   int max_iterations = 50;
 };
 
@@ -37,7 +42,8 @@ struct RetargetObject {
 struct RetargetResult {
   std::vector<double> qpos;       // frames x dofs
   std::vector<double> residuals;  // frames x correspondences: keypoint distance (m)
-  std::vector<double> penetration;  // frames: deepest keypoint link inside the object (m; 0 = none)
+  std::vector<double> penetration;  // frames: deepest hand geometry inside the object (m; 0 = none)
+  std::vector<std::size_t> frames_at_lower, frames_at_upper;  // dofs: frames the solution sits on that limit
   double seconds = 0;
 };
 
@@ -54,6 +60,13 @@ class Retargeter {
                        const RetargetObject& object = {}) const;
   // The robot's keypoint positions for q (correspondences x 3), by the same kinematics.
   std::vector<double> robot_keypoints(const double* q) const;
+  // Sets the wrist's 6 DoF of q (its fingers kept) to the palm pose that best fits one frame's
+  // human keypoints (21 x 3, scaled as in solve): a weighted rigid fit of the keypoint links.
+  void align_wrist(const double* frame_keypoints, std::vector<double>& q) const;
+  // The deepest point of the hand's collision geometry inside the object at q (m; 0 = none).
+  double deepest_penetration(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
+                             const Eigen::Vector3d& object_position) const;
+  std::size_t hand_spheres() const;  // spheres standing for the hand's collision geometry
   std::size_t correspondences() const;
   const std::vector<int>& keypoint_indices() const;
 
@@ -73,6 +86,7 @@ struct RetargetReport {
   double scale = 1;                                     // the scale used
   std::vector<double> residuals;    // frames x correspondences (m), in median_residual's order
   std::vector<double> penetration;  // frames (m)
+  std::vector<std::size_t> frames_at_lower, frames_at_upper;  // dofs
 };
 
 // Wrist (keypoint 0) to middle fingertip (keypoint 12) of the robot hand at its initial
@@ -86,5 +100,9 @@ double human_middle_finger_length(const Reference& human);
 // 0 scales each sequence by robot_hand_length / human_middle_finger_length.
 ReferenceSet retarget_references(const Experiment& experiment, const ReferenceSet& human, const RetargetOptions& options,
                                  std::vector<RetargetReport>* reports = nullptr);
+
+// One line per hand DoF whose solutions sit on a joint limit in any frame: the joint, the limit,
+// the share of frames and the worst sequence. A silent clamp reads as a bad capture otherwise.
+std::vector<std::string> joint_limit_warnings(const Experiment& experiment, const std::vector<RetargetReport>& reports);
 
 }  // namespace dt

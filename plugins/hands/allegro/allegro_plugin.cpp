@@ -18,6 +18,7 @@ constexpr double kFingerArmature = 0.002;
 // links leave a mode with almost no inertia, which an explicit stiffness drives unstable. An
 // armature gives every rotation joint inertia of its own.
 constexpr double kWristRotationArmature = 0.01;
+constexpr double kPi = 3.14159265358979323846;
 
 // Distances along each distal link's z axis (facts file: tip sphere centre, tip end).
 constexpr double kTipCentre = 0.0267, kThumbTipCentre = 0.0423;
@@ -62,8 +63,8 @@ struct AllegroDescription {
     d.wrist_rotation_gains = dt::sdk::joint_gains(100.0, 1.0, 1000.0, 7.0, 0.0, kWristRotationArmature);
     d.wrist_translation_range[0] = -1.0;
     d.wrist_translation_range[1] = 1.0;
-    d.wrist_rotation_range[0] = -3.14;
-    d.wrist_rotation_range[1] = 3.14;
+    d.wrist_rotation_range[0] = -2 * kPi;  // two turns: a continuous wrist trajectory never wraps
+    d.wrist_rotation_range[1] = 2 * kPi;
     // The centre of the palm's palmar face (palm box centre, +x surface).
     d.palm_center = dt::sdk::link_point("palm", "palm", 0.0113, 0.0, -0.04665);
     d.fingertip_count = 4;

@@ -17,6 +17,7 @@ const int32_t kMotorIds[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14,
 // Dynamixels' geared rotors and keeps a stiffness of 100 stable on ~1e-5 kg m^2 links at 1/120 s.
 constexpr double kKp = 100.0, kKd = 4.0, kEffort = 0.95, kVelocity = 8.48, kArmature = 0.01;
 constexpr double kWristRotationArmature = 0.01;  // see the Allegro plugin: gimbal lock
+constexpr double kPi = 3.14159265358979323846;
 
 struct LeapDescription {
   dt_joint_gains finger_gains[16];
@@ -56,8 +57,8 @@ struct LeapDescription {
     d.wrist_rotation_gains = dt::sdk::joint_gains(100.0, 1.0, 1000.0, 7.0, 0.0, kWristRotationArmature);
     d.wrist_translation_range[0] = -1.0;
     d.wrist_translation_range[1] = 1.0;
-    d.wrist_rotation_range[0] = -3.14;
-    d.wrist_rotation_range[1] = 3.14;
+    d.wrist_rotation_range[0] = -2 * kPi;  // two turns: a continuous wrist trajectory never wraps
+    d.wrist_rotation_range[1] = 2 * kPi;
     // The centre of the palm's inner face (mesh bounding box: x -0.1..0.003, y -0.099..0.026, z -0.035).
     d.palm_center = dt::sdk::link_point("palm", "palm_lower", -0.0485, -0.0365, -0.0347);
     d.fingertip_count = 4;
