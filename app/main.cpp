@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <iostream>
+#include <optional>
 #include <map>
 #include <random>
 #include <sstream>
@@ -153,8 +154,8 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
   fs::create_directories(e.config.run_dir);
   const std::string csv_path = (fs::path(e.config.run_dir) / "retarget_residuals.csv").string();
   dt::write_file_atomic(csv_path, csv.str());
-  std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "; pen: deepest keypoint "
-            << "link inside the object (mm)\n" << std::left << std::setw(34) << "sequence" << std::right
+  std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "; pen: deepest point of the "
+            << "hand inside the object (mm)\n" << std::left << std::setw(34) << "sequence" << std::right
             << std::setw(8) << "frames" << std::setw(10) << "frames/s" << std::setw(7) << "scale" << std::setw(7) << "pen";
   for (const auto& [k, v] : reports.front().median_residual) std::cout << std::setw(11) << names[k];
   std::cout << "\n" << std::fixed;
@@ -236,6 +237,9 @@ struct Args {
   std::string render_sequence_name;
   std::vector<std::size_t> render_frames;
   bool render_no_video = false;
+  dt::RenderOptions render_options;
+  std::string features_encoder;
+  std::string render_size;
   bool dry_run = false;
   bool probe = false;
   double hold_s = 0;
@@ -331,6 +335,9 @@ Commands define_commands(CLI::App& app, Args& a) {
   c.flywheel->add_option("--demonstrations", a.demonstrations_from, "reuse this demonstrations file instead of mining");
   c.features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
   add_config(c.features, a);
+  c.features->add_option("--encoder", a.features_encoder,
+                         "encode the references' objects with this trained encoder (a <features>.encoder.ckpt), no training: new "
+                         "objects for a trained policy");
   c.export_cmd = app.add_subcommand("export", "write a trained policy as a standard file (TorchScript), with a JSON spec of its inputs and outputs");
   c.export_cmd->add_option("source", a.export_source, "a run directory of `dextrack train` (its best.ckpt) or a checkpoint in one")->required();
   c.export_cmd->add_option("--format", a.export_format, "torchscript")->check(CLI::IsMember({"torchscript", "onnx"}));
@@ -352,6 +359,12 @@ Commands define_commands(CLI::App& app, Args& a) {
   c.render->add_option("--frames", a.render_frames, "frames for the PNGs and the contact sheet (default: 6 evenly spaced)")
       ->delimiter(',');
   c.render->add_flag("--no-video", a.render_no_video, "skip the MP4");
+  c.render->add_option("--camera", a.render_options.camera, "follow-object (default), follow-hand, or fixed (the whole motion in view)")
+      ->check(CLI::IsMember(dt::camera_modes()));
+  c.render->add_option("--size", a.render_size, "picture size WIDTHxHEIGHT (default 480x360)");
+  c.render->add_option("--distance", a.render_options.distance, "camera distance (m; default 0.6, fitted to the motion when fixed)");
+  c.render->add_option("--azimuth", a.render_options.azimuth_deg, "camera azimuth (deg; default 125)");
+  c.render->add_option("--elevation", a.render_options.elevation_deg, "camera elevation (deg; default -28, looking down)");
   c.deploy = app.add_subcommand("deploy", "the 60 Hz control loop on a real hand (deploy.*); --dry-run: the robot plugin's stand-in, simulated perception");
   add_config(c.deploy, a);
   c.deploy->add_flag("--dry-run", a.dry_run, "run against the robot plugin's stand-in for its device, deploy.dry_run_arm and deploy.dry_run_perception");
@@ -581,12 +594,14 @@ int run_features(const Args& a, const Overrides& overrides, dt::PluginHost& host
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
   const dt::ReferenceSet refs = dt::load_experiment_references(e);
-  const dt::FeaturesReport r = dt::compute_features(e, refs);
+  const bool trained = !a.features_encoder.empty();
+  const dt::FeaturesReport r = trained ? dt::encode_features(e, refs, a.features_encoder) : dt::compute_features(e, refs);
   std::cout << std::fixed << std::setprecision(3) << "encoded " << r.objects << " objects ("
-            << e.config.features.latent_dim << "-d latent, " << e.config.features.points << " points each) in "
-            << std::setprecision(1) << r.wall_s << " s: reconstruction Chamfer " << std::setprecision(2)
+            << (trained ? "with " + a.features_encoder : std::to_string(e.config.features.latent_dim) + "-d latent, " +
+                                                             std::to_string(e.config.features.points) + " points each")
+            << ") in " << std::setprecision(1) << r.wall_s << " s: reconstruction Chamfer " << std::setprecision(2)
             << 1e6 * r.loss << " mm^2, between different objects " << 1e6 * r.between_objects << " mm^2\n"
-            << "wrote " << r.path << " and " << r.path << ".encoder.ckpt\n";
+            << "wrote " << r.path << (trained ? "" : " and " + r.path + ".encoder.ckpt") << "\n";
   return 0;
 }
 
@@ -626,29 +641,39 @@ int run_render(const Args& a, const Overrides&, dt::PluginHost& host, const dt::
   // A run directory: its rollout, the reference ghosted; a reference file: the reference alone.
   const bool run = fs::is_directory(render_path);
   dt::ExperimentConfig config;
+  std::optional<dt::ReferenceSet> file;
   if (run) {
     const fs::path c = fs::path(render_path) / "config.yaml";
     if (!fs::exists(c)) throw dt::InputError(c.string() + ": missing; is " + render_path + " a run directory of `dextrack eval`?");
     config = dt::load_config(c.string());
   } else {
     if (!fs::exists(render_path)) throw dt::InputError(render_path + ": no such run directory or reference file");
-    config.plugins.hand = dt::read_references(render_path, dt::ReadOptions{}).hand;
+    file = dt::read_references(render_path, dt::ReadOptions{});
+    if (file->hand != dt::kHumanHand) config.plugins.hand = file->hand;  // a human hand: keypoints, no plugin
   }
   load_plugins(config, host, plugin_paths);
   config.plugins.physics = dt::render_engine(host, config.plugins.physics);  // whichever engine ran
   const dt::Experiment e = dt::prepare_experiment(config, host);
-  const dt::ReferenceSet shown =
-      dt::read_run_references(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path, e);
+  const bool human = file && file->hand == dt::kHumanHand;
+  const dt::ReferenceSet shown = human ? std::move(*file)
+                                       : dt::read_run_references(run ? (fs::path(render_path) / "rollouts.h5").string() : render_path, e);
   const dt::ReferenceSet ghosts =
       run ? dt::read_run_references((fs::path(render_path) / "references.h5").string(), e) : dt::ReferenceSet{};
   if (shown.sequences.empty()) throw dt::InputError(render_path + ": holds no sequence");
   const dt::Reference* s = render_sequence_name.empty() ? &shown.sequences.front() : shown.find(render_sequence_name);
   if (!s) throw dt::InputError(render_path + ": no sequence '" + render_sequence_name + "'");
-  dt::RenderOptions ro;
+  dt::RenderOptions ro = a.render_options;
+  if (!a.render_size.empty()) {
+    int w = 0, h = 0;
+    char extra = 0;
+    if (std::sscanf(a.render_size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 16 || h < 16 || w > 4096 || h > 4096)
+      throw dt::ConfigError("render: --size '" + a.render_size + "': expected WIDTHxHEIGHT, 16 to 4096 pixels each, e.g. 640x480");
+    ro.width = w, ro.height = h;
+  }
   ro.out_dir = run ? (fs::path(render_path) / "frames").string() : (fs::path(render_path).parent_path() / (fs::path(render_path).stem().string() + "_frames")).string();
   ro.frames = render_frames;
   ro.video = !render_no_video;
-  ro.fps = static_cast<int>(std::lround(1.0 / (e.scene.timestep_s * e.scene.substeps)));
+  ro.fps = static_cast<int>(std::lround(s->fps > 0 ? s->fps : 1.0 / (e.scene.timestep_s * e.scene.substeps)));
   const dt::RenderOutput out = dt::render_sequence(e, shown, *s, run ? ghosts.find(s->name) : nullptr, ro);
   std::cout << "rendered '" << s->name << "': " << out.frames.size() << " frames in " << ro.out_dir << "/" << s->name
             << "/, contact sheet " << out.contact_sheet << (out.video.empty() ? "" : ", video " + out.video) << "\n";

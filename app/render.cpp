@@ -5,6 +5,7 @@
 
 #include <png.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -43,44 +44,94 @@ void write_png(const std::string& path, const std::vector<unsigned char>& rgb, i
   png_destroy_write_struct(&png, &info);
 }
 
+// Our keypoint order's bones: wrist -> each finger's first joint, then along the finger.
+std::vector<uint32_t> human_bones() {
+  std::vector<uint32_t> out;
+  for (uint32_t j = 0; j < 20; ++j) {
+    out.push_back(j % 4 == 0 ? 0 : j);
+    out.push_back(j + 1);
+  }
+  return out;
+}
+
 // Draws frames of a sequence with the physics plugin's renderer: the recorded configuration
-// solid, the reference (when given) as a ghost; the camera follows the object.
+// solid (or a human reference's keypoints and bones), the reference (when given) as a ghost.
 class SequenceDrawer {
  public:
-  SequenceDrawer(const Experiment& e, const Scene& scene, int width, int height)
-      : renderer_(PhysicsModel::compile(e.physics, scene), width, height) {}
+  SequenceDrawer(const Experiment& e, const Scene& scene, const RenderOptions& o, const Reference& shown)
+      : renderer_(PhysicsModel::compile(e.physics, scene), o.width, o.height),
+        options_(o),
+        rest_(scene.hand_initial_qpos),
+        bones_(human_bones()) {
+    // A fixed camera looks at the middle of everything the sequence moves through.
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(1e9), high = -low;
+    for (std::size_t t = 0; t < shown.frames(); ++t)
+      for (const Eigen::Vector3d& p : {Eigen::Vector3d(shown.object_pos.data() + 3 * t), hand_centre(shown, t)})
+        low = low.cwiseMin(p), high = high.cwiseMax(p);
+    fixed_lookat_ = 0.5 * (low + high);
+    fixed_distance_ = std::max(0.6, 1.6 * (high - low).norm());
+  }
 
   const std::vector<unsigned char>& draw(const Reference& state, std::size_t t, const Reference* ghost, const std::string& label) {
     dt_render_view v{};
     v.struct_size = sizeof(v);
     v.struct_version = DT_RENDER_VIEW_VERSION;
-    v.hand_dof_count = static_cast<uint32_t>(state.dofs);
-    v.hand_qpos = state.qpos(t);
+    const bool human = state.dofs == 0;
+    v.hand_dof_count = static_cast<uint32_t>(rest_.size());
+    v.hand_qpos = human ? rest_.data() : state.qpos(t);
+    if (human) {
+      v.flags = DT_RENDER_HIDE_HAND;
+      v.marker_count = 21;
+      v.markers = state.mano.data() + 63 * t;
+      v.segment_count = static_cast<uint32_t>(bones_.size() / 2);
+      v.segments = bones_.data();
+    }
     pose_to7(state.object_pose(t), object_);
     v.object_pose = object_;
-    if (ghost) {
+    if (ghost && ghost->dofs == rest_.size()) {
       const std::size_t g = std::min(t, ghost->frames() - 1);
       v.ghost_hand_qpos = ghost->qpos(g);
       pose_to7(ghost->object_pose(g), ghost_object_);
       v.ghost_object_pose = ghost_object_;
     }
-    for (std::size_t k = 0; k < 3; ++k) v.lookat[k] = state.object_pos[3 * t + k];
-    v.lookat[2] += 0.04;
-    v.distance = 0.6;
-    v.azimuth_deg = 125;
-    v.elevation_deg = -28;
+    Eigen::Vector3d lookat = options_.camera == "fixed"         ? fixed_lookat_
+                             : options_.camera == "follow-hand" ? hand_centre(state, t)
+                                                                : Eigen::Vector3d(state.object_pos.data() + 3 * t);
+    if (options_.camera == "follow-object") lookat.z() += 0.04;
+    for (int k = 0; k < 3; ++k) v.lookat[k] = lookat[k];
+    v.distance = options_.distance > 0 ? options_.distance : options_.camera == "fixed" ? fixed_distance_ : 0.6;
+    v.azimuth_deg = options_.azimuth_deg;
+    v.elevation_deg = options_.elevation_deg;
     v.label = label.c_str();
     renderer_.draw(v, rgb_);
     return rgb_;
   }
 
  private:
+  // The palm frame's position (the wrist translation DoF), or a human hand's keypoint centroid.
+  static Eigen::Vector3d hand_centre(const Reference& r, std::size_t t) {
+    if (r.dofs >= 3) return Eigen::Vector3d(r.qpos(t));
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 21; ++j) c += Eigen::Vector3d(r.mano.data() + 63 * t + 3 * j);
+    return c / 21.0;
+  }
+
   Renderer renderer_;
+  RenderOptions options_;
+  std::vector<double> rest_;
+  std::vector<uint32_t> bones_;
+  Eigen::Vector3d fixed_lookat_;
+  double fixed_distance_ = 0.6;
   double object_[7], ghost_object_[7];
   std::vector<unsigned char> rgb_;
 };
 
 }  // namespace
+
+const std::vector<std::string>& camera_modes() {
+  static const std::vector<std::string> m = {"follow-object", "follow-hand", "fixed"};
+  return m;
+}
 
 std::string render_engine(const PluginHost& host, const std::string& wanted) {
   const auto can_render = [](const Plugin& p) { return p.kind == DT_KIND_PHYSICS && p.has(DT_PHYSICS_CAP_RENDER); };
@@ -96,8 +147,12 @@ std::string render_engine(const PluginHost& host, const std::string& wanted) {
 
 RenderOutput render_sequence(const Experiment& e, const ReferenceSet& shown_set, const Reference& shown,
                              const Reference* ghost, const RenderOptions& o) {
+  if (std::find(camera_modes().begin(), camera_modes().end(), o.camera) == camera_modes().end())
+    throw ConfigError("render: --camera '" + o.camera + "': expected follow-object, follow-hand or fixed");
+  if (shown.dofs == 0 && shown.mano.size() != 63 * shown.frames())
+    throw InputError("render: '" + shown.name + "' has neither hand joints nor human keypoints");
   const Scene scene = build_scene(e.hand, e.config.scene, shown_set.object(shown.object_id), Pose{});
-  SequenceDrawer renderer(e, scene, o.width, o.height);
+  SequenceDrawer renderer(e, scene, o, shown);
   RenderOutput out;
   const fs::path dir = fs::path(o.out_dir) / shown.name;
   fs::create_directories(dir);

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   static const char* const fingers[] = {"thumb", "index", "middle", "ring", "pinky"};
   std::printf("%-24s %6s %6s", "hand", "frames", "scale");
   for (const char* f : fingers) std::printf(" %7s", f);
-  std::printf(" %8s %10s %10s %6s\n", "pen(mm)", "frames/s", "no pen", "ratio");
+  std::printf(" %8s %10s %10s %6s %8s %8s\n", "pen(mm)", "frames/s", "no pen", "ratio", "iter/fr", "eval/fr");
   for (const std::string& hand : host.names_of_kind(DT_KIND_HAND)) {
     dt::ExperimentConfig config = dt::load_config(config_path);
     config.plugins.hand = hand;
@@ -43,11 +43,14 @@ int main(int argc, char** argv) {
     std::map<int, std::vector<double>> residuals;  // finger (0 wrist, 1 thumb .. 5 pinky) -> per sequence
     std::size_t frames = 0;
     double seconds = 0, seconds_without = 0, penetration = 0, scale = 0;
+    std::size_t iterations = 0, evaluations = 0;
     for (std::size_t i = 0; i < with.size(); ++i) {
       for (const auto& [k, v] : with[i].median_residual) residuals[k == 0 ? 0 : 1 + (k - 1) / 4].push_back(v);
       frames += with[i].frames;
       seconds += with[i].seconds;
       seconds_without += without[i].seconds;
+      iterations += with[i].iterations;
+      evaluations += with[i].evaluations;
       penetration = std::max(penetration, with[i].max_penetration);
       scale = with[i].scale;
     }
@@ -61,10 +64,11 @@ int main(int argc, char** argv) {
       std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
       std::printf(" %7.1f", 1000 * v[v.size() / 2]);
     }
-    std::printf(" %8.1f %10.0f %10.0f %6.2f\n", 1000 * penetration, frames / seconds, frames / seconds_without,
-                frames / seconds / 200.0);
+    std::printf(" %8.1f %10.0f %10.0f %6.2f %8.1f %8.1f\n", 1000 * penetration, frames / seconds, frames / seconds_without,
+                frames / seconds / 200.0, static_cast<double>(iterations) / static_cast<double>(frames),
+                static_cast<double>(evaluations) / static_cast<double>(frames));
   }
   std::printf("residuals: medians over sequences of each keypoint's per-sequence median, per finger (mm); "
-              "ratio: frames/s over the goal of 200\n");
+              "ratio: frames/s over the goal of 200; iter/fr, eval/fr: the solver's iterations and cost evaluations per frame\n");
   return 0;
 }

@@ -12,11 +12,11 @@ cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
-echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.5 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.1\.0 +1\.5" || fail "plugins lacks ppo_il: $out"
-echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.5" || fail "plugins lacks allegro: $out"
-echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.5 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
-echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.5" || fail "plugins lacks the UDP perception: $out"
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.6 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.1\.0 +1\.6" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.6" || fail "plugins lacks allegro: $out"
+echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.6 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
+echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.6" || fail "plugins lacks the UDP perception: $out"
 
 valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
 echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"
@@ -209,6 +209,20 @@ grep -q "trained 3 iterations, 24 transitions" tr.log || fail "resume output: $(
 grep -q "controller: policy best.ckpt" ev.log || fail "eval policy output: $(cat ev.log)"
 "$dextrack" flywheel learn.yaml > fw.log 2>&1 || fail "flywheel: $(cat fw.log)"
 grep -q "mined 1 demonstrations with the sampling tracker" fw.log || fail "flywheel output: $(cat fw.log)"
+# New objects for the trained policy: encoded by the trained encoder, no training; then evaluated.
+sed -e 's#runs/tiny/refs.h5#runs/novel/refs.h5#' -e 's/seed: 2,/seed: 9,/' tiny.yaml > novel.yaml
+"$dextrack" generate novel.yaml > ng.log 2>&1 || fail "generate new objects: $(cat ng.log)"
+sed -e 's#runs/tiny/refs.h5#runs/novel/refs.h5#' -e 's/^experiment: learn/experiment: learn_novel/' learn.yaml > novel_learn.yaml
+printf 'eval: {controller: policy, checkpoint: runs/learn/best.ckpt, splits: [S1]}\n' >> novel_learn.yaml
+sed -i '/^eval: {controller: policy, splits: \[S1\]}$/d' novel_learn.yaml
+"$dextrack" features novel_learn.yaml --encoder runs/tiny/refs.features.h5.encoder.ckpt > nf.log 2>&1 || fail "features --encoder: $(cat nf.log)"
+grep -q "encoded .* objects (with runs/tiny/refs.features.h5.encoder.ckpt)" nf.log && [ -s runs/novel/refs.features.h5 ] || fail "features --encoder output: $(cat nf.log)"
+[ ! -e runs/novel/refs.features.h5.encoder.ckpt ] || fail "features --encoder wrote a new encoder"
+"$dextrack" eval novel_learn.yaml > ne.log 2>&1 || fail "eval on new objects: $(cat ne.log)"
+set +e
+msg=$("$dextrack" features novel_learn.yaml --encoder runs/learn/best.ckpt 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "best.ckpt: not an encoder checkpoint" || fail "features --encoder with a policy checkpoint: $msg"
 sed -i 's/tracker: sampling/tracker: both/' learn.yaml
 "$dextrack" track learn.yaml > tk.log 2>&1 || fail "track both: $(cat tk.log)"
 grep -q "^rl: *succeeded on" tk.log && [ -s runs/learn/demonstrations_rl.h5 ] || fail "rl tracker: $(cat tk.log)"

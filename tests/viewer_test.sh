@@ -72,6 +72,21 @@ printf 'experiment: vo\nplugins: {physics: dextrack.physics.ode}\nreferences: {p
 "$dextrack" render runs/vo --frames 0,89 --no-video > ro.log 2>&1 || fail "render of an ODE rollout: $(cat ro.log)"
 "$dextrack" render runs/v/refs.h5 --frames 0,30 --no-video > rr.log 2>&1 || fail "render of a reference file: $(cat rr.log)"
 ls runs/v/refs_frames/*_contact_sheet.png > /dev/null || fail "no contact sheet of the reference file"
+# A human reference: its keypoints and bones, no hand plugin; camera options.
+/usr/bin/python3 "$tools/../tests/make_hand_keypoints.py" hand.npy
+/usr/bin/python3 "$tools/import_keypoints.py" hand.npy human.h5 --object box:0.03,0.03,0.03 > hi.log 2>&1 || fail "import: $(cat hi.log)"
+"$dextrack" render human.h5 --frames 0,89 --no-video --camera fixed --size 320x240 > rh.log 2>&1 || fail "render of a human reference: $(cat rh.log)"
+/usr/bin/python3 - human_frames/hand_contact_sheet.png <<'PY' || fail "human contact sheet size"
+import struct, sys
+data = open(sys.argv[1], "rb").read(24)
+sys.exit(0 if struct.unpack(">II", data[16:24]) == (2 * 320, 240) else 1)
+PY
+cmp -s human_frames/hand/frame_0000.png human_frames/hand/frame_0089.png && fail "human frames 0 and 89 are the same picture"
+"$dextrack" render human.h5 --frames 0 --no-video --camera follow-hand > rh2.log 2>&1 || fail "follow-hand: $(cat rh2.log)"
+set +e
+msg=$("$dextrack" render human.h5 --size 12x9 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected WIDTHxHEIGHT, 16 to 4096 pixels each" || fail "bad --size: $msg"
 # Plots as files (Debian's matplotlib): training curves and per-split bars of two runs.
 /usr/bin/python3 "$tools/plot_run.py" runs/t runs/v --out plots > p.log 2>&1 || fail "plot_run: $(cat p.log)"
 for f in plots/training.svg plots/splits.svg; do grep -q "<svg" "$f" || fail "$f is not an SVG"; done

@@ -153,9 +153,8 @@ def order_score(keypoints):
 
 
 def hand_length(keypoints):
-    """Median over frames of the wrist -> middle fingertip path (m)."""
-    chain = [0, 9, 10, 11, 12]
-    return float(np.median(sum(np.linalg.norm(keypoints[:, b] - keypoints[:, a], axis=1) for a, b in zip(chain, chain[1:]))))
+    """Median over frames of the farthest keypoint from the wrist (m): keypoint 0 in every order."""
+    return float(np.median(np.max(np.linalg.norm(keypoints - keypoints[:, :1], axis=2), axis=1)))
 
 
 def reorder(tool, keypoints, order, where):
@@ -176,7 +175,7 @@ def check_size(tool, keypoints, where):
     length = hand_length(keypoints)
     if not 0.08 <= length <= 0.5:
         guess = " (millimetres? pass --units mm)" if length > 50 else " (centimetres? pass --units cm)" if length > 5 else ""
-        fail(tool, f"{where}: the hand is {length:.3g} m from wrist to middle fingertip; expected a human hand "
+        fail(tool, f"{where}: the hand reaches {length:.3g} m from its wrist; expected a human hand "
                    f"(0.08-0.5 m){guess}")
 
 

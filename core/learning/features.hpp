@@ -24,4 +24,10 @@ struct FeaturesReport {
 // encoder's checkpoint (<path>.encoder.ckpt).
 FeaturesReport compute_features(const Experiment& experiment, const ReferenceSet& references);
 
+// Encodes every object of `references` with an already trained encoder (`checkpoint`, an
+// <features>.encoder.ckpt of compute_features), without training, and writes the features file:
+// new objects for a trained generalist. `loss` is the reconstruction Chamfer on these objects.
+// The checkpoint's encoder plugin must be the experiment's; its dimensions replace the config's.
+FeaturesReport encode_features(const Experiment& experiment, const ReferenceSet& references, const std::string& checkpoint);
+
 }  // namespace dt

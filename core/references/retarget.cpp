@@ -142,7 +142,7 @@ struct Frame {
   std::vector<char> near;                   // near_object or near_table: the spheres placed at all
   std::vector<char> near_object, near_table;  // which residuals each sphere gets
 };
-constexpr double kNear = 0.03;  // m: far more than a hand moves in a frame
+constexpr double kNear = 0.015;  // m: more than a hand moves in a frame (0.9 m/s at 60 fps)
 
 // A human keypoint this close to the object's surface is a digit touching it (a phalanx's radius).
 constexpr double kHumanDigitRadius = 0.009;
@@ -214,13 +214,13 @@ struct SmoothnessCost {
 // A collision geom as spheres that cover it (centres in the geom's frame): a sphere is itself; a
 // capsule or cylinder spheres of its radius along its axis (a cylinder's rims as points); a box
 // spheres of its smallest half extent on a grid over the other two, and its corners as points; a
-// convex mesh its vertices. Spacing at most a radius, so the gaps between neighbours stay shallow
-// against millimetre clearances.
+// convex mesh its vertices. Spacing about a radius (coarser on large thin boxes), so the gaps
+// between neighbours stay shallow against millimetre clearances.
 std::vector<std::pair<Eigen::Vector3d, double>> geom_spheres(const Geom& g) {
   std::vector<std::pair<Eigen::Vector3d, double>> out;
-  const auto along = [](double half, double radius) {  // sphere centres covering [-half, half]
+  const auto along = [](double half, double radius, int most) {  // sphere centres covering [-half, half]
     const double reach = std::max(0.0, half - radius);
-    const int n = std::min(8, static_cast<int>(std::ceil(reach / std::max(radius, 1e-3))) + 1);
+    const int n = std::min(most, static_cast<int>(std::ceil(reach / std::max(radius, 1e-3))) + 1);
     std::vector<double> c;
     for (int i = 0; i < n; ++i) c.push_back(n == 1 ? 0.0 : -reach + 2 * reach * i / (n - 1));
     return c;
@@ -232,7 +232,7 @@ std::vector<std::pair<Eigen::Vector3d, double>> geom_spheres(const Geom& g) {
     case DT_GEOM_CAPSULE:
     case DT_GEOM_CYLINDER: {
       const double half = g.size[1] + (g.type == DT_GEOM_CAPSULE ? g.size[0] : 0.0);
-      for (double z : along(half, g.size[0])) out.emplace_back(Eigen::Vector3d(0, 0, z), g.size[0]);
+      for (double z : along(half, g.size[0], 8)) out.emplace_back(Eigen::Vector3d(0, 0, z), g.size[0]);
       for (int i = 0; g.type == DT_GEOM_CYLINDER && i < 6; ++i)  // the rims the end spheres round off
         for (const double z : {-half, half})
           out.emplace_back(Eigen::Vector3d(g.size[0] * std::cos(i * M_PI / 3), g.size[0] * std::sin(i * M_PI / 3), z), 0.0);
@@ -244,8 +244,10 @@ std::vector<std::pair<Eigen::Vector3d, double>> geom_spheres(const Geom& g) {
         if (g.size[k] < g.size[thin]) thin = k;
       const int a = (thin + 1) % 3, b = (thin + 2) % 3;
       const double r = g.size[thin];
-      for (double u : along(g.size[a], r))
-        for (double v : along(g.size[b], r)) {
+      // At most 4 x 4: a thin plate's spheres are small, and a finer grid costs more than the
+      // shallow gaps between them (at most its thickness deep) are worth.
+      for (double u : along(g.size[a], r, 4))
+        for (double v : along(g.size[b], r, 4)) {
           Eigen::Vector3d c = Eigen::Vector3d::Zero();
           c[a] = u;
           c[b] = v;
@@ -460,6 +462,8 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
     }
     ceres::Solver::Summary summary;
     ceres::Solve(t == 0 ? first : options, &problem, &summary);
+    r.iterations += summary.iterations.size();
+    r.evaluations += static_cast<std::size_t>(summary.num_residual_evaluations + summary.num_jacobian_evaluations);
     const Eigen::Quaterniond turned = Eigen::Quaterniond(wrist[0], wrist[1], wrist[2], wrist[3]).normalized();
     euler = continuous_wrist_euler(turned, t == 0 ? Eigen::Vector3d::Zero() : euler);
     for (std::size_t k3 = 0; k3 < 3; ++k3) q[3 + k3] = std::clamp(euler[static_cast<long>(k3)], chain_->lower[3 + k3], chain_->upper[3 + k3]);
@@ -540,6 +544,8 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
       rep.sequence = h.name;
       rep.frames = h.frames();
       rep.seconds = r.seconds;
+      rep.iterations = r.iterations;
+      rep.evaluations = r.evaluations;
       rep.scale = o.scale;
       rep.max_penetration = *std::max_element(r.penetration.begin(), r.penetration.end());
       rep.residuals = r.residuals;
@@ -563,6 +569,7 @@ std::vector<std::string> joint_limit_warnings(const Experiment& e, const std::ve
   const std::vector<std::string> names = dof_names(e.hand);
   const std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
   std::vector<std::string> out;
+  std::ostringstream fingers;  // a finger on its limit is often a fully open or closed finger: one line
   for (std::size_t d = 0; d < names.size(); ++d)
     for (const bool at_upper : {false, true}) {
       std::size_t on = 0, frames = 0, worst = 0;
@@ -573,14 +580,24 @@ std::vector<std::string> joint_limit_warnings(const Experiment& e, const std::ve
         if (n > worst) worst = n, worst_sequence = &r;
       }
       if (on == 0) continue;
+      const double share = 100.0 * static_cast<double>(on) / static_cast<double>(frames);
       std::ostringstream m;
-      m << std::fixed << std::setprecision(3) << "joint '" << names[d] << "' sits on its " << (at_upper ? "upper" : "lower")
-        << " limit (" << (at_upper ? upper : lower)[d] << (d < 3 ? " m" : " rad") << ") in " << on << " of " << frames
-        << " frames (" << std::setprecision(0) << 100.0 * static_cast<double>(on) / static_cast<double>(frames)
-        << " %); most in '" << worst_sequence->sequence << "' (" << worst << " of " << worst_sequence->frames << ")";
+      m << std::fixed << std::setprecision(d < 3 ? 3 : 2);
+      if (d >= 6) {
+        fingers << (fingers.tellp() > 0 ? ", " : "") << names[d] << ' ' << (at_upper ? "upper" : "lower") << ' '
+                << std::setprecision(0) << std::fixed << share << " %";
+        continue;
+      }
+      m << "joint '" << names[d] << "' sits on its " << (at_upper ? "upper" : "lower") << " limit ("
+        << (at_upper ? upper : lower)[d] << (d < 3 ? " m" : " rad") << ") in " << on << " of " << frames << " frames ("
+        << std::setprecision(0) << share << " %); most in '" << worst_sequence->sequence << "' (" << worst << " of "
+        << worst_sequence->frames << ")";
       if (d < 3) m << ": the capture's wrist leaves the hand's reach; move the scene (an importer's --table-height) or widen the range";
       out.push_back(m.str());
     }
+  if (fingers.tellp() > 0)
+    out.push_back("finger joints on a limit (share of frames): " + fingers.str() +
+                  "; a fully open or closed finger sits there, large residuals on that finger mean the hand cannot follow");
   return out;
 }
 

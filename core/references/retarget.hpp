@@ -45,6 +45,7 @@ struct RetargetResult {
   std::vector<double> penetration;  // frames: deepest hand geometry inside the object (m; 0 = none)
   std::vector<std::size_t> frames_at_lower, frames_at_upper;  // dofs: frames the solution sits on that limit
   double seconds = 0;
+  std::size_t iterations = 0, evaluations = 0;  // the solver's, summed over the frames
 };
 
 class Retargeter {
@@ -81,6 +82,7 @@ struct RetargetReport {
   std::string sequence;
   std::size_t frames = 0;
   double seconds = 0;
+  std::size_t iterations = 0, evaluations = 0;
   std::vector<std::pair<int, double>> median_residual;  // (MANO keypoint, median distance m)
   double max_penetration = 0;                           // m, over the frames
   double scale = 1;                                     // the scale used
@@ -101,8 +103,9 @@ double human_middle_finger_length(const Reference& human);
 ReferenceSet retarget_references(const Experiment& experiment, const ReferenceSet& human, const RetargetOptions& options,
                                  std::vector<RetargetReport>* reports = nullptr);
 
-// One line per hand DoF whose solutions sit on a joint limit in any frame: the joint, the limit,
-// the share of frames and the worst sequence. A silent clamp reads as a bad capture otherwise.
+// One line per wrist DoF whose solutions sit on a joint limit in any frame (the joint, the limit,
+// the share of frames, the worst sequence), and one line for the finger joints (joint and share).
+// A silent clamp reads as a bad capture otherwise.
 std::vector<std::string> joint_limit_warnings(const Experiment& experiment, const std::vector<RetargetReport>& reports);
 
 }  // namespace dt

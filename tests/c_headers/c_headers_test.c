@@ -56,7 +56,8 @@ _Static_assert(sizeof(dt_contact) == 80, "dt_contact layout");
 _Static_assert(sizeof(dt_state_view) == 96, "dt_state_view layout");
 _Static_assert(sizeof(dt_physics_vtable) == 136, "dt_physics_vtable layout");
 _Static_assert(offsetof(dt_physics_vtable, export_native) == 104, "version 1 ends with export_native");
-_Static_assert(sizeof(dt_render_view) == 104, "dt_render_view layout");
+_Static_assert(sizeof(dt_render_view) == 136, "dt_render_view layout");  /* 104 in version 1 */
+_Static_assert(offsetof(dt_render_view, flags) == 104, "dt_render_view v2 appends after v1");
 _Static_assert(sizeof(dt_joint_gains) == 64, "dt_joint_gains layout");
 _Static_assert(sizeof(dt_hand_description) == 376, "dt_hand_description layout");
 _Static_assert(sizeof(dt_hand_vtable) == 24, "dt_hand_vtable layout");

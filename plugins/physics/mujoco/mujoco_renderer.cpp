@@ -18,6 +18,7 @@ struct dt_physics_renderer {
   mjData* ghost = nullptr;
   int width = 0, height = 0;
   std::vector<unsigned char> buffer, rgb;  // the GL frame (RGBA) and its RGB rows bottom-up
+  std::vector<float> depth;                // per pixel: 1 where nothing was drawn (the sky)
   OSMesaContext context = nullptr;
   mjvCamera camera;
   mjvOption option;
@@ -72,11 +73,39 @@ struct Draw {
   const dt_render_view* view;
 };
 
+bool is_hand_geom(const dt_physics_renderer& r, const mjvGeom& g) {
+  if (g.objtype != mjOBJ_GEOM || g.objid < 0 || g.objid >= r.m->ngeom) return false;
+  const int body = r.model->scene_body_of[static_cast<std::size_t>(r.m->geom_bodyid[g.objid])];
+  return body >= 0 && r.model->body_role[static_cast<std::size_t>(body)] == DT_BODY_HAND;
+}
+
+// Markers (spheres) and the segments between them (capsules), in the view's order, while the
+// scene has room.
+void add_markers(dt_physics_renderer& r, const dt_render_view& v) {
+  const float marker[4] = {0.78f, 0.20f, 0.22f, 1.0f}, bone[4] = {0.93f, 0.80f, 0.66f, 1.0f};
+  const mjtNum size[3] = {0.007, 0, 0}, zero[3] = {0, 0, 0};
+  for (uint32_t i = 0; i < v.marker_count && r.scene.ngeom < r.scene.maxgeom; ++i)
+    mjv_initGeom(&r.scene.geoms[r.scene.ngeom++], mjGEOM_SPHERE, size, v.markers + 3 * i, nullptr, marker);
+  for (uint32_t i = 0; i < v.segment_count && r.scene.ngeom < r.scene.maxgeom; ++i) {
+    const double* a = v.markers + 3 * v.segments[2 * i];
+    const double* b = v.markers + 3 * v.segments[2 * i + 1];
+    mjvGeom& g = r.scene.geoms[r.scene.ngeom++];
+    mjv_initGeom(&g, mjGEOM_CAPSULE, zero, zero, nullptr, bone);
+    mjv_makeConnector(&g, mjGEOM_CAPSULE, 0.004, a[0], a[1], a[2], b[0], b[1], b[2]);
+  }
+}
+
 void draw(void* context) {
   const Draw& job = *static_cast<Draw*>(context);
   dt_physics_renderer& r = *job.r;
   const dt_render_view& v = *job.view;
   mjv_updateScene(r.m, r.d, &r.option, nullptr, &r.camera, mjCAT_ALL, &r.scene);
+  if (v.flags & DT_RENDER_HIDE_HAND) {
+    int kept = 0;
+    for (int g = 0; g < r.scene.ngeom; ++g)
+      if (!is_hand_geom(r, r.scene.geoms[g])) r.scene.geoms[kept++] = r.scene.geoms[g];
+    r.scene.ngeom = kept;
+  }
   if (v.ghost_hand_qpos) {
     const int before = r.scene.ngeom;
     mjv_addGeoms(r.m, r.ghost, &r.option, nullptr, mjCAT_DYNAMIC, &r.scene);
@@ -85,10 +114,21 @@ void draw(void* context) {
       std::copy(c, c + 4, r.scene.geoms[g].rgba);
     }
   }
+  add_markers(r, v);
   const mjrRect viewport = {0, 0, r.width, r.height};
   mjr_render(viewport, &r.scene, &r.gl);
   if (v.label && v.label[0]) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, v.label, nullptr, &r.gl);
-  mjr_readPixels(r.rgb.data(), nullptr, viewport, &r.gl);
+  mjr_readPixels(r.rgb.data(), r.depth.data(), viewport, &r.gl);
+  // A lit sky where nothing was drawn: pale near the horizon, blue overhead (rows run bottom-up).
+  for (int y = 0; y < r.height; ++y) {
+    const float up = static_cast<float>(y) / static_cast<float>(r.height - 1);
+    const unsigned char sky[3] = {static_cast<unsigned char>(225 - 95 * up), static_cast<unsigned char>(234 - 70 * up),
+                                  static_cast<unsigned char>(242 - 22 * up)};
+    for (int x = 0; x < r.width; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(r.width) + static_cast<std::size_t>(x);
+      if (r.depth[i] >= 1.0f) std::copy(sky, sky + 3, r.rgb.begin() + static_cast<long>(3 * i));
+    }
+  }
 }
 
 }  // namespace
@@ -124,10 +164,14 @@ dt_status renderer_create(dt_physics_model* model, uint32_t width, uint32_t heig
       r->m->vis.headlight.diffuse[k] = 0.75f;
       r->m->vis.headlight.specular[k] = 0.1f;
     }
+    // MuJoCo's near plane is a share of the model's extent, which the floor plane makes metres:
+    // keep it at 1 cm, or a camera half a metre away clips the hand it looks at.
+    if (r->m->stat.extent > 0) r->m->vis.map.znear = static_cast<float>(0.01 / r->m->stat.extent);
     r->m->vis.global.offwidth = r->width;
     r->m->vis.global.offheight = r->height;
     r->buffer.resize(static_cast<std::size_t>(width) * height * 4);
     r->rgb.resize(static_cast<std::size_t>(width) * height * 3);
+    r->depth.resize(static_cast<std::size_t>(width) * height);
     make_osmesa_global();
     r->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
     if (!r->context || !OSMesaMakeCurrent(r->context, r->buffer.data(), GL_UNSIGNED_BYTE, r->width, r->height))
@@ -157,6 +201,12 @@ dt_status renderer_draw(dt_physics_renderer* renderer, const dt_render_view* vie
     if (v.hand_dof_count != r.model->dofs.size())
       throw Error(DT_ERROR_INVALID_ARGUMENT, "view has " + std::to_string(v.hand_dof_count) + " hand DoF, the scene " +
                                                  std::to_string(r.model->dofs.size()));
+    if (v.marker_count > 0) dt::sdk::require_ptr(v.markers, "view.markers");
+    if (v.segment_count > 0) dt::sdk::require_ptr(v.segments, "view.segments");
+    for (uint32_t i = 0; i < 2 * v.segment_count; ++i)
+      if (v.segments[i] >= v.marker_count)
+        throw Error(DT_ERROR_INVALID_ARGUMENT, "view.segments[" + std::to_string(i) + "] = " + std::to_string(v.segments[i]) +
+                                                   ": expected a marker index below " + std::to_string(v.marker_count));
     pose(r, r.d, dt::sdk::require_ptr(v.hand_qpos, "view.hand_qpos"), dt::sdk::require_ptr(v.object_pose, "view.object_pose"));
     if (v.ghost_hand_qpos) pose(r, r.ghost, v.ghost_hand_qpos, dt::sdk::require_ptr(v.ghost_object_pose, "view.ghost_object_pose"));
     for (int k = 0; k < 3; ++k) r.camera.lookat[k] = v.lookat[k];

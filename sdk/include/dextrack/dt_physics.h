@@ -62,7 +62,7 @@ typedef struct dt_state_view {
 /* What one picture shows: configurations (not a world's state), so recorded rollouts and
  * references of any engine can be drawn. Bodies are coloured by role: the hand blue, the object
  * orange, everything else sand; the ghost (optional) is drawn translucent green over it. */
-#define DT_RENDER_VIEW_VERSION 1u
+#define DT_RENDER_VIEW_VERSION 2u /* 2: markers, segments, flags (ABI 1.6) */
 typedef struct dt_render_view {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -77,7 +77,14 @@ typedef struct dt_render_view {
   double azimuth_deg;
   double elevation_deg;
   const char* label;               /* drawn top-left; null or "" for none */
+  /* struct_version 2 (ABI 1.6); a plugin reading a version-1 view sees them zero. */
+  uint32_t flags;                  /* DT_RENDER_HIDE_HAND: draw no hand (markers stand for it) */
+  uint32_t marker_count;
+  const double* markers;           /* marker_count x 3 (world, m): small spheres, e.g. human keypoints */
+  uint32_t segment_count;
+  const uint32_t* segments;        /* segment_count x 2 marker indices: lines between them (bones) */
 } dt_render_view;
+#define DT_RENDER_HIDE_HAND 1u
 
 #define DT_PHYSICS_VTABLE_VERSION 2u /* 2: the renderer (ABI 1.4) */
 typedef struct dt_physics_vtable {
