@@ -9,6 +9,8 @@ import sys
 import h5py
 import numpy as np
 
+import mano
+
 PRIMITIVES = {"sphere": (1, 1), "box": (2, 3), "capsule": (3, 2), "cylinder": (4, 2)}
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
@@ -88,6 +90,28 @@ def as_array(tool, value, where):
         return np.asarray(value, dtype=np.float64)
     except (ValueError, TypeError):
         fail(tool, f"{where}: not an array of numbers (or its frames differ in shape)")
+
+
+def values(tool, value, where, size):
+    """A tensor or array of exactly `size` finite numbers -> a flat float64 array."""
+    a = as_array(tool, value, where)
+    if a.size != size:
+        fail(tool, f"{where}: expected {size} values, got shape {a.shape}")
+    a = a.reshape(-1)
+    if not np.isfinite(a).all():
+        fail(tool, f"{where}: not finite")
+    return a
+
+
+def add_mano_argument(ap):
+    ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
+
+
+def load_mano(tool, path):
+    try:
+        return mano.load(path)
+    except mano.ManoError as e:
+        fail(tool, str(e))
 
 
 def frame_order(key):

@@ -48,7 +48,7 @@ def main():
     ap.add_argument("subject", help="e.g. s01")
     ap.add_argument("sequence", help="e.g. box_grab_01")
     ap.add_argument("output")
-    ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
+    human_refs.add_mano_argument(ap)
     ap.add_argument("--part", choices=["bottom", "whole"], default="bottom", help="the object mesh: its rigid bottom part, or all of it")
     ap.add_argument("--object", help="a primitive instead of the object's mesh, e.g. box:0.03,0.03,0.03")
     human_refs.add_arguments(ap, input_fps=30.0)
@@ -90,10 +90,7 @@ def main():
             fail(f"{mesh_path}: no such file (or give --object)")
         shape = human_refs.Shape(f"arctic_{name}", np.zeros((0, 11)), human_refs.load_obj(TOOL, mesh_path, 0.001))
 
-    try:
-        model = mano.load(args.mano)
-    except mano.ManoError as e:
-        fail(str(e))
+    model = human_refs.load_mano(TOOL, args.mano)
     keypoints = np.stack([mano.keypoints(model, rot[t], pose[t], trans[t], betas=betas, pca=False, flat_hand_mean=False)
                           for t in range(T)])
     R = mano.rodrigues(obj[:, 1:4])

@@ -50,7 +50,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("sequence")
     ap.add_argument("output")
-    ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
+    human_refs.add_mano_argument(ap)
     ap.add_argument("--object", required=True, help="a primitive approximation of the object, e.g. box:0.03,0.03,0.03")
     ap.add_argument("--hand-template", help="the subject's 778 x 3 right-hand template (.npy)")
     human_refs.add_arguments(ap, input_fps="the file's framerate")
@@ -71,10 +71,7 @@ def main():
     obj_transl = array(obj, ["params", "transl"], args.sequence, (3,), T)
     if args.input_fps is None:
         args.input_fps = framerate
-    try:
-        model = mano.load(args.mano)
-    except mano.ManoError as e:
-        fail(str(e))
+    model = human_refs.load_mano(TOOL, args.mano)
     if n_comps > model["hands_components"].shape[0]:
         fail(f"{args.mano}: hands_components has {model['hands_components'].shape[0]} rows, the sequence uses {n_comps}")
     template = None

@@ -45,12 +45,7 @@ def axis_angle(q):
 def entry(tree, key, where, size):
     if not isinstance(tree, dict) or key not in tree:
         fail(f"{where}: missing key '{key}'")
-    a = human_refs.as_array(TOOL, tree[key], f"{where}: {key}").reshape(-1)
-    if a.size != size:
-        fail(f"{where}: {key}: expected {size} values, got {a.size}")
-    if not np.isfinite(a).all():
-        fail(f"{where}: {key}: not finite")
-    return a
+    return human_refs.values(TOOL, tree[key], f"{where}: {key}", size)
 
 
 def main():
@@ -58,7 +53,7 @@ def main():
     ap.add_argument("root", help="the OakInk-V2 folder (anno_preview, object_raw)")
     ap.add_argument("sequence", help="the annotation's name (anno_preview/<seq>.pkl)")
     ap.add_argument("output")
-    ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
+    human_refs.add_mano_argument(ap)
     ap.add_argument("--object-id", help="which of the sequence's objects (default: the only one)")
     ap.add_argument("--object", help="a primitive instead of the object's mesh, e.g. box:0.03,0.03,0.03")
     human_refs.add_arguments(ap, input_fps=MOCAP_FPS)
@@ -111,10 +106,7 @@ def main():
         shape = human_refs.Shape(f"oakink2_{object_id}", np.zeros((0, 11)),
                                  human_refs.load_obj(TOOL, meshes[0], human_refs.UNITS[args.mesh_units]))
 
-    try:
-        model = mano.load(args.mano)
-    except mano.ManoError as e:
-        fail(str(e))
+    model = human_refs.load_mano(TOOL, args.mano)
     keypoints = []
     for q, t in zip(poses, tsl):
         r = axis_angle(q)

@@ -38,31 +38,16 @@ def unpickle(path):
     return human_refs.unpickle(TOOL, path)
 
 
-def vector(value, where, size):
-    a = np.asarray(value.detach().cpu().numpy() if hasattr(value, "detach") else value, dtype=np.float64)
-    if a.size != size:
-        fail(f"{where}: expected {size} values, got shape {a.shape}")
-    a = a.reshape(-1)
-    if not np.isfinite(a).all():
-        fail(f"{where}: not finite")
-    return a
-
-
-def frame_order(key):
-    text = str(key)
-    return (0, int(text)) if text.isdigit() else (1, text)
-
-
 def load_hand(path):
     """right_hand.pkl (a dict keyed by frame) or a folder of per-frame pkl files -> pose (T, 48), trans (T, 3)."""
     if os.path.isdir(path):
-        files = sorted(glob.glob(os.path.join(path, "*.pkl")), key=lambda p: frame_order(os.path.splitext(os.path.basename(p))[0]))
+        files = sorted(glob.glob(os.path.join(path, "*.pkl")), key=lambda p: human_refs.frame_order(os.path.splitext(os.path.basename(p))[0]))
         frames = [(os.path.basename(p), unpickle(p)) for p in files]
     else:
         data = unpickle(path)
         if not isinstance(data, dict):
             fail(f"{path}: expected a dict keyed by frame, got {type(data).__name__}")
-        frames = [(k, data[k]) for k in sorted(data, key=frame_order)]
+        frames = [(k, data[k]) for k in sorted(data, key=human_refs.frame_order)]
     if not frames:
         fail(f"{path}: no frames")
     pose, trans = [], []
@@ -71,8 +56,8 @@ def load_hand(path):
         for k in ("hand_pose", "hand_trans"):
             if not isinstance(frame, dict) or k not in frame:
                 fail(f"{where}: missing key '{k}'")
-        pose.append(vector(frame["hand_pose"], f"{where}: hand_pose", 48))
-        trans.append(vector(frame["hand_trans"], f"{where}: hand_trans", 3))
+        pose.append(human_refs.values(TOOL, frame["hand_pose"], f"{where}: hand_pose", 48))
+        trans.append(human_refs.values(TOOL, frame["hand_trans"], f"{where}: hand_trans", 3))
     return np.stack(pose), np.stack(trans)
 
 
@@ -82,7 +67,7 @@ def main():
     ap.add_argument("triplet", help="e.g. '(stir, spoon, bowl)'")
     ap.add_argument("sequence", help="the sequence folder's name")
     ap.add_argument("output")
-    ap.add_argument("--mano", required=True, help="the user's MANO_RIGHT.pkl (numpy-only, see tools/mano.py)")
+    human_refs.add_mano_argument(ap)
     ap.add_argument("--role", choices=["tool", "target"], default="tool", help="which object the hand manipulates")
     ap.add_argument("--object", help="a primitive instead of the object's mesh, e.g. box:0.03,0.03,0.03")
     human_refs.add_arguments(ap, input_fps=TACO_FPS)
@@ -106,7 +91,7 @@ def main():
         shape = unpickle(shape_path)
         if not isinstance(shape, dict) or "hand_shape" not in shape:
             fail(f"{shape_path}: missing key 'hand_shape'")
-        betas = vector(shape["hand_shape"], f"{shape_path}: hand_shape", 10)
+        betas = human_refs.values(TOOL, shape["hand_shape"], f"{shape_path}: hand_shape", 10)
 
     objects = sorted(glob.glob(os.path.join(object_dir, f"{args.role}_*.npy")))
     if len(objects) != 1:
@@ -126,10 +111,7 @@ def main():
             fail(f"{model_path}: no such file (or give --object)")
         shape = human_refs.Shape(f"taco_{object_id}", np.zeros((0, 11)), human_refs.load_obj(TOOL, model_path, 0.01))
 
-    try:
-        model = mano.load(args.mano)
-    except mano.ManoError as e:
-        fail(str(e))
+    model = human_refs.load_mano(TOOL, args.mano)
     keypoints = np.stack([mano.keypoints(model, pose[t, :3], pose[t, 3:], trans[t], betas=betas, pca=False,
                                          flat_hand_mean=True, centre_on_wrist=True, tips=mano.TIPS_MANOPTH)
                           for t in range(T)])
