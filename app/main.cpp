@@ -193,8 +193,12 @@ std::string errors_text(const dt::SequenceMetrics& m) {
 void print_training(const dt::TrainResult& r, std::ostream& out) {
   const double env_share = r.env_s / r.wall_s, learner_share = r.learner_s / r.wall_s;
   const double physics_share = r.env_cpu_s > 0 ? r.physics_cpu_s / r.env_cpu_s : 0.0;
+  const unsigned here = r.iterations - std::min(r.resumed_at, r.iterations);  // this run's
+  const double here_transitions = r.iterations ? static_cast<double>(r.transitions) * here / r.iterations : 0.0;
+  if (r.resumed_at > 0) out << "resumed at iteration " << r.resumed_at << " (last.ckpt)\n";
   out << std::fixed << std::setprecision(1) << "trained " << r.iterations << " iterations, " << r.transitions
-      << " transitions in " << r.wall_s << " s (" << std::setprecision(0) << r.transitions / r.wall_s
+      << " transitions" << (r.resumed_at > 0 ? " (" + std::to_string(here) + " iterations in this run)" : std::string())
+      << " in " << r.wall_s << " s (" << std::setprecision(0) << (r.wall_s > 0 ? here_transitions / r.wall_s : 0.0)
       << " transitions/s): environment " << 100 * env_share << "% (of it physics " << 100 * physics_share
       << "%), learner " << 100 * learner_share << "%\n"
       << "best validation success " << std::setprecision(1) << r.best_success << "% (median T_err "
@@ -559,7 +563,15 @@ int run_sim2sim(const Args& a, const Overrides& overrides, dt::PluginHost& host,
   return 0;
 }
 
-int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+// Under mpirun: the worlds split evenly, and the learner can learn across ranks.
+void check_ranks(const dt::Experiment& e, const dt::cli::Ranks& ranks) {
+  (void)dt::worlds_per_rank(e, &ranks);
+  if (ranks.ranks() > 1 && !dt::require_learner(e).has(DT_LEARNER_CAP_COLLECTIVE))
+    throw dt::ConfigError(e.config.where("learner.plugin") + ": " + e.learner->name + " cannot learn across " +
+                          std::to_string(ranks.ranks()) + " ranks (it lacks capability collective)");
+}
+
+int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks& ranks) {
   const auto& plugin_paths = a.plugin_paths;
   const auto& config_path = a.config_path;
   const auto& resume = a.resume;
@@ -570,6 +582,7 @@ int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   run.validation = dt::validation_references(e, refs);
   run.run_dir = e.config.run_dir;
   run.resume = resume;
+  run.group = &ranks;
   dt::DemonstrationSet demos;
   if (!e.config.train.demonstrations.empty()) {
     demos = dt::read_demonstrations(e.config.train.demonstrations);
@@ -579,10 +592,12 @@ int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   // keep describing the checkpoints beside it.
   const std::size_t O = dt::observation_dim(e), D = e.scene.dof_count();
   const fs::path last = fs::path(run.run_dir) / "last.ckpt";
-  if (resume && fs::exists(last)) (void)dt::load_policy(e, last.string(), O, D);
-  else (void)dt::make_learner(e, O, D);
-  dt::write_run_config(run.run_dir, e.config);
+  check_ranks(e, ranks);
+  if (resume && fs::exists(last)) (void)dt::load_policy(e, last.string(), O, D, &ranks);
+  else (void)dt::make_learner(e, O, D, &ranks);
+  if (ranks.rank() == 0) dt::write_run_config(run.run_dir, e.config);
   const dt::TrainResult r = dt::train_policy(e, refs, run);
+  if (ranks.rank() != 0) return 0;
   print_training(r, std::cout);
   dt::write_report(run.run_dir);
   std::cout << "results in " << run.run_dir << "/ (report.html, config.yaml, train.csv, last.ckpt, best.ckpt)\n";
@@ -605,7 +620,7 @@ int run_features(const Args& a, const Overrides& overrides, dt::PluginHost& host
   return 0;
 }
 
-int run_flywheel(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+int run_flywheel(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks& ranks) {
   const auto& plugin_paths = a.plugin_paths;
   const auto& config_path = a.config_path;
   const auto& demonstrations_from = a.demonstrations_from;
@@ -614,7 +629,10 @@ int run_flywheel(const Args& a, const Overrides& overrides, dt::PluginHost& host
   dt::FlywheelOptions options;
   options.demonstrations_from = demonstrations_from;
   options.on_stage = [&](const dt::FlywheelStage& s) { print_flywheel_stage(e, s, std::cout); };
+  options.group = &ranks;
+  check_ranks(e, ranks);
   const std::vector<dt::FlywheelStage> stages = dt::run_flywheel(e, refs, host, options);
+  if (ranks.rank() != 0) return 0;
   // The last stage's rollouts, for the viewer and the report.
   const dt::FlywheelStage& last = stages.back();
   dt::write_run_recording(last.dir, last.eval, refs, dt::select_splits(refs, e.config));

@@ -49,7 +49,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   std::vector<const Reference*> mine_here;
   std::size_t already = 0;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
-    if (static_cast<int>(i % static_cast<std::size_t>(ranks.size())) != ranks.rank()) continue;
+    if (i % ranks.ranks() != ranks.rank()) continue;
     if (stage.done(tasks[i]->name)) ++already;
     else mine_here.push_back(tasks[i]);
   }

@@ -3,7 +3,10 @@
 #define OMPI_SKIP_MPICXX 1  // the C API only: no OpenMPI C++ bindings to link
 #include <mpi.h>
 
+#include <algorithm>
+#include <climits>
 #include <cstdlib>
+#include <stdexcept>
 
 namespace dt::cli {
 
@@ -22,6 +25,17 @@ Ranks::~Ranks() {
 
 void Ranks::barrier() const {
   if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
+}
+
+void Ranks::sum(double* values, std::size_t count) const {
+  if (!mpi_) return;
+  // In chunks that fit MPI's int count.
+  for (std::size_t at = 0; at < count;) {
+    const int n = static_cast<int>(std::min<std::size_t>(count - at, INT_MAX));
+    if (MPI_Allreduce(MPI_IN_PLACE, values + at, n, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD) != MPI_SUCCESS)
+      throw std::runtime_error("MPI_Allreduce failed");
+    at += static_cast<std::size_t>(n);
+  }
 }
 
 bool Ranks::all(bool mine) const {

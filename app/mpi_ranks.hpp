@@ -2,17 +2,21 @@
 // started alone, it is rank 0 of 1 and MPI is not initialised at all.
 #pragma once
 
+#include "core/common/collective.hpp"
+
 namespace dt::cli {
 
-class Ranks {
+class Ranks : public Collective {
  public:
   Ranks(int* argc, char*** argv);
-  ~Ranks();
+  ~Ranks() override;
   Ranks(const Ranks&) = delete;
   Ranks& operator=(const Ranks&) = delete;
-  int rank() const { return rank_; }
+  unsigned rank() const override { return static_cast<unsigned>(rank_); }
+  unsigned ranks() const override { return static_cast<unsigned>(size_); }
   int size() const { return size_; }
-  void barrier() const;
+  void sum(double* values, std::size_t count) const override;
+  void barrier() const override;
   // True when every rank passes true (a rank that failed its tasks passes false).
   bool all(bool mine) const;
   double max(double mine) const;  // the largest value over the ranks

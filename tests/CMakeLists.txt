@@ -50,6 +50,9 @@ add_test(NAME cli/commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh 
 # The end-to-end scripts run many commands: ~3.5 min for cli/commands alone on two cores, more
 # beside other tests, so they get longer than the preset's 300 s.
 set_tests_properties(cli/commands PROPERTIES TIMEOUT 900)
+# Training and the flywheel across two MPI ranks: the identity with one rank, a killed rank resumed.
+add_test(NAME cli/ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ranks_test.sh $<TARGET_FILE:dextrack> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli/ranks PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME cli/interop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh $<TARGET_FILE:dextrack>)
 # The fuzz harnesses (fuzz/, clang + libFuzzer), a few seconds each; skipped without clang.
 add_test(NAME fuzz/smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_smoke.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})

@@ -12,11 +12,11 @@ cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
-echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.6 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.1\.0 +1\.6" || fail "plugins lacks ppo_il: $out"
-echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.6" || fail "plugins lacks allegro: $out"
-echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.6 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
-echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.6" || fail "plugins lacks the UDP perception: $out"
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.7 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.2\.0 +1\.7" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.7" || fail "plugins lacks allegro: $out"
+echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.7 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
+echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.7" || fail "plugins lacks the UDP perception: $out"
 
 valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
 echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"

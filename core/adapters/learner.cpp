@@ -16,10 +16,19 @@ int32_t append_bytes(void* context, const void* data, uint64_t size) {
   }
 }
 
+int32_t sum_over_group(void* context, double* values, uint64_t count) {
+  try {
+    static_cast<const Collective*>(context)->sum(values, count);
+    return 1;
+  } catch (...) {
+    return 0;
+  }
+}
+
 }  // namespace
 
 Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim,
-                 uint64_t seed, const LearnerOptions& options)
+                 uint64_t seed, const LearnerOptions& options, const Collective* group)
     : plugin_(std::move(plugin)), observation_dim_(observation_dim), action_dim_(action_dim), options_(options) {
   if (plugin_->kind != DT_KIND_LEARNER) throw ConfigError("plugin '" + plugin_->name + "' is not a learner plugin");
   std::memcpy(&vt_, plugin_->vtable, std::min<std::size_t>(sizeof(vt_), static_cast<const dt_learner_vtable*>(plugin_->vtable)->struct_size));
@@ -33,6 +42,18 @@ Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_d
   spec.seed = seed;
   spec.option_count = static_cast<uint32_t>(list.size());
   spec.options = list.data();
+  if (group && group->ranks() > 1) {
+    if (!plugin_->has(DT_LEARNER_CAP_COLLECTIVE))
+      throw ConfigError("learner " + plugin_->name + " cannot learn across " + std::to_string(group->ranks()) +
+                        " ranks (it lacks capability collective); run it without mpirun");
+    collective_.struct_size = sizeof(collective_);
+    collective_.struct_version = DT_COLLECTIVE_VERSION;
+    collective_.rank = group->rank();
+    collective_.ranks = group->ranks();
+    collective_.context = const_cast<Collective*>(group);
+    collective_.sum = sum_over_group;
+    spec.collective = &collective_;
+  }
   check(vt_.create(&spec, &handle_), "create");
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/common/collective.hpp"
 #include "core/data/checkpoint.hpp"
 #include "core/host/plugin_host.hpp"
 
@@ -26,8 +27,10 @@ struct RolloutBatch {
 
 class Learner {
  public:
+  // With a group of several ranks, the ranks learn as one (dt_learner.h: capability collective;
+  // ConfigError for a learner without it). The group outlives the learner.
   Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim, uint64_t seed,
-          const LearnerOptions& options);
+          const LearnerOptions& options, const Collective* group = nullptr);
   ~Learner();
   Learner(const Learner&) = delete;
   Learner& operator=(const Learner&) = delete;
@@ -52,6 +55,7 @@ class Learner {
 
   std::shared_ptr<const Plugin> plugin_;
   dt_learner_vtable vt_{};
+  dt_collective collective_{};
   dt_learner* handle_ = nullptr;
   std::size_t observation_dim_, action_dim_;
   LearnerOptions options_;

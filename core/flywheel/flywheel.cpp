@@ -56,7 +56,7 @@ void check_rules(const Experiment& e) {
 // references excluded.
 std::vector<const Reference*> draw(const Experiment& e, const ReferenceSet& refs, const Pool& pool, unsigned stage,
                                    Controller* previous, const std::map<std::string, Demonstration>& demos,
-                                   std::mt19937_64& rng) {
+                                   std::mt19937_64& rng, const Collective* group) {
   const FlywheelConfig& f = e.config.flywheel;
   if (stage == 1) {
     std::vector<const Reference*> shuffled = pool.references;
@@ -64,12 +64,18 @@ std::vector<const Reference*> draw(const Experiment& e, const ReferenceSet& refs
     shuffled.resize(std::min<std::size_t>(shuffled.size(), f.samples));
     return shuffled;
   }
-  const EvalResult on_train = evaluate(e, refs, pool.references, *previous, false, false);
+  // Each rank evaluates its share of the references; the weights are summed over the ranks.
+  std::vector<const Reference*> share;
+  for (std::size_t i = rank_of(group); i < pool.references.size(); i += ranks_of(group)) share.push_back(pool.references[i]);
   std::vector<double> weights(pool.references.size(), 0.0);
-  for (const SequenceMetrics& m : on_train.sequences) {
-    const auto it = demos.find(m.name);
-    weights[pool.index.at(m.name)] = (it != demos.end() && it->second.success) ? 0.0 : std::max(m.translation_error, 1e-6);
+  if (!share.empty()) {
+    const EvalResult on_share = evaluate(e, refs, share, *previous, false, false);
+    for (const SequenceMetrics& m : on_share.sequences) {
+      const auto it = demos.find(m.name);
+      weights[pool.index.at(m.name)] = (it != demos.end() && it->second.success) ? 0.0 : std::max(m.translation_error, 1e-6);
+    }
   }
+  sum_over(group, weights.data(), weights.size());
   std::vector<const Reference*> sampled;
   for (std::size_t i : weighted_sample(weights, f.later_samples, rng)) sampled.push_back(pool.references[i]);
   return sampled;
@@ -145,9 +151,12 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
                                         const FlywheelOptions& options) {
   check_rules(e);
   const FlywheelConfig& f = e.config.flywheel;
+  const Collective* group = options.group;
+  const unsigned rank = rank_of(group), ranks = ranks_of(group);
+  const bool lead = rank == 0;  // searches paths, writes the union, evaluates
   const fs::path run_dir(e.config.run_dir);
   fs::create_directories(run_dir);
-  write_run_config(run_dir.string(), e.config);
+  if (lead) write_run_config(run_dir.string(), e.config);
   Pool pool;
   pool.references = training_references(e, refs);
   for (std::size_t i = 0; i < pool.references.size(); ++i) pool.index[pool.references[i]->name] = i;
@@ -166,7 +175,7 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     stage.dir = dir.string();
     fs::create_directories(dir);
     // 1. Draw.
-    const std::vector<const Reference*> sampled = draw(e, refs, pool, k, previous.get(), demos, rng);
+    const std::vector<const Reference*> sampled = draw(e, refs, pool, k, previous.get(), demos, rng, group);
     stage.sampled = sampled.size();
     // 2. Mine: one file per task (resumable), on the tracking prior when there is one.
     std::vector<Demonstration> mined;
@@ -179,21 +188,25 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
       stage.tracker = e.config.track.tracker;
       stage.on_prior = prior != nullptr;
       const MiningStage mining((dir / "mine").string(), e.hand.plugin_name, dof_names(e.hand));
-      Progress progress("stage " + std::to_string(k) + ": mine (" + stage.tracker + (prior ? " + prior)" : ")"),
-                        static_cast<long>(sampled.size()), "refs");
+      std::vector<const Reference*> mine_here;  // task i on rank i mod R
+      for (std::size_t i = rank; i < sampled.size(); i += ranks) mine_here.push_back(sampled[i]);
+      Progress progress("stage " + std::to_string(k) + ": mine (" + stage.tracker + (prior ? " + prior" : "") +
+                            (ranks > 1 ? ", rank " + std::to_string(rank) + "/" + std::to_string(ranks) : "") + ")",
+                        static_cast<long>(mine_here.size()), "refs");
       long n = 0;
-      for (const Reference* r : sampled) {
+      for (const Reference* r : mine_here) {
         if (!mining.done(r->name))
           mining.save(mine_with_prior(e, refs, *r, e.config.track.tracker, prior, (dir / "rl").string()));
         progress.update(++n);
       }
       progress.finish();
+      barrier_of(group);  // every task file is there
       for (const Reference* r : sampled) mined.push_back(mining.load(r->name));
     }
     // 3. Homotopy paths for what mining did not solve.
-    if (f.homotopy && k == 2 && f.stages > 1)
+    if (lead && f.homotopy && k == 2 && f.stages > 1)
       search_paths(e, refs, host, pool, sampled, generator_state, mined, stage);
-    else if (f.homotopy && k >= 3 && fs::exists(generator_state))
+    else if (lead && f.homotopy && k >= 3 && fs::exists(generator_state))
       generator_paths(e, refs, host, pool, sampled, generator_state, demos, mined, stage);
     // 4. The union: the best demonstration per reference.
     double reward = 0;
@@ -211,9 +224,11 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     for (const auto& [name, d] : demos) all.push_back(d), stage.union_successful += d.success;
     stage.union_size = all.size();
     const std::string demo_path = (dir / "demonstrations.h5").string();
-    write_demonstrations(demo_path, e.hand.plugin_name, dof_names(e.hand), all);
+    if (lead) write_demonstrations(demo_path, e.hand.plugin_name, dof_names(e.hand), all);
+    barrier_of(group);
     // 5. Train the generalist from scratch on every training reference, supervised by the union.
     const DemonstrationSet set = read_demonstrations(demo_path);
+    if (!lead) demos = set.by_reference;  // rank 0's union, with its paths
     TrainRun run;
     run.references = pool.references;
     run.validation = validation_references(e, refs);
@@ -221,14 +236,18 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     run.run_dir = dir.string();
     run.resume = fs::exists(dir / "last.ckpt");
     run.label = "stage " + std::to_string(k) + ": train";
+    run.group = group;
     stage.trained = train_policy(e, refs, run);
     // 6. Evaluate its best checkpoint on eval.splits (the last stage's rollouts recorded).
     previous = std::make_unique<LoadedPolicy>(e, stage.trained.best_checkpoint, "flywheel stage " + std::to_string(k));
-    stage.eval = evaluate(e, refs, select_splits(refs, e.config), *previous, /*record=*/k == f.stages, true);
-    write_run_metrics(dir.string(), stage.eval, e);
-    if (options.on_stage) options.on_stage(stage);
+    if (lead) {
+      stage.eval = evaluate(e, refs, select_splits(refs, e.config), *previous, /*record=*/k == f.stages, true);
+      write_run_metrics(dir.string(), stage.eval, e);
+      if (options.on_stage) options.on_stage(stage);
+    }
     stages.push_back(std::move(stage));
   }
+  if (!lead) return stages;
   std::ostringstream table;
   print_flywheel_table(stages, table);
   write_file_atomic((run_dir / "flywheel.txt").string(), table.str());

@@ -16,6 +16,12 @@
 // A one-stage flywheel lives in <run_dir>, stage k of several in <run_dir>/stage<k>/. A rerun
 // resumes: mined tasks are not mined again (one file per task under mine/), training continues
 // from last.ckpt, and the draws are deterministic, so it draws the same references.
+//
+// Across ranks (FlywheelOptions::group, mpirun): every rank draws alike; task i of a stage is mined
+// on rank i mod R and the previous controller's evaluation for the draw is split the same way;
+// rank 0 alone searches paths, writes the union and evaluates; all ranks train the generalist
+// together (train.hpp). The run directory must be one folder for all ranks (a shared file system
+// across machines). A killed rank ends the job (mpirun); a rerun resumes as above.
 #pragma once
 
 #include <functional>
@@ -45,10 +51,12 @@ struct FlywheelStage {
 
 struct FlywheelOptions {
   std::string demonstrations_from;  // stage 1 takes its demonstrations from this file instead of mining
-  std::function<void(const FlywheelStage&)> on_stage;  // after each stage (the CLI prints it)
+  std::function<void(const FlywheelStage&)> on_stage;  // after each stage, on rank 0 (the CLI prints it)
+  const Collective* group = nullptr;                   // the ranks that run it together (null: alone)
 };
 
-// Runs (or resumes) every stage; writes flywheel.txt and flywheel.json in <run_dir>.
+// Runs (or resumes) every stage; writes flywheel.txt and flywheel.json in <run_dir>. On ranks other
+// than 0 the stages' statistics and evaluations are left empty.
 std::vector<FlywheelStage> run_flywheel(const Experiment& experiment, const ReferenceSet& references,
                                         const PluginHost& host, const FlywheelOptions& options = {});
 

@@ -175,7 +175,8 @@ std::string capability_names(dt_plugin_kind kind, uint64_t caps) {
       {DT_PERCEPTION_CAP_NEEDS_TRUTH, "needs_truth"}};
   static const std::vector<std::pair<uint64_t, const char*>> robot = {{DT_ROBOT_CAP_STAND_IN, "stand_in"},
                                                                       {DT_ROBOT_CAP_PROBE, "probe"}};
-  static const std::vector<std::pair<uint64_t, const char*>> learner = {{DT_LEARNER_CAP_EXPORT, "export"}};
+  static const std::vector<std::pair<uint64_t, const char*>> learner = {{DT_LEARNER_CAP_EXPORT, "export"},
+                                                                         {DT_LEARNER_CAP_COLLECTIVE, "collective"}};
   static const std::vector<std::pair<uint64_t, const char*>> none;
   const auto& names = kind == DT_KIND_PHYSICS      ? physics
                       : kind == DT_KIND_PERCEPTION ? perception

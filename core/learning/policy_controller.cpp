@@ -15,7 +15,7 @@ void PolicyController::act(const double* observations, std::size_t worlds, std::
 }
 
 std::unique_ptr<Learner> load_policy(const Experiment& e, const std::string& path, std::size_t observation_dim,
-                                     std::size_t dofs) {
+                                     std::size_t dofs, const Collective* group) {
   std::string bytes;
   const nlohmann::json meta = read_checkpoint(path, &bytes);
   require_learner(e);
@@ -29,7 +29,7 @@ std::unique_ptr<Learner> load_policy(const Experiment& e, const std::string& pat
                      meta["action_dim"].dump() + " actions, the environment has " + std::to_string(observation_dim) +
                      " and " + std::to_string(dofs));
   auto learner = std::make_unique<Learner>(e.learner, observation_dim, dofs, meta["seed"].get<uint64_t>(),
-                                           meta["options"].get<LearnerOptions>());
+                                           meta["options"].get<LearnerOptions>(), group);
   try {
     learner->load(bytes);
   } catch (const PluginError& error) {

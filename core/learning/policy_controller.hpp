@@ -26,7 +26,7 @@ class PolicyController : public Controller {
 // A checkpoint's learner; the checkpoint must fit the experiment's learner and dimensions
 // (InputError naming the file otherwise).
 std::unique_ptr<Learner> load_policy(const Experiment& experiment, const std::string& path, std::size_t observation_dim,
-                                     std::size_t dofs);
+                                     std::size_t dofs, const Collective* group = nullptr);
 
 // A checkpoint's policy as a controller that owns its learner. The sizes come from the experiment
 // (observation_dim), so no environment is built to learn them.

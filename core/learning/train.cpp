@@ -129,13 +129,24 @@ bool train_csv_text_column(const std::string& name) {
   return name == "dextrack" || name == "commit" || name == "plugins";
 }
 
-std::unique_ptr<Learner> make_learner(const Experiment& e, std::size_t observation_dim, std::size_t dofs) {
+std::unique_ptr<Learner> make_learner(const Experiment& e, std::size_t observation_dim, std::size_t dofs,
+                                      const Collective* group) {
   require_learner(e);
   try {
-    return std::make_unique<Learner>(e.learner, observation_dim, dofs, e.config.learner.seed, e.config.learner.options);
+    return std::make_unique<Learner>(e.learner, observation_dim, dofs, e.config.learner.seed, e.config.learner.options,
+                                     group);
   } catch (const PluginError& error) {
     throw ConfigError(e.config.where("learner.options") + ": " + error.what());
   }
+}
+
+std::size_t worlds_per_rank(const Experiment& e, const Collective* group) {
+  const std::size_t worlds = e.config.env.worlds, ranks = ranks_of(group);
+  if (worlds % ranks != 0)
+    throw ConfigError(e.config.where("env.worlds") + ": " + std::to_string(worlds) + " worlds do not split over " +
+                      std::to_string(ranks) + " ranks (each rank steps env.worlds / ranks of them); use a multiple of " +
+                      std::to_string(ranks));
+  return worlds / ranks;
 }
 
 std::vector<const Reference*> training_references(const Experiment& e, const ReferenceSet& refs) {
@@ -199,7 +210,6 @@ class RolloutCollector {
         D_(env.dofs()),
         O_(env.observation_dim()),
         H_(e.config.train.horizon),
-        rng_(e.config.learner.seed * 1000003ull + start_iteration),
         label_by_action_(e.config.train.expert_label == "action"),
         obs_(B_ * H_ * O_),
         act_(B_ * H_ * D_),
@@ -212,6 +222,14 @@ class RolloutCollector {
         clamped_(B_ * D_),
         scratch_(B_ * D_),
         done_(B_ * H_) {
+    // One stream per world of the group's worlds: the draws do not depend on how they are split.
+    const std::size_t first = rank_of(run.group) * B_;
+    for (std::size_t w = 0; w < B_; ++w) {
+      const uint64_t seed = e.config.learner.seed;
+      std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(start_iteration),
+                        static_cast<uint32_t>(first + w)};
+      rngs_.emplace_back(seq);
+    }
     for (std::size_t w = 0; w < B_; ++w) reset_world(w);
   }
 
@@ -271,10 +289,11 @@ class RolloutCollector {
   // would label a jump back onto the demonstration's accumulated targets, clamped at +-1.
   void reset_world(std::size_t w) {
     const std::vector<const Reference*>& refs = run_.references;
-    const Reference& r = *refs[std::uniform_int_distribution<std::size_t>(0, refs.size() - 1)(rng_)];
+    std::mt19937_64& rng = rngs_[w];
+    const Reference& r = *refs[std::uniform_int_distribution<std::size_t>(0, refs.size() - 1)(rng)];
     const bool random_start = e_.config.train.random_start && !supervised_.count(&r);
     const std::size_t frame =
-        random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng_) : std::size_t{0};
+        random_start ? std::uniform_int_distribution<std::size_t>(0, r.frames() - 2)(rng) : std::size_t{0};
     const double* baseline = nullptr;
     if (run_.baselines) {
       const auto it = run_.baselines->find(r.name);
@@ -308,7 +327,7 @@ class RolloutCollector {
   TrackingEnv& env_;
   const std::map<const Reference*, const Demonstration*> supervised_;
   const std::size_t B_, D_, O_, H_;
-  std::mt19937_64 rng_;
+  std::vector<std::mt19937_64> rngs_;  // by world
   const bool label_by_action_;
   std::vector<double> obs_, act_, logp_, value_, reward_, last_, expert_, mask_, clamped_, scratch_;
   std::vector<uint8_t> done_;
@@ -319,12 +338,14 @@ class RolloutCollector {
 TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const TrainRun& run) {
   const TrainConfig& c = e.config.train;
   if (run.references.empty()) throw Error("train: no references to train on");
+  const Collective* group = run.group;
+  const bool lead = rank_of(group) == 0;  // validates and writes the run directory
   std::filesystem::create_directories(run.run_dir);
   const std::string last_path = run.run_dir + "/last.ckpt", best_path = run.run_dir + "/best.ckpt",
                     csv_path = run.run_dir + "/train.csv", events_path = run.run_dir + "/events.out.tfevents.dextrack";
   const std::string provenance_cells = std::to_string(e.config.learner.seed) + "," + build_version() + "," +
                                        build_commit() + "," + plugin_versions(e);
-  TrackingEnv env(e, refs);
+  TrackingEnv env(e, refs, worlds_per_rank(e, group));
   const std::size_t D = env.dofs(), O = env.observation_dim();
   const unsigned iterations = run.iterations ? run.iterations : c.iterations;
 
@@ -334,16 +355,17 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   unsigned start = 0;
   std::vector<std::string> csv_rows;
   if (run.resume && std::filesystem::exists(last_path)) {
-    learner = load_policy(e, last_path, O, D);
+    learner = load_policy(e, last_path, O, D, group);
     const nlohmann::json meta = read_checkpoint(last_path);
     start = meta.at("iteration").get<unsigned>();
+    result.resumed_at = start;
     result.transitions = meta.at("transitions").get<long>();
     result.best_success = meta.at("best_success").get<double>();
     result.best_translation_error = meta.at("best_T_err_m").get<double>();
     csv_rows = read_csv_rows(csv_path, start);
-    log::write(log::Level::info, "train", "resuming " + run.run_dir + " at iteration " + std::to_string(start));
+    if (lead) log::write(log::Level::info, "train", "resuming " + run.run_dir + " at iteration " + std::to_string(start));
   } else {
-    learner = make_learner(e, O, D);
+    learner = make_learner(e, O, D, group);
   }
   auto meta_now = [&](unsigned iteration) {
     nlohmann::json m = checkpoint_metadata(*learner, e.config.learner.seed);
@@ -359,11 +381,11 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   auto supervised = supervised_references(e, run, D);
   result.supervised_references = supervised.size();
   RolloutCollector rollouts(e, run, env, std::move(supervised), start);
-  const std::size_t rows = rollouts.rows();
+  const std::size_t rows = rollouts.rows() * ranks_of(group);  // the group's
 
   // The untrained policy (a zero residual: replay) is the first candidate for best.ckpt, so
   // training can only improve on it in validation.
-  if (start == 0 && !run.validation.empty()) {
+  if (lead && start == 0 && !run.validation.empty()) {
     const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
     result.best_success = v.success;
     result.best_translation_error = v.translation;
@@ -375,7 +397,15 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   double env_s = 0, learner_s = 0;
   for (unsigned it = start; it < iterations; ++it) {
     const auto it_start = Clock::now();
-    const RolloutCollector::Totals t = rollouts.collect(*learner);
+    RolloutCollector::Totals t = rollouts.collect(*learner);
+    if (ranks_of(group) > 1) {  // the group's rollout
+      double sums[4] = {t.reward, t.episode_reward, static_cast<double>(t.episodes), static_cast<double>(t.successes)};
+      sum_over(group, sums, 4);
+      t.reward = sums[0];
+      t.episode_reward = sums[1];
+      t.episodes = static_cast<int>(sums[2]);
+      t.successes = static_cast<int>(sums[3]);
+    }
     const auto t0 = Clock::now();
     const dt_learner_stats s = learner->update(rollouts.batch());
     env_s += t.env_s;
@@ -385,7 +415,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     const unsigned done_iterations = it + 1;
     const bool final_iteration = done_iterations == iterations;
     double val_success = std::nan(""), val_t_err = std::nan(""), val_reward = std::nan("");
-    if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
+    if (lead && !run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
       const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
       val_success = v.success;
       val_t_err = v.translation;
@@ -408,12 +438,14 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
         << val_success << ',' << 100.0 * val_t_err << ',' << val_reward << ',' << std::setprecision(15)
         << unix_now() << ',' << provenance_cells;
     csv_rows.push_back(row.str());
-    if (done_iterations % c.checkpoint_every == 0 || final_iteration) {
-      write_checkpoint(last_path, *learner, meta_now(done_iterations));
+    if (lead && (done_iterations % c.checkpoint_every == 0 || final_iteration)) {
+      // The log first: a run killed between the two resumes from the older checkpoint and drops the
+      // log's rows past it, while a checkpoint newer than the log would leave a gap in it.
       write_file_atomic(csv_path, csv_text(csv_rows));
       write_file_atomic(events_path, tensorboard_events(csv_rows));
+      write_checkpoint(last_path, *learner, meta_now(done_iterations));
     }
-    if (run.show_progress) {
+    if (lead && run.show_progress) {
       std::ostringstream note;
       note << std::fixed << std::setprecision(0) << static_cast<double>(rows) / wall << " trans/s  r/step "
            << std::setprecision(3) << t.reward / static_cast<double>(rows);
@@ -424,7 +456,8 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     }
     result.iterations = done_iterations;
   }
-  if (run.show_progress) progress.finish();
+  if (lead && run.show_progress) progress.finish();
+  barrier_of(group);  // the others may read what rank 0 wrote
   result.wall_s = seconds_since(started);
   result.env_s = env_s;
   result.learner_s = learner_s;

@@ -8,6 +8,12 @@
 // and best.ckpt (the best validation so far: success rate, then median T_err). Beside train.csv,
 // events.out.tfevents.dextrack holds the same curves for TensorBoard (step = transitions), and
 // every row of train.csv ends with the run's provenance (seed, dextrack version, commit, plugins).
+//
+// Across ranks (TrainRun::group, mpirun): env.worlds is the experiment's total, and rank r steps
+// worlds [r W, (r + 1) W) of it, W = env.worlds / ranks; the learner learns as one over all of
+// them (capability collective), so R ranks give the run one rank gives, within floating-point
+// reordering. Episode draws are per world, so they do not depend on how worlds are split. Rank 0
+// alone validates and writes the run directory; the others wait for it at the end.
 #pragma once
 
 #include <limits>
@@ -16,6 +22,7 @@
 #include <vector>
 
 #include "core/adapters/learner.hpp"
+#include "core/common/collective.hpp"
 #include "core/data/demonstrations.hpp"
 #include "core/data/reference.hpp"
 #include "core/learning/policy_controller.hpp"
@@ -34,12 +41,14 @@ struct TrainRun {
   bool resume = false;
   bool show_progress = true;
   std::string label = "train";
+  const Collective* group = nullptr;  // the ranks that train together (null: alone)
 };
 
 struct TrainResult {
   unsigned iterations = 0;
-  long transitions = 0;
-  double wall_s = 0;
+  unsigned resumed_at = 0;  // the iteration last.ckpt held (0: a fresh run)
+  long transitions = 0;     // since the first iteration, resumed runs included
+  double wall_s = 0;  // of this run
   double env_s = 0, physics_cpu_s = 0, env_cpu_s = 0, learner_s = 0;  // where the time went
   double best_success = -1, best_translation_error = 0;               // of the validation
   // The validation's mean reward per step before the first update and at the last validation
@@ -59,7 +68,12 @@ bool train_csv_text_column(const std::string& name);
 std::vector<const Reference*> training_references(const Experiment& experiment, const ReferenceSet& references);
 std::vector<const Reference*> validation_references(const Experiment& experiment, const ReferenceSet& references);
 
-// A new learner for the experiment's environment (learner.*).
-std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t observation_dim, std::size_t dofs);
+// A new learner for the experiment's environment (learner.*), learning with `group` when given.
+std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t observation_dim, std::size_t dofs,
+                                      const Collective* group = nullptr);
+
+// The worlds one rank of `group` steps: env.worlds / ranks (ConfigError naming env.worlds when the
+// ranks do not divide it).
+std::size_t worlds_per_rank(const Experiment& experiment, const Collective* group);
 
 }  // namespace dt

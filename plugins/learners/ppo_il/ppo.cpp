@@ -125,11 +125,27 @@ const std::vector<OptionSpec>& option_specs() {
   return specs;
 }
 
-// Running mean and variance (Chan et al.'s parallel update), kept as double buffers of a module.
-void rms_update(torch::Tensor& mean, torch::Tensor& var, torch::Tensor& count, const torch::Tensor& x) {
-  const auto batch_mean = x.mean(0);
-  const auto batch_var = x.var(0, /*unbiased=*/false);
-  const double n = static_cast<double>(x.size(0));
+// values[0 .. count) summed over the group, in place.
+void group_sum(const Group& group, double* values, std::size_t count) {
+  if (group.ranks > 1) group.sum(values, count);
+}
+
+// Running mean and variance (Chan et al.'s parallel update), kept as double buffers of a module,
+// of the group's rows: x (rows x d, float64) holds this rank's. The batch's mean and variance are
+// summed over the group in two passes.
+void rms_update(const Group& group, torch::Tensor& mean, torch::Tensor& var, torch::Tensor& count, const torch::Tensor& x) {
+  const int64_t d = x.size(1);
+  std::vector<double> sums(static_cast<std::size_t>(d) + 1);
+  const auto column_sums = x.sum(0).contiguous();
+  std::copy(column_sums.data_ptr<double>(), column_sums.data_ptr<double>() + d, sums.begin());
+  sums[static_cast<std::size_t>(d)] = static_cast<double>(x.size(0));
+  group_sum(group, sums.data(), sums.size());
+  const double n = sums[static_cast<std::size_t>(d)];
+  const auto batch_mean = torch::from_blob(sums.data(), {d}, torch::kFloat64).clone() / n;
+  const auto squares = (x - batch_mean).pow(2).sum(0).contiguous();
+  std::copy(squares.data_ptr<double>(), squares.data_ptr<double>() + d, sums.begin());
+  group_sum(group, sums.data(), static_cast<std::size_t>(d));
+  const auto batch_var = torch::from_blob(sums.data(), {d}, torch::kFloat64).clone() / n;
   const double c = count.item<double>();
   const auto delta = batch_mean - mean;
   const double total = c + n;
@@ -182,9 +198,10 @@ torch::Tensor gaussian_log_prob(const torch::Tensor& a, const torch::Tensor& mu,
   return (-0.5 * z.pow(2) - log_std - 0.5 * std::log(2.0 * M_PI)).sum(-1);
 }
 
-// KL(old || new) from log(new / old) at the old policy's samples: the k3 estimator, unbiased and >= 0.
-double kl_estimate(const torch::Tensor& log_ratio) {
-  return ((torch::exp(log_ratio) - 1) - log_ratio).mean().item<double>();
+// KL(old || new) from log(new / old) at the old policy's samples: the k3 estimator, unbiased and
+// >= 0, summed over the rows (the mean is the group's sum over its row count).
+double kl_sum(const torch::Tensor& log_ratio) {
+  return ((torch::exp(log_ratio) - 1) - log_ratio).to(torch::kFloat64).sum().item<double>();
 }
 
 torch::Tensor clipped_surrogate(const torch::Tensor& ratio, const torch::Tensor& advantage, double clip) {
@@ -270,6 +287,17 @@ void copy_net(Net& to, const Net& from) {
   for (std::size_t i = 0; i < tb.size(); ++i) tb[i].copy_(fb[i]);
 }
 
+// The rows of this rank's batch among the group's rows `idx` (world-major within a step: world n
+// of rank r is the group's world r * envs + n), as indices into this rank's batch.
+torch::Tensor local_rows(const torch::Tensor& idx, int64_t envs, const Group& group) {
+  if (group.ranks == 1) return idx;
+  const int64_t group_envs = envs * static_cast<int64_t>(group.ranks);
+  const auto world = torch::remainder(idx, group_envs);
+  const auto step = torch::div(idx, group_envs, "floor");
+  const auto mine = torch::div(world, envs, "floor") == static_cast<int64_t>(group.rank);
+  return (step * envs + torch::remainder(world, envs)).masked_select(mine);
+}
+
 // A rollout batch the learner owns, so that it can learn from it after update() has returned.
 struct OwnedBatch {
   std::vector<double> observations, actions, log_probs, values, rewards, last_values, expert_actions, expert_mask;
@@ -300,6 +328,8 @@ struct OwnedBatch {
 struct Learner::Impl {
   int64_t obs_dim, act_dim;
   Options o;
+  Group group;
+  std::vector<double> gradients;  // the flat gradient summed over the group
   std::shared_ptr<Net> net;     // what update() trains
   std::shared_ptr<Net> acting;  // what sampling act() uses: net, or with overlap its copy as of the last sync
   std::unique_ptr<torch::optim::Adam> optimizer;
@@ -312,13 +342,18 @@ struct Learner::Impl {
   std::unique_ptr<OwnedBatch> pending_batch;
   Stats last_stats;
 
-  Impl(std::size_t obs, std::size_t act, uint64_t seed, const Options& options)
+  Impl(std::size_t obs, std::size_t act, uint64_t seed, const Options& options, Group g)
       : obs_dim(static_cast<int64_t>(obs)),
         act_dim(static_cast<int64_t>(act)),
         o(options),
+        group(std::move(g)),
         generator(at::make_generator<at::CPUGeneratorImpl>(seed)),
         act_generator(at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x9e3779b97f4a7c15ull)),
         lr(options.learning_rate) {
+    if (group.ranks > 1 && !group.sum) throw std::invalid_argument("a group of ranks without a sum");
+    if (group.ranks > 1 && o.overlap)
+      throw std::invalid_argument("option 'overlap': not across ranks (an update in flight would call the collective "
+                                  "from a second thread); set overlap=false");
     torch::set_num_threads(o.threads);
     {
       std::lock_guard<std::mutex> lock(init_mutex());
@@ -356,13 +391,48 @@ struct Learner::Impl {
   }
   void set_lr(double value) {
     lr = value;
-    for (auto& group : optimizer->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    for (auto& param_group : optimizer->param_groups())
+      static_cast<torch::optim::AdamOptions&>(param_group.options()).lr(lr);
   }
   Stats learn(const Batch& batch);
+
+  // Every rank's minibatch gradient summed: each rank's loss is its rows' share of the group's.
+  void sum_gradients() {
+    if (group.ranks == 1) return;
+    const auto params = net->parameters();
+    std::size_t at = 0;
+    for (const auto& p : params) at += p.requires_grad() ? static_cast<std::size_t>(p.numel()) : 0;
+    gradients.assign(at, 0.0);
+    at = 0;
+    for (const auto& p : params) {
+      if (!p.requires_grad()) continue;
+      if (p.grad().defined()) {
+        const auto g = p.grad().contiguous();
+        std::copy(g.data_ptr<float>(), g.data_ptr<float>() + g.numel(), gradients.begin() + static_cast<long>(at));
+      }
+      at += static_cast<std::size_t>(p.numel());
+    }
+    group.sum(gradients.data(), gradients.size());
+    at = 0;
+    for (auto p : params) {
+      if (!p.requires_grad()) continue;
+      if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+      auto g = p.mutable_grad();
+      const auto summed = torch::from_blob(gradients.data() + at, p.sizes(), torch::kFloat64);
+      g.copy_(summed);
+      at += static_cast<std::size_t>(p.numel());
+    }
+  }
+  // The mean of a quantity summed over this rank's rows: (sum, count) summed over the group.
+  double group_mean(double local_sum, double local_count) const {
+    double v[2] = {local_sum, local_count};
+    group_sum(group, v, 2);
+    return v[1] > 0 ? v[0] / v[1] : 0.0;
+  }
 };
 
-Learner::Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options)
-    : impl_(std::make_unique<Impl>(observation_dim, action_dim, seed, options)) {}
+Learner::Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options, Group group)
+    : impl_(std::make_unique<Impl>(observation_dim, action_dim, seed, options, std::move(group))) {}
 Learner::~Learner() = default;
 
 void Learner::act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
@@ -376,7 +446,14 @@ void Learner::act(const double* observations, std::size_t count, bool determinis
   const auto x = m.normalise(net, from_doubles(observations, {static_cast<int64_t>(count), m.obs_dim}));
   const auto mu = net.actor->forward(x);
   auto a = mu;
-  if (!deterministic) a = mu + torch::exp(net.log_std) * torch::randn(mu.sizes(), m.act_generator, torch::kFloat32);
+  if (!deterministic) {
+    // The group's noise, all ranks' rows drawn in rank order, and this rank's used: the group acts
+    // as one learner over the worlds of all ranks.
+    const auto n = static_cast<int64_t>(count), ranks = static_cast<int64_t>(m.group.ranks);
+    const auto noise = torch::randn({ranks * n, m.act_dim}, m.act_generator, torch::kFloat32)
+                           .narrow(0, static_cast<int64_t>(m.group.rank) * n, n);
+    a = mu + torch::exp(net.log_std) * noise;
+  }
   to_doubles(a, actions);
   if (means) to_doubles(mu, means);
   if (log_probs) to_doubles(gaussian_log_prob(a, mu, net.log_std), log_probs);
@@ -408,12 +485,21 @@ Stats Learner::Impl::learn(const Batch& b) {
   gae(rewards.data(), b.values, b.dones, b.last_values, b.steps, b.envs, m.o.gamma, m.o.lambda, advantages.data(),
       returns.data());
   const auto n = static_cast<int64_t>(rows);
+  // The group's rows: this rank's are rows of its worlds among the group's (local_rows).
+  const auto group_rows = static_cast<int64_t>(rows * m.group.ranks);
+  // Advantages normalised by the group's mean and (unbiased) standard deviation.
+  double adv_mean = 0, adv_var = 0;
+  for (double a : advantages) adv_mean += a;
+  adv_mean = m.group_mean(adv_mean, static_cast<double>(rows));
+  for (double a : advantages) adv_var += (a - adv_mean) * (a - adv_mean);
+  group_sum(m.group, &adv_var, 1);
+  const double adv_std = std::sqrt(adv_var / static_cast<double>(std::max<int64_t>(group_rows - 1, 1)));
   auto adv = torch::from_blob(advantages.data(), {n}, torch::kFloat64).clone();
-  adv = ((adv - adv.mean()) / (adv.std() + 1e-8)).to(torch::kFloat32);
+  adv = ((adv - adv_mean) / (adv_std + 1e-8)).to(torch::kFloat32);
   auto ret = torch::from_blob(returns.data(), {n}, torch::kFloat64).clone();
   if (m.o.normalize_value) {
     torch::NoGradGuard no_grad;
-    rms_update(m.net->ret_mean, m.net->ret_var, m.net->ret_count, ret.unsqueeze(1));
+    rms_update(m.group, m.net->ret_mean, m.net->ret_var, m.net->ret_count, ret.unsqueeze(1));
     ret = (ret - m.net->ret_mean) * torch::rsqrt(m.net->ret_var + 1e-8);
   }
   ret = ret.to(torch::kFloat32);
@@ -431,45 +517,52 @@ Stats Learner::Impl::learn(const Batch& b) {
   Stats s;
   double labelled = 0;
   int minibatches = 0;
-  const int64_t size = std::min<int64_t>(m.o.minibatch, n);
+  // Minibatches of the group's rows (every rank draws the same order); each rank's loss is its
+  // rows' share (sums over its rows divided by the minibatch size), so the gradients summed over
+  // the group are the minibatch's.
+  const int64_t size = std::min<int64_t>(m.o.minibatch, group_rows);
+  const double share = 1.0 / static_cast<double>(size);
   bool stopped = false;
   const bool actor_learns = !m.o.imitation_only && m.updates >= m.o.critic_warmup;
   for (int epoch = 0; epoch < m.o.mini_epochs && !stopped; ++epoch) {
-    const auto perm = torch::randperm(n, m.generator, torch::kInt64);
-    for (int64_t start = 0; start + size <= n; start += size) {
-      const auto idx = perm.slice(0, start, start + size);
+    const auto perm = torch::randperm(group_rows, m.generator, torch::kInt64);
+    for (int64_t start = 0; start + size <= group_rows; start += size) {
+      const auto idx = local_rows(perm.slice(0, start, start + size), static_cast<int64_t>(b.envs), m.group);
       const auto rows_obs = obs.index_select(0, idx);
       const auto mu = m.net->actor->forward(rows_obs);
       const auto logp = gaussian_log_prob(act.index_select(0, idx), mu, m.net->log_std);
       const auto ratio = torch::exp(logp - old_logp.index_select(0, idx));
       if (m.o.kl_stop > 0 && minibatches > 0) {  // how far the steps so far have moved the policy
         torch::NoGradGuard no_grad;
-        if (kl_estimate(logp.detach() - old_logp.index_select(0, idx)) > m.o.kl_stop * m.o.kl_target) {
+        const double kl = m.group_mean(kl_sum(logp.detach() - old_logp.index_select(0, idx)),
+                                       static_cast<double>(idx.size(0)));
+        if (kl > m.o.kl_stop * m.o.kl_target) {
           stopped = true;
           break;
         }
       }
-      const auto policy_loss = clipped_surrogate(ratio, adv.index_select(0, idx), m.o.clip).mean();
+      const auto policy_loss = clipped_surrogate(ratio, adv.index_select(0, idx), m.o.clip).sum() * share;
       const auto value = m.net->critic->forward(rows_obs).squeeze(-1);
-      const auto value_loss = (value - ret.index_select(0, idx)).pow(2).mean();
+      const auto value_loss = (value - ret.index_select(0, idx)).pow(2).sum() * share;
       const auto entropy = (0.5 + 0.5 * std::log(2.0 * M_PI) + m.net->log_std).sum();
       auto loss = 0.5 * m.o.critic_coef * value_loss;
-      if (actor_learns) loss = loss + policy_loss - m.o.entropy_coef * entropy;
+      if (actor_learns) loss = loss + policy_loss;
+      if (actor_learns && m.group.rank == 0) loss = loss - m.o.entropy_coef * entropy;  // once in the group's sum
       if (supervised) {
         const auto w = mask.index_select(0, idx);
         const auto error = (mu - expert.index_select(0, idx)).pow(2).sum(-1);
         loss = loss + m.o.c_sup * (w * error).sum();
-        const double count = w.sum().item<double>();
-        if (count > 0) s.imitation_loss += (w * error).sum().item<double>();
-        labelled += count;
+        s.imitation_loss += (w * error).sum().item<double>();
+        labelled += w.sum().item<double>();
       }
       m.optimizer->zero_grad();
       loss.backward();
+      m.sum_gradients();
       torch::nn::utils::clip_grad_norm_(m.net->parameters(), m.o.grad_norm);
       m.optimizer->step();
       {
         torch::NoGradGuard no_grad;
-        s.clip_fraction += ((ratio.detach() - 1).abs() > m.o.clip).to(torch::kFloat32).mean().item<double>();
+        s.clip_fraction += ((ratio.detach() - 1).abs() > m.o.clip).to(torch::kFloat64).sum().item<double>() * share;
       }
       s.policy_loss += policy_loss.item<double>();
       s.value_loss += value_loss.item<double>();
@@ -482,14 +575,22 @@ Stats Learner::Impl::learn(const Batch& b) {
   // ~0 on every update's first minibatch and raises the step there (measured: 5-12x the target).
   {
     torch::NoGradGuard no_grad;
-    s.kl = kl_estimate(gaussian_log_prob(act, m.net->actor->forward(obs), m.net->log_std) - old_logp);
+    s.kl = m.group_mean(kl_sum(gaussian_log_prob(act, m.net->actor->forward(obs), m.net->log_std) - old_logp),
+                        static_cast<double>(rows));
   }
   if (m.o.adaptive_lr && actor_learns) m.set_lr(adapt_learning_rate(m.lr, s.kl, m.o.kl_target));
   ++m.updates;
   if (m.o.normalize_observations) {
     torch::NoGradGuard no_grad;
-    rms_update(m.net->obs_mean, m.net->obs_var, m.net->obs_count, raw_obs);
+    rms_update(m.group, m.net->obs_mean, m.net->obs_var, m.net->obs_count, raw_obs);
   }
+  double sums[5] = {s.policy_loss, s.value_loss, s.clip_fraction, s.imitation_loss, labelled};  // this rank's shares
+  group_sum(m.group, sums, 5);
+  s.policy_loss = sums[0];
+  s.value_loss = sums[1];
+  s.clip_fraction = sums[2];
+  s.imitation_loss = sums[3];
+  labelled = sums[4];
   s.policy_loss /= minibatches;
   s.value_loss /= minibatches;
   s.entropy /= minibatches;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -83,9 +84,21 @@ struct Stats {
          clip_fraction = 0, sigma = 0;
 };
 
+// The processes that learn as one (data-parallel training): this one's rank, and the in-place
+// element-wise sum over all of them. Every rank holds `envs` worlds of each batch; world n of rank
+// r is world r * envs + n of the group's batch, and the group's update is the one a lone learner
+// would make from that whole batch (the minibatch gradients, advantage statistics, normalisers and
+// KL are sums over the ranks). Sampling act() draws the group's noise and uses this rank's rows.
+struct Group {
+  std::size_t rank = 0, ranks = 1;
+  std::function<void(double* values, std::size_t count)> sum;  // needed when ranks > 1
+};
+
 class Learner {
  public:
-  Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options);
+  // Throws std::invalid_argument for options the group cannot have (overlap across ranks).
+  Learner(std::size_t observation_dim, std::size_t action_dim, uint64_t seed, const Options& options,
+          Group group = {});
   ~Learner();
   Learner(const Learner&) = delete;
   Learner& operator=(const Learner&) = delete;

@@ -3,6 +3,7 @@
 #include <dextrack/sdk.hpp>
 
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "ppo.hpp"
@@ -30,14 +31,25 @@ dt_status create(const dt_learner_spec* spec_in, dt_learner** out) {
       if (o.key == nullptr || o.value == nullptr) throw Error(DT_ERROR_INVALID_ARGUMENT, "option with a null key or value");
       text[o.key] = o.value;
     }
-    ppo::Options options;
+    ppo::Group group;
+    if (spec.collective != nullptr) {  // zero in a version-1 spec
+      const dt_collective c = dt::sdk::read_struct(spec.collective);
+      if (c.ranks < 1 || c.rank >= c.ranks || c.sum == nullptr)
+        throw Error(DT_ERROR_INVALID_ARGUMENT, "collective: rank " + std::to_string(c.rank) + " of " +
+                                                   std::to_string(c.ranks) + (c.sum ? "" : ", no sum"));
+      group.rank = c.rank;
+      group.ranks = c.ranks;
+      group.sum = [c](double* values, std::size_t count) {
+        if (!c.sum(c.context, values, count)) throw std::runtime_error("the host's collective sum failed");
+      };
+    }
     try {
-      options = ppo::parse_options(text);
+      const ppo::Options options = ppo::parse_options(text);
+      *out = reinterpret_cast<dt_learner*>(new Handle{
+          ppo::Learner(spec.observation_dim, spec.action_dim, spec.seed, options, group), spec.observation_dim, spec.action_dim});
     } catch (const std::invalid_argument& e) {
       throw Error(DT_ERROR_INVALID_ARGUMENT, e.what());
     }
-    *out = reinterpret_cast<dt_learner*>(
-        new Handle{ppo::Learner(spec.observation_dim, spec.action_dim, spec.seed, options), spec.observation_dim, spec.action_dim});
   });
 }
 
@@ -140,8 +152,9 @@ const dt_learner_vtable vtable = [] {
 }();
 
 const dt_plugin_descriptor descriptor = dt::sdk::descriptor(
-    DT_KIND_LEARNER, "dextrack.learner.ppo_il", "1.1.0",
-    "PPO + action supervision (DexTrack eq. 4), Gaussian MLP policy, libtorch CPU", DT_LEARNER_CAP_EXPORT, &vtable);
+    DT_KIND_LEARNER, "dextrack.learner.ppo_il", "1.2.0",
+    "PPO + action supervision (DexTrack eq. 4), Gaussian MLP policy, libtorch CPU",
+    DT_LEARNER_CAP_EXPORT | DT_LEARNER_CAP_COLLECTIVE, &vtable);
 
 }  // namespace
 

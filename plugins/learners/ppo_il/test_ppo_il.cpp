@@ -2,8 +2,12 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <algorithm>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
 #include <random>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "ppo.hpp"
@@ -324,4 +328,163 @@ TEST_CASE("the critic warm-up leaves the actor alone for its updates; kl_stop bo
   const double free = update_kl(0), stopped = update_kl(1.5);
   INFO("KL without the stop " << free << ", with it " << stopped);
   CHECK(stopped < free);
+}
+
+namespace {
+
+// Two ranks in one process, one thread each: sum() deposits this rank's values, waits for the
+// other's, and both take the sum (rank 0's + rank 1's, as MPI's for two ranks).
+class ThreadPair {
+ public:
+  void sum(std::size_t rank, double* values, std::size_t count) {
+    slots_[rank].assign(values, values + count);
+    wait();
+    for (std::size_t i = 0; i < count; ++i) values[i] = slots_[0][i] + slots_[1][i];
+    wait();  // neither overwrites its slot before both have read
+  }
+
+ private:
+  void wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const unsigned generation = generation_;
+    if (++arrived_ == 2) {
+      arrived_ = 0;
+      ++generation_;
+      woken_.notify_all();
+    } else {
+      woken_.wait(lock, [&] { return generation_ != generation; });
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable woken_;
+  unsigned arrived_ = 0, generation_ = 0;
+  std::vector<double> slots_[2];
+};
+
+}  // namespace
+
+TEST_CASE("two ranks of two worlds each learn what one learner learns from all four worlds") {
+  constexpr std::size_t obs = 5, act = 3, steps = 6, envs = 4, half = envs / 2;
+  ppo::Options o;
+  o.hidden = {16, 16};
+  o.minibatch = 7;  // minibatches that split unevenly over the ranks
+  o.mini_epochs = 3;
+  o.c_sup = 0.01;
+  o.sigma = 0.2;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  const auto draw = [&](std::size_t n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = normal(rng);
+    return v;
+  };
+  const std::vector<double> observations = draw(steps * envs * obs), rewards = draw(steps * envs),
+                            expert = draw(steps * envs * act), last = draw(envs);
+  std::vector<double> mask(steps * envs);
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = i % 3 == 0 ? 1.0 : 0.0;
+  std::vector<uint8_t> dones(steps * envs, 0);
+  dones[2 * envs + 1] = dones[4 * envs + 3] = 1;
+
+  // The rows of worlds [first, first + count) of every step.
+  const auto worlds = [&](const std::vector<double>& all, std::size_t width, std::size_t first, std::size_t count) {
+    std::vector<double> out;
+    for (std::size_t t = 0; t < steps; ++t)
+      out.insert(out.end(), all.begin() + static_cast<long>((t * envs + first) * width),
+                 all.begin() + static_cast<long>((t * envs + first + count) * width));
+    return out;
+  };
+  // A rollout of `count` worlds acted by `learner` (sampled actions) and its update.
+  struct Rollout {
+    std::vector<double> observations, actions, log_probs, values, rewards, last, expert, mask;
+    std::vector<uint8_t> dones;
+    ppo::Stats update(ppo::Learner& l, std::size_t count) {
+      const std::size_t rows = observations.size() / obs;
+      actions.resize(rows * act);
+      log_probs.resize(rows);
+      values.resize(rows);
+      for (std::size_t t = 0; t < steps; ++t)
+        l.act(&observations[t * count * obs], count, false, &actions[t * count * act], nullptr, &log_probs[t * count],
+              &values[t * count]);
+      ppo::Batch b;
+      b.steps = steps;
+      b.envs = count;
+      b.observations = observations.data();
+      b.actions = actions.data();
+      b.log_probs = log_probs.data();
+      b.values = values.data();
+      b.rewards = rewards.data();
+      b.dones = dones.data();
+      b.last_values = last.data();
+      b.expert_actions = expert.data();
+      b.expert_mask = mask.data();
+      return l.update(b);
+    }
+  };
+  const auto rollout = [&](std::size_t first, std::size_t count) {
+    Rollout r;
+    r.observations = worlds(observations, obs, first, count);
+    r.rewards = worlds(rewards, 1, first, count);
+    r.expert = worlds(expert, act, first, count);
+    r.mask = worlds(mask, 1, first, count);
+    r.last.assign(last.begin() + static_cast<long>(first), last.begin() + static_cast<long>(first + count));
+    for (std::size_t t = 0; t < steps; ++t)
+      r.dones.insert(r.dones.end(), dones.begin() + static_cast<long>(t * envs + first),
+                     dones.begin() + static_cast<long>(t * envs + first + count));
+    return r;
+  };
+
+  ppo::Learner alone(obs, act, 9, o);
+  Rollout whole = rollout(0, envs);
+  std::vector<ppo::Stats> alone_stats;
+  for (int update = 0; update < 3; ++update) alone_stats.push_back(whole.update(alone, envs));
+
+  ThreadPair pair;
+  std::vector<std::unique_ptr<ppo::Learner>> ranks;
+  for (std::size_t r = 0; r < 2; ++r) {
+    ppo::Group g;
+    g.rank = r;
+    g.ranks = 2;
+    g.sum = [&pair, r](double* v, std::size_t n) { pair.sum(r, v, n); };
+    ranks.push_back(std::make_unique<ppo::Learner>(obs, act, 9, o, g));
+  }
+  Rollout parts[2] = {rollout(0, half), rollout(half, half)};
+  std::vector<ppo::Stats> rank_stats[2];
+  std::thread other([&] {
+    for (int update = 0; update < 3; ++update) rank_stats[1].push_back(parts[1].update(*ranks[1], half));
+  });
+  for (int update = 0; update < 3; ++update) rank_stats[0].push_back(parts[0].update(*ranks[0], half));
+  other.join();
+
+  // The sampled actions of the last rollout: the group's noise, rank by rank.
+  for (std::size_t r = 0; r < 2; ++r) {
+    const std::vector<double> expected = worlds(whole.actions, act, r * half, half);
+    for (std::size_t i = 0; i < expected.size(); ++i) CHECK(parts[r].actions[i] == Approx(expected[i]).margin(1e-5));
+  }
+  for (std::size_t u = 0; u < 3; ++u)
+    for (std::size_t r = 0; r < 2; ++r) {
+      CHECK(rank_stats[r][u].policy_loss == Approx(alone_stats[u].policy_loss).margin(1e-6));
+      CHECK(rank_stats[r][u].value_loss == Approx(alone_stats[u].value_loss).epsilon(1e-5));
+      CHECK(rank_stats[r][u].imitation_loss == Approx(alone_stats[u].imitation_loss).epsilon(1e-5));
+      CHECK(rank_stats[r][u].kl == Approx(alone_stats[u].kl).margin(1e-7));
+      CHECK(rank_stats[r][u].learning_rate == alone_stats[u].learning_rate);
+    }
+  // The same parameters: the same deterministic actions and values on every rank.
+  std::vector<double> a0(envs * act), a1(envs * act), a(envs * act), v0(envs), v1(envs), v(envs);
+  alone.act(observations.data(), envs, true, a.data(), nullptr, nullptr, v.data());
+  ranks[0]->act(observations.data(), envs, true, a0.data(), nullptr, nullptr, v0.data());
+  ranks[1]->act(observations.data(), envs, true, a1.data(), nullptr, nullptr, v1.data());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a0[i] == a1[i]);
+    CHECK(a0[i] == Approx(a[i]).margin(1e-5));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) CHECK(v0[i] == Approx(v[i]).epsilon(1e-4));
+}
+
+TEST_CASE("a group refuses the overlapped update") {
+  ppo::Options o;
+  o.overlap = true;
+  ppo::Group g;
+  g.ranks = 2;
+  g.sum = [](double*, std::size_t) {};
+  CHECK_THROWS_WITH(ppo::Learner(4, 2, 1, o, g), Catch::Contains("option 'overlap': not across ranks"));
 }

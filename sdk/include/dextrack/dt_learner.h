@@ -18,7 +18,21 @@ extern "C" {
 
 typedef struct dt_learner dt_learner; /* opaque, owned by the plugin */
 
-#define DT_LEARNER_SPEC_VERSION 1u
+/* The processes that learn as one (ABI 1.7): data-parallel training over MPI ranks, without the
+ * plugin linking MPI. The host owns it and keeps it alive for as long as the learner. */
+#define DT_COLLECTIVE_VERSION 1u
+typedef struct dt_collective {
+  uint32_t struct_size;
+  uint32_t struct_version;
+  uint32_t rank;  /* this process, 0 .. ranks - 1 */
+  uint32_t ranks; /* at least 2 (alone, the host passes no collective) */
+  void* context;
+  /* Replaces values[0 .. count) by their element-wise sums over the ranks. Every rank makes the
+   * same calls, with the same counts, in the same order. Nonzero on success. */
+  int32_t (*sum)(void* context, double* values, uint64_t count);
+} dt_collective;
+
+#define DT_LEARNER_SPEC_VERSION 2u /* 2: collective (ABI 1.7) */
 typedef struct dt_learner_spec {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -28,6 +42,10 @@ typedef struct dt_learner_spec {
   uint32_t option_count;
   uint32_t reserved;
   const dt_option* options;
+  /* Version 2. Null: the learner is alone. Otherwise (capability DT_LEARNER_CAP_COLLECTIVE) the
+   * ranks act and learn as one learner over the rank-major concatenation of their worlds: every
+   * rank holds `envs` worlds of each batch, and world n of rank r is world r * envs + n. */
+  const dt_collective* collective;
 } dt_learner_spec;
 
 /* A rollout of `steps` control steps in `envs` environments; row r = t * envs + n. Actions are
@@ -66,6 +84,12 @@ typedef struct dt_learner_stats {
 
 /* Capability (ABI 1.5): the deterministic policy leaves dextrack as a standard file. */
 #define DT_LEARNER_CAP_EXPORT (1ull << 0)
+/* Capability (ABI 1.7): honours spec.collective. With a collective, a sampling act() with the same
+ * count on every rank acts as one act() over the ranks' rows (the exploration noise is the
+ * group's), and update() is collective: every rank calls it with its own rows (the same steps and
+ * envs on every rank) and all apply the update one learner would make from the whole batch, within
+ * floating-point reordering. Deterministic act(), save and load stay local. */
+#define DT_LEARNER_CAP_COLLECTIVE (1ull << 1)
 
 #define DT_LEARNER_VTABLE_VERSION 2u /* 2: export_policy (ABI 1.5) */
 typedef struct dt_learner_vtable {
