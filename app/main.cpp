@@ -924,8 +924,18 @@ int main(int argc, char** argv) {
         {c.export_cmd, run_export},
         {c.export_demos, run_export_demos},
     };
-    for (const auto& [command, run] : commands)
-      if (command->parsed()) return run(a, overrides, host, ranks);
+    for (const auto& [command, run] : commands) {
+      if (!command->parsed()) continue;
+      // Only these split their work across ranks; any other would run R times over the same files.
+      const bool splits = command == c.train || command == c.flywheel || command == c.mine_cmd;
+      if (ranks.ranks() > 1 && !splits) {
+        if (ranks.rank() == 0)
+          std::cerr << "error: dextrack " << command->get_name() << " runs in one process; under mpirun only train, "
+                    << "flywheel and mine split their work across ranks\n";
+        return 2;
+      }
+      return run(a, overrides, host, ranks);
+    }
   } catch (const dt::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

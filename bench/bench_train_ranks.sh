@@ -3,7 +3,8 @@
 # thread each (env.threads 1, torch threads 1), the same experiment (32 worlds in all, horizon 32,
 # PPO MLP 256-128-64, 5 mini-epochs of 1024-row minibatches), in the same run. Prints transitions
 # per second (median over the iterations; the first and the last, with validation, left out), the
-# split between environment and learner, and the ratio of two ranks to one.
+# split between environment and learner, and the ratio of two ranks to one. For reference, one
+# process with two environment threads (the way one machine's cores are used without mpirun).
 #
 #   bench/bench_train_ranks.sh [DEXTRACK_BINARY] [ITERATIONS]
 set -eu
@@ -34,9 +35,12 @@ PY
 }
 "$dextrack" train bench.yaml run_dir=one > one.log 2>&1 || { cat one.log; exit 1; }
 mpirun --oversubscribe -n 2 "$dextrack" train bench.yaml run_dir=two > two.log 2>&1 || { cat two.log; exit 1; }
+"$dextrack" train bench.yaml run_dir=threads env.threads=2 > threads.log 2>&1 || { cat threads.log; exit 1; }
 read -r one_rate one_env one_learner < <(summary one/train.csv)
 read -r two_rate two_env two_learner < <(summary two/train.csv)
-printf '%-8s %14s %12s %16s\n' ranks "transitions/s" "env s/it" "learner s/it"
-printf '%-8s %14s %12s %16s\n' 1 "$one_rate" "$one_env" "$one_learner"
-printf '%-8s %14s %12s %16s\n' 2 "$two_rate" "$two_env" "$two_learner"
-/usr/bin/python3 -c "print(f'two ranks / one rank: {$two_rate / $one_rate:.2f}x ({$iterations} iterations of 1024 transitions each)')"
+read -r threads_rate threads_env threads_learner < <(summary threads/train.csv)
+printf '%-24s %14s %12s %16s\n' "" "transitions/s" "env s/it" "learner s/it"
+printf '%-24s %14s %12s %16s\n' "1 rank, 1 thread" "$one_rate" "$one_env" "$one_learner"
+printf '%-24s %14s %12s %16s\n' "2 ranks, 1 thread each" "$two_rate" "$two_env" "$two_learner"
+printf '%-24s %14s %12s %16s\n' "1 rank, 2 env threads" "$threads_rate" "$threads_env" "$threads_learner"
+/usr/bin/python3 -c "print(f'two ranks / one rank: {$two_rate / $one_rate:.2f}x; two ranks / one rank of two threads: {$two_rate / $threads_rate:.2f}x ({$iterations} iterations of 1024 transitions each)')"

@@ -15,6 +15,7 @@
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
 #include "core/common/progress.hpp"
+#include "core/common/statistics.hpp"
 #include "core/data/tensorboard.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/setup/provenance.hpp"
@@ -83,19 +84,38 @@ struct Validation {
   double reward = 0;         // mean reward per step over the sequences (early endings charged)
 };
 
+// Across ranks, each evaluates its share of the sequences (i mod R) and every rank gets the whole
+// validation (a collective call: every rank validates at the same iterations).
 Validation validate(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& sequences,
-                    Learner& learner, const Baselines* baselines) {
-  PolicyController controller(learner);
-  const EvalResult r = evaluate(e, refs, sequences, controller, false, false, baselines);
-  const SplitMetrics& all = r.splits.back();
-  Validation v;
-  v.success = all.success_rate.empty() ? 0.0 : all.success_rate[0];
-  v.translation = all.translation_error;
-  double reward = 0, frames = 0;
-  for (const SequenceMetrics& m : r.sequences) {
-    reward += m.episode_reward;
-    frames += static_cast<double>(m.frames);
+                    Learner& learner, const Baselines* baselines, const Collective* group) {
+  const std::size_t n = sequences.size();
+  std::vector<const Reference*> share;
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = rank_of(group); i < n; i += ranks_of(group)) share.push_back(sequences[i]), index[sequences[i]->name] = i;
+  // Per sequence: success at the first threshold, T_err, episode reward, frames.
+  std::vector<double> rows(4 * n, 0.0);
+  if (!share.empty()) {
+    PolicyController controller(learner);
+    for (const SequenceMetrics& m : evaluate(e, refs, share, controller, false, false, baselines).sequences) {
+      const std::size_t i = index.at(m.name);
+      rows[4 * i] = !m.success.empty() && m.success[0] ? 1.0 : 0.0;
+      rows[4 * i + 1] = m.translation_error;
+      rows[4 * i + 2] = m.episode_reward;
+      rows[4 * i + 3] = static_cast<double>(m.frames);
+    }
   }
+  sum_over(group, rows.data(), rows.size());
+  Validation v;
+  std::vector<double> translation;
+  double successes = 0, reward = 0, frames = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    successes += rows[4 * i];
+    translation.push_back(rows[4 * i + 1]);
+    reward += rows[4 * i + 2];
+    frames += rows[4 * i + 3];
+  }
+  v.success = n ? 100.0 * successes / static_cast<double>(n) : 0.0;
+  v.translation = median(translation);
   v.reward = frames > 0 ? reward / frames : 0.0;
   return v;
 }
@@ -339,7 +359,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   const TrainConfig& c = e.config.train;
   if (run.references.empty()) throw Error("train: no references to train on");
   const Collective* group = run.group;
-  const bool lead = rank_of(group) == 0;  // validates and writes the run directory
+  const bool lead = rank_of(group) == 0;  // writes the run directory
   std::filesystem::create_directories(run.run_dir);
   const std::string last_path = run.run_dir + "/last.ckpt", best_path = run.run_dir + "/best.ckpt",
                     csv_path = run.run_dir + "/train.csv", events_path = run.run_dir + "/events.out.tfevents.dextrack";
@@ -385,12 +405,12 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
 
   // The untrained policy (a zero residual: replay) is the first candidate for best.ckpt, so
   // training can only improve on it in validation.
-  if (lead && start == 0 && !run.validation.empty()) {
-    const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
+  if (start == 0 && !run.validation.empty()) {
+    const Validation v = validate(e, refs, run.validation, *learner, run.baselines, group);
     result.best_success = v.success;
     result.best_translation_error = v.translation;
     result.start_validation_reward = v.reward;
-    write_checkpoint(best_path, *learner, meta_now(0));
+    if (lead) write_checkpoint(best_path, *learner, meta_now(0));
   }
   Progress progress(run.label, iterations, "it");
   const auto started = Clock::now();
@@ -415,8 +435,8 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     const unsigned done_iterations = it + 1;
     const bool final_iteration = done_iterations == iterations;
     double val_success = std::nan(""), val_t_err = std::nan(""), val_reward = std::nan("");
-    if (lead && !run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
-      const Validation v = validate(e, refs, run.validation, *learner, run.baselines);
+    if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
+      const Validation v = validate(e, refs, run.validation, *learner, run.baselines, group);
       val_success = v.success;
       val_t_err = v.translation;
       val_reward = v.reward;
@@ -424,7 +444,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
       if (better(val_success, val_t_err, result.best_success, result.best_translation_error)) {
         result.best_success = val_success;
         result.best_translation_error = val_t_err;
-        write_checkpoint(best_path, *learner, meta_now(done_iterations));
+        if (lead) write_checkpoint(best_path, *learner, meta_now(done_iterations));
       }
     }
     const double wall = seconds_since(it_start);

@@ -12,8 +12,9 @@
 // Across ranks (TrainRun::group, mpirun): env.worlds is the experiment's total, and rank r steps
 // worlds [r W, (r + 1) W) of it, W = env.worlds / ranks; the learner learns as one over all of
 // them (capability collective), so R ranks give the run one rank gives, within floating-point
-// reordering. Episode draws are per world, so they do not depend on how worlds are split. Rank 0
-// alone validates and writes the run directory; the others wait for it at the end.
+// reordering. Episode draws are per world, so they do not depend on how worlds are split. Each
+// rank validates its share of the validation sequences; rank 0 alone writes the run directory, and
+// the others wait for it at the end.
 #pragma once
 
 #include <limits>
