@@ -3,9 +3,13 @@
 // default options. A tiny task with a known optimum must be solved in seconds; seeding, save and
 // load, refusal of bad state and bad options, and the use of expert actions are checked.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
+#include <mutex>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "core/adapters/learner.hpp"
@@ -215,4 +219,126 @@ TEST_CASE("a learner imitates expert actions where the mask allows, and only the
   INFO("error before " << before << ", supervised " << after << ", all masked " << untouched);
   CHECK(after < 0.5 * before);
   CHECK(untouched > 0.9 * before);
+}
+
+namespace {
+
+// Two ranks in one process, one thread each: each deposits its values, waits for the other's,
+// and both take the sum (rank 0's + rank 1's, as MPI's for two ranks).
+class ThreadPair {
+ public:
+  void sum(unsigned rank, double* values, std::size_t count) {
+    slots_[rank].assign(values, values + count);
+    wait();
+    for (std::size_t i = 0; i < count; ++i) values[i] = slots_[0][i] + slots_[1][i];
+    wait();  // neither overwrites its slot before both have read
+  }
+  void wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const unsigned generation = generation_;
+    if (++arrived_ == 2) {
+      arrived_ = 0;
+      ++generation_;
+      woken_.notify_all();
+    } else {
+      woken_.wait(lock, [&] { return generation_ != generation; });
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable woken_;
+  unsigned arrived_ = 0, generation_ = 0;
+  std::vector<double> slots_[2];
+};
+
+class PairRank : public dt::Collective {
+ public:
+  PairRank(ThreadPair& pair, unsigned rank) : pair_(pair), rank_(rank) {}
+  unsigned rank() const override { return rank_; }
+  unsigned ranks() const override { return 2; }
+  void sum(double* values, std::size_t count) const override { pair_.sum(rank_, values, count); }
+  void barrier() const override { pair_.wait(); }
+
+ private:
+  ThreadPair& pair_;
+  unsigned rank_;
+};
+
+// The bandit's rollout of worlds [first, first + count) of `all`'s kEnvs, acted step by step.
+Rollout part_of(const Rollout& all, std::size_t first, std::size_t count) {
+  Rollout p;
+  p.obs.clear();
+  for (std::size_t t = 0; t < kSteps; ++t)
+    p.obs.insert(p.obs.end(), all.obs.begin() + static_cast<long>((t * kEnvs + first) * kObs),
+                 all.obs.begin() + static_cast<long>((t * kEnvs + first + count) * kObs));
+  const std::size_t rows = kSteps * count;
+  p.act.resize(rows * kAct);
+  p.logp.resize(rows);
+  p.value.resize(rows);
+  p.reward.resize(rows);
+  p.last.assign(count, 0.0);
+  p.expert.assign(rows * kAct, 0.0);
+  p.mask.assign(rows, 1.0);
+  p.done.assign(rows, 1);
+  return p;
+}
+
+void act_and_reward(dt::Learner& l, Rollout& r, std::size_t count) {
+  for (std::size_t t = 0; t < kSteps; ++t)
+    l.act(&r.obs[t * count * kObs], count, false, &r.act[t * count * kAct], nullptr, &r.logp[t * count],
+          &r.value[t * count]);
+  for (std::size_t i = 0; i < kSteps * count; ++i) {
+    double best[kAct], cost = 0;
+    optimum(&r.obs[i * kObs], best);
+    for (std::size_t d = 0; d < kAct; ++d) cost += std::pow(std::clamp(r.act[i * kAct + d], -1.0, 1.0) - best[d], 2);
+    r.reward[i] = -cost;
+  }
+}
+
+dt::RolloutBatch batch_of(const Rollout& r, std::size_t count) {
+  dt::RolloutBatch b = r.batch(false);
+  b.envs = count;
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("a learner with capability collective learns on two ranks what it learns alone on their worlds") {
+  constexpr std::size_t half = kEnvs / 2;
+  ThreadPair pair;
+  const PairRank rank0(pair, 0), rank1(pair, 1);
+  if (!plugin()->has(DT_LEARNER_CAP_COLLECTIVE)) {  // the host refuses to make it learn across ranks
+    WARN(plugin()->name << " has no capability collective");
+    CHECK_THROWS_WITH(dt::Learner(plugin(), kObs, kAct, 1, {}, &rank0), Catch::Contains("capability collective"));
+    return;
+  }
+  auto alone = make(4);
+  dt::Learner first(plugin(), kObs, kAct, 4, {}, &rank0), second(plugin(), kObs, kAct, 4, {}, &rank1);
+  std::mt19937 rng(6);
+  Rollout all;
+  for (int update = 0; update < 3; ++update) {
+    sample_observations(rng, all.obs.data(), kRows);
+    act_and_reward(*alone, all, kEnvs);
+    Rollout parts[2] = {part_of(all, 0, half), part_of(all, half, half)};
+    std::thread other([&] {
+      act_and_reward(second, parts[1], half);
+      second.update(batch_of(parts[1], half));
+    });
+    act_and_reward(first, parts[0], half);
+    const dt_learner_stats s = first.update(batch_of(parts[0], half));
+    other.join();
+    const dt_learner_stats s_alone = alone->update(all.batch(false));
+    // The sampled actions: the group's noise, rank by rank.
+    for (std::size_t r = 0; r < 2; ++r)
+      for (std::size_t t = 0; t < kSteps; ++t)
+        for (std::size_t i = 0; i < half * kAct; ++i)
+          CHECK(parts[r].act[t * half * kAct + i] ==
+                Approx(all.act[(t * kEnvs + r * half) * kAct + i]).margin(1e-5));
+    CHECK(s.policy_loss == Approx(s_alone.policy_loss).margin(1e-5));
+    CHECK(s.value_loss == Approx(s_alone.value_loss).epsilon(1e-4));
+  }
+  // The same parameters on both ranks, and those of the learner alone.
+  CHECK(bandit_error(first) == bandit_error(second));
+  CHECK(bandit_error(first) == Approx(bandit_error(*alone)).epsilon(1e-4));
 }
