@@ -53,21 +53,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Every library of the search path, each probed in a child process (a crash there is a refusal).
 void print_plugins(const dt::PluginHost& host, std::ostream& out) {
   out << "Plugin search path:\n";
   for (const auto& p : host.searched())
     out << "  " << p.string() << (fs::exists(p) ? "" : "  (does not exist)") << "\n";
-  out << "\nLoaded plugins (" << host.plugins().size() << "):\n";
+  const dt::PluginHost::Listing listing = host.probe();
+  out << "\nLoaded plugins (" << listing.plugins.size() << "):\n";
   out << std::left << "  " << std::setw(30) << "NAME" << std::setw(11) << "KIND" << std::setw(9) << "VERSION"
       << std::setw(6) << "ABI" << "CAPABILITIES\n";
-  for (const auto& p : host.plugins()) {
+  for (const auto& p : listing.plugins) {
     out << "  " << std::setw(30) << p->name << std::setw(11) << dt::kind_name(p->kind) << std::setw(9) << p->version
         << std::setw(6) << dt::abi_text(p->abi_version) << dt::capability_names(p->kind, p->capabilities) << "\n"
         << "  " << std::setw(30) << "" << p->description << "  [" << p->path.filename().string() << "]\n";
   }
-  if (!host.refusals().empty()) {
-    out << "\nRefused (" << host.refusals().size() << "):\n";
-    for (const auto& r : host.refusals())
+  if (!listing.refusals.empty()) {
+    out << "\nRefused (" << listing.refusals.size() << "):\n";
+    for (const auto& r : listing.refusals)
       out << "  " << r.path.string() << (r.name.empty() ? "" : " (" + r.name + ")") << ": " << r.reason << "\n";
   }
 }
@@ -102,7 +104,7 @@ struct Overrides {
 void load_plugins(const dt::ExperimentConfig& config, dt::PluginHost& host, const std::vector<std::string>& extra_paths) {
   std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
   for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
-  host.load_from(path);
+  host.search(path);  // each plugin's library is loaded when the experiment asks for it
 }
 
 dt::Experiment prepare_with_plugins(const dt::ExperimentConfig& config, dt::PluginHost& host,
@@ -389,7 +391,7 @@ int run_plugins(const Args& a, const Overrides&, dt::PluginHost& host, const dt:
   const auto& plugin_paths = a.plugin_paths;
   std::vector<fs::path> path(plugin_paths.begin(), plugin_paths.end());
   for (const auto& p : dt::PluginHost::default_search_path()) path.push_back(p);
-  host.load_from(path);
+  host.search(path);
   print_plugins(host, std::cout);
   return 0;
 }

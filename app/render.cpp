@@ -136,7 +136,7 @@ const std::vector<std::string>& camera_modes() {
 std::string render_engine(const PluginHost& host, const std::string& wanted) {
   const auto can_render = [](const Plugin& p) { return p.kind == DT_KIND_PHYSICS && p.has(DT_PHYSICS_CAP_RENDER); };
   if (const auto p = host.find(wanted); p && can_render(*p)) return wanted;
-  for (const auto& p : host.plugins())
+  for (const auto& p : host.probe().plugins)  // what every library declares, loading none here
     if (can_render(*p)) {
       log::write(log::Level::info, "render", wanted + " cannot render: drawn by " + p->name);
       return p->name;

@@ -10,7 +10,7 @@ add_test(NAME sdk/c_headers_compile_as_c11 COMMAND c_headers_test)
 
 # --- deliberately broken plugins (and one good one), outside the real plugin directory -----------
 set(DEXTRACK_FIXTURE_DIR ${CMAKE_BINARY_DIR}/test_fixtures)
-foreach(fixture wrong_abi missing_function throws duplicate_a duplicate_b good_hand bad_name)
+foreach(fixture wrong_abi missing_function throws duplicate_a duplicate_b good_hand bad_name broken_hands)
   add_library(fixture_${fixture} MODULE fixtures/${fixture}.cpp)
   target_link_libraries(fixture_${fixture} PRIVATE dextrack::sdk)
   set_target_properties(fixture_${fixture} PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden
@@ -18,6 +18,20 @@ foreach(fixture wrong_abi missing_function throws duplicate_a duplicate_b good_h
   dextrack_warnings(fixture_${fixture})
 endforeach()
 file(WRITE ${DEXTRACK_FIXTURE_DIR}/libnot_a_library.so "this is a text file, not a shared library\n")
+# Libraries that crash, abort or exit while loading, apart: only a child process may load them.
+set(DEXTRACK_CRASH_FIXTURE_DIR ${CMAKE_BINARY_DIR}/test_fixtures_crash)
+set(crash_kinds segfault abort exit static_throw)  # FIXTURE_CRASH 1 to 4
+foreach(crash ${crash_kinds})
+  list(FIND crash_kinds ${crash} index)
+  math(EXPR code "${index} + 1")
+  add_library(fixture_crash_${crash} MODULE fixtures/crash_at_load.cpp)
+  target_link_libraries(fixture_crash_${crash} PRIVATE dextrack::sdk)
+  target_compile_definitions(fixture_crash_${crash} PRIVATE FIXTURE_CRASH=${code})
+  set_target_properties(fixture_crash_${crash} PROPERTIES PREFIX "lib" OUTPUT_NAME "crash_${crash}"
+    CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${DEXTRACK_CRASH_FIXTURE_DIR})
+  dextrack_warnings(fixture_crash_${crash})
+  list(APPEND crash_fixtures fixture_crash_${crash})
+endforeach()
 
 add_executable(unit_tests
   test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
@@ -25,11 +39,12 @@ add_executable(unit_tests
 target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
-  DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_CRASH_FIXTURE_DIR="${DEXTRACK_CRASH_FIXTURE_DIR}"
+  DEXTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dextrack_warnings(unit_tests)
 add_dependencies(unit_tests dextrack_learner_ppo_il dextrack_encoder_pointnet_ae dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
   dextrack_robot_leap_dynamixel dextrack_robot_simulated_arm dextrack_perception dextrack_generator_diffusion fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
-  fixture_good_hand fixture_bad_name)
+  fixture_good_hand fixture_bad_name fixture_broken_hands ${crash_fixtures})
 catch_discover_tests(unit_tests)
 
 # --- the physics conformance suite: compiled once, run against every physics plugin -------------

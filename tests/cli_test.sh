@@ -18,6 +18,26 @@ echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.7" || fail "plugi
 echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.7 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
 echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.7" || fail "plugins lacks the UDP perception: $out"
 
+# Libraries that crash, abort or exit while loading: `plugins` probes each in a child and names
+# it; commands load only what they name, so they run as if the libraries were not there.
+crash="$(dirname "$dextrack")/../test_fixtures_crash"
+if [ -d "$crash" ]; then
+  out=$(DEXTRACK_PLUGIN_PATH="$crash" "$dextrack" plugins) || fail "plugins beside crashing libraries: $out"
+  echo "$out" | grep -q "libcrash_segfault.so: crashed while loading: signal 11 (SIGSEGV)" || fail "segfault not named: $out"
+  echo "$out" | grep -q "libcrash_exit.so: exited with status 0 while loading" || fail "exit not named: $out"
+  echo "$out" | grep -q "libcrash_static_throw.so: crashed while loading: signal 6 (SIGABRT)" || fail "static throw: $out"
+  echo "$out" | grep -Eq "dextrack.physics.mujoco +physics" || fail "plugins lost the good ones: $out"
+  DEXTRACK_PLUGIN_PATH="$crash" "$dextrack" validate "$src/configs/quickstart.yaml" > cv.log 2>&1 ||
+    fail "validate beside crashing libraries: $(cat cv.log)"
+  sed 's/hand: dextrack.hand.allegro /hand: dextrack.hand.alegro /' "$src/configs/quickstart.yaml" > typo.yaml
+  set +e
+  DEXTRACK_PLUGIN_PATH="$crash" "$dextrack" validate typo.yaml > ct.log 2>&1
+  rc=$?
+  set -e
+  [ "$rc" = 2 ] && grep -q "unknown hand plugin 'dextrack.hand.alegro' (found: dextrack.hand.allegro, dextrack.hand.leap" ct.log ||
+    fail "a misspelt hand beside crashing libraries (rc $rc): $(cat ct.log)"
+fi
+
 valid=$("$dextrack" validate "$src/configs/quickstart.yaml")
 echo "$valid" | grep -q "OK (dextrack.physics.mujoco, dextrack.hand.allegro" || fail "validate quickstart: $valid"
 schema=$("$dextrack" schema)

@@ -1,6 +1,7 @@
 #include <dextrack/dt_physics.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 
 #include "core/adapters/hand.hpp"
 #include "core/common/error.hpp"
@@ -63,7 +64,7 @@ TEST_CASE("broken plugins are each refused with the reason, and the rest still l
   CHECK_THAT(name->reason, Catch::Contains("not a dotted"));
 
   CHECK(host.refusals().size() == 6);
-  CHECK(host.plugins().size() == 2);  // good_hand and the first duplicate
+  CHECK(host.plugins().size() == 4);  // good_hand, the first duplicate and the two broken hands
 }
 
 TEST_CASE("asking for a refused, unknown or wrong-kind plugin names what was found", "[host]") {
@@ -92,6 +93,52 @@ TEST_CASE("a plugin's library stays loaded while anything made from it lives", "
 TEST_CASE("a search directory that does not exist is skipped; the same library is loaded once", "[host]") {
   dt::PluginHost host;
   host.load_from({"/nonexistent/dextrack", DEXTRACK_FIXTURE_DIR, DEXTRACK_FIXTURE_DIR});
-  CHECK(host.plugins().size() == 2);
+  CHECK(host.plugins().size() == 4);
   CHECK(host.refusals().size() == 6);
+}
+
+TEST_CASE("a hand whose description lies about its arrays is refused by name, nothing read through it", "[host]") {
+  dt::PluginHost host;
+  host.load_from({DEXTRACK_FIXTURE_DIR});
+  CHECK_THROWS_WITH(dt::describe_hand(host.get("dextrack.test.null_tips_hand", DT_KIND_HAND)),
+                    Catch::Contains("dextrack.test.null_tips_hand: hand description: fingertips is null with 3 elements"));
+  CHECK_THROWS_WITH(dt::describe_hand(host.get("dextrack.test.huge_count_hand", DT_KIND_HAND)),
+                    Catch::Contains("finger_joints: 1000000000 elements (at most 64)"));
+}
+
+TEST_CASE("libraries that crash, abort or exit while loading are refused in a child, by library and signal", "[host]") {
+  dt::PluginHost host;
+  host.search({DEXTRACK_CRASH_FIXTURE_DIR, DEXTRACK_FIXTURE_DIR});
+  const dt::PluginHost::Listing listing = host.probe();
+  const auto reason = [&](const std::string& file) {
+    for (const dt::Refusal& r : listing.refusals)
+      if (r.path.filename() == file) return r.reason;
+    return std::string("(not refused)");
+  };
+  CHECK_THAT(reason("libcrash_segfault.so"), Catch::Contains("crashed while loading: signal 11 (SIGSEGV)"));
+  CHECK_THAT(reason("libcrash_abort.so"), Catch::Contains("crashed while loading: signal 6 (SIGABRT)"));
+  CHECK_THAT(reason("libcrash_exit.so"), Catch::Contains("exited with status 0 while loading"));
+  CHECK_THAT(reason("libcrash_static_throw.so"), Catch::Contains("crashed while loading: signal 6 (SIGABRT)"));
+  CHECK_THAT(reason("libfixture_wrong_abi.so"), Catch::Contains("built for ABI 2.0"));  // the child's refusals too
+  CHECK_THAT(reason("libfixture_duplicate_b.so"), Catch::Contains("duplicate plugin name"));
+  CHECK(listing.plugins.size() == 4);  // good_hand, the first duplicate, the two broken hands
+  CHECK(host.plugins().empty());  // probing loaded nothing here
+  // A lookup by a name no file name claims probes the others and loads only the one declaring it.
+  REQUIRE(host.find("dextrack.test.good_hand") != nullptr);
+  CHECK(host.plugins().size() == 1);
+  CHECK_THROWS_WITH(host.get("dextrack.test.no_such_hand", DT_KIND_HAND),
+                    Catch::Contains("unknown hand plugin 'dextrack.test.no_such_hand'") &&
+                        Catch::Contains("dextrack.test.good_hand"));
+}
+
+TEST_CASE("a lookup loads the library its file name claims, and no other", "[host]") {
+  dt::PluginHost host;
+  host.search(dt::PluginHost::default_search_path());
+  REQUIRE(host.find("dextrack.hand.allegro") != nullptr);
+  REQUIRE(host.find("dextrack.perception.udp") != nullptr);  // libdextrack_perception.so holds two
+  std::vector<std::string> files;
+  for (const auto& p : host.plugins()) files.push_back(p->path.filename().string());
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  CHECK(files == std::vector<std::string>{"libdextrack_hand_allegro.so", "libdextrack_perception.so"});
 }

@@ -38,6 +38,10 @@ uint32_t PhysicsModel::state_size() const {
     throw Error(plugin_->name + " cannot save and restore state (capability save_restore)");
   uint32_t n = 0;
   check(vt_.state_size(handle_, &n), "state_size");
+  constexpr uint32_t kMaxState = 1u << 24;  // doubles: 128 MB, far above any world's state
+  if (n == 0 || n > kMaxState)
+    throw PluginError(DT_ERROR_GENERIC, plugin_->name + ": state_size " + std::to_string(n) + " doubles (expected 1 to " +
+                                            std::to_string(kMaxState) + ")");
   return n;
 }
 

@@ -9,9 +9,16 @@
 #include <dextrack/dt_physics.h>
 #include <dextrack/dt_robot.h>
 
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <regex>
@@ -140,6 +147,43 @@ bool vtable_has(const void* vtable, size_t offset) {
 
 bool is_library_name(const fs::path& p) { return p.extension() == ".so"; }
 
+// What a plugin may declare: more is refused (a count or string past these is a broken plugin).
+constexpr uint32_t kMaxDescriptors = 64;
+constexpr std::size_t kMaxNameLength = 128, kMaxVersionLength = 64, kMaxDescriptionLength = 1024;
+
+// A plugin's string, null allowed; nullopt-like: false when it runs past `bound` characters.
+bool bounded_text(const char* s, std::size_t bound, std::string& out) {
+  if (s == nullptr) return true;
+  const std::size_t n = strnlen(s, bound + 1);
+  if (n > bound) return false;
+  out.assign(s, n);
+  return true;
+}
+
+// The file name's claim: libdextrack_physics_mujoco.so is named for dextrack.physics.mujoco, and
+// a library named for a prefix of a plugin's name (libdextrack_perception.so) may hold it.
+std::size_t claim(const fs::path& library, const std::string& plugin) {
+  std::string stem = library.stem().string();
+  if (stem.rfind("lib", 0) == 0) stem = stem.substr(3);
+  std::string name = plugin;
+  std::replace(name.begin(), name.end(), '.', '_');
+  if (stem.empty() || name.rfind(stem, 0) != 0) return 0;
+  return name.size() == stem.size() || name[stem.size()] == '_' ? stem.size() : 0;
+}
+
+// The probe's wire format: one record a line, fields apart by the unit separator.
+constexpr char kField = '\x1f';
+std::string clean(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == kField) c = ' ';
+  return s;
+}
+
+std::string signal_text(int signal) {
+  const char* name = sigabbrev_np(signal);
+  return "signal " + std::to_string(signal) + (name ? std::string(" (SIG") + name + ")" : std::string());
+}
+
 const std::regex& dotted_name() {
   static const std::regex re("[a-z0-9_]+(\\.[a-z0-9_]+)+");
   return re;
@@ -217,17 +261,26 @@ std::vector<fs::path> PluginHost::default_search_path() {
 PluginHost::PluginHost() = default;
 PluginHost::~PluginHost() = default;
 
-void PluginHost::refuse(const fs::path& path, const std::string& name, const std::string& reason) {
+void PluginHost::refuse(const fs::path& path, const std::string& name, const std::string& reason) const {
   refusals_.push_back({path, name, reason});
   log::write(log::Level::debug, "plugin host", path.string() + ": refused: " + reason);
 }
 
 void PluginHost::load_from(const std::vector<fs::path>& search_path) {
+  search(search_path);
+  load_all();
+}
+
+void PluginHost::load_all() {
+  for (const fs::path& f : libraries_) load(f);
+}
+
+void PluginHost::search(const std::vector<fs::path>& search_path) {
   for (const fs::path& dir : search_path) {
     searched_.push_back(dir);
     std::error_code ec;
     if (fs::is_regular_file(dir, ec)) {
-      load_library(dir);
+      libraries_.push_back(dir);
       continue;
     }
     if (!fs::is_directory(dir, ec)) continue;  // a missing search directory is not an error
@@ -238,16 +291,27 @@ void PluginHost::load_from(const std::vector<fs::path>& search_path) {
       if (is_library_name(e.path()) && fs::is_regular_file(e.path(), ec)) files.push_back(e.path());
     }
     std::sort(files.begin(), files.end());
-    for (const fs::path& f : files) load_library(f);
+    libraries_.insert(libraries_.end(), files.begin(), files.end());
   }
 }
 
-void PluginHost::load_library(const fs::path& path) {
+void PluginHost::load_library(const fs::path& path) { load(path); }
+
+namespace {
+fs::path library_key(const fs::path& path) {
   std::error_code ec;
   const fs::path canonical = fs::canonical(path, ec);
-  const fs::path key = ec ? path : canonical;
-  if (std::find(loaded_paths_.begin(), loaded_paths_.end(), key) != loaded_paths_.end()) return;
-  loaded_paths_.push_back(key);
+  return ec ? path : canonical;
+}
+}  // namespace
+
+bool PluginHost::is_loaded(const fs::path& path) const {
+  return std::find(loaded_paths_.begin(), loaded_paths_.end(), library_key(path)) != loaded_paths_.end();
+}
+
+void PluginHost::load(const fs::path& path) const {
+  if (is_loaded(path)) return;
+  loaded_paths_.push_back(library_key(path));
 
   auto library = std::make_shared<boost::dll::shared_library>();
   std::error_code load_error;  // std::error_code: Boost.DLL is built on std::filesystem here
@@ -294,6 +358,11 @@ void PluginHost::load_library(const fs::path& path) {
     refuse(path, "", "the library declares no plugins");
     return;
   }
+  if (response.descriptor_count > kMaxDescriptors) {
+    refuse(path, "", "the library declares " + std::to_string(response.descriptor_count) + " plugins (at most " +
+                         std::to_string(kMaxDescriptors) + ")");
+    return;
+  }
 
   for (uint32_t i = 0; i < response.descriptor_count; ++i) {
     const dt_plugin_descriptor* raw = response.descriptors[i];
@@ -303,7 +372,18 @@ void PluginHost::load_library(const fs::path& path) {
     }
     dt_plugin_descriptor d{};
     std::memcpy(&d, raw, std::min<size_t>(raw->struct_size, sizeof(d)));
-    const std::string name = d.name ? d.name : "";
+    std::string name, version = "?", description;
+    if (!bounded_text(d.name, kMaxNameLength, name)) {
+      refuse(path, "", "descriptor " + std::to_string(i) + ": a name longer than " + std::to_string(kMaxNameLength) +
+                           " characters");
+      continue;
+    }
+    if (!bounded_text(d.version, kMaxVersionLength, version) ||
+        !bounded_text(d.description, kMaxDescriptionLength, description)) {
+      refuse(path, name, "a version or description longer than " + std::to_string(kMaxVersionLength) + " / " +
+                             std::to_string(kMaxDescriptionLength) + " characters");
+      continue;
+    }
     if (!std::regex_match(name, dotted_name())) {
       refuse(path, name, "plugin name '" + name + "' is not a dotted lower-case name like 'vendor.kind.name'");
       continue;
@@ -336,14 +416,14 @@ void PluginHost::load_library(const fs::path& path) {
       refuse(path, name, "declares capabilities it does not implement (missing: " + missing + ")");
       continue;
     }
-    if (const auto existing = find(name)) {
+    if (const auto existing = loaded(name)) {
       refuse(path, name, "duplicate plugin name '" + name + "' (already loaded from " + existing->path.string() + ")");
       continue;
     }
     auto plugin = std::make_shared<Plugin>();
     plugin->name = name;
-    plugin->version = d.version ? d.version : "?";
-    plugin->description = d.description ? d.description : "";
+    plugin->version = version.empty() ? "?" : version;
+    plugin->description = description;
     plugin->kind = d.kind;
     plugin->abi_version = d.abi_version;
     plugin->capabilities = d.capabilities;
@@ -354,10 +434,160 @@ void PluginHost::load_library(const fs::path& path) {
   }
 }
 
-std::shared_ptr<const Plugin> PluginHost::find(const std::string& name) const {
+std::shared_ptr<const Plugin> PluginHost::loaded(const std::string& name) const {
   for (const auto& p : plugins_)
     if (p->name == name) return p;
   return nullptr;
+}
+
+std::shared_ptr<const Plugin> PluginHost::find(const std::string& name) const {
+  if (auto p = loaded(name)) return p;
+  // 1. The libraries whose file names claim it, the longest claim first.
+  std::vector<std::pair<std::size_t, fs::path>> claims;
+  for (const fs::path& f : libraries_)
+    if (const std::size_t c = claim(f, name); c > 0 && !is_loaded(f)) claims.emplace_back(c, f);
+  std::stable_sort(claims.begin(), claims.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [length, f] : claims) {
+    load(f);
+    if (auto p = loaded(name)) return p;
+  }
+  // 2. Any other library, probed in a child first: loaded here only when it declares the name.
+  for (const fs::path& f : libraries_) {
+    if (is_loaded(f)) continue;
+    const Listing& listing = probed(f);
+    const bool declares = std::any_of(listing.plugins.begin(), listing.plugins.end(),
+                                      [&](const auto& p) { return p->name == name; });
+    if (!declares) continue;
+    load(f);
+    if (auto p = loaded(name)) return p;
+  }
+  return nullptr;
+}
+
+const PluginHost::Listing& PluginHost::probed(const fs::path& path) const {
+  for (const auto& [p, listing] : probes_)
+    if (p == path) return listing;
+  probes_.emplace_back(path, probe_library(path));
+  return probes_.back().second;
+}
+
+PluginHost::Listing PluginHost::probe() const {
+  Listing out;
+  for (const fs::path& f : libraries_) {
+    if (is_loaded(f)) {  // as loaded here
+      for (const auto& p : plugins_)
+        if (p->path == f) out.plugins.push_back(p);
+      for (const Refusal& r : refusals_)
+        if (r.path == f) out.refusals.push_back(r);
+      continue;
+    }
+    const Listing& l = probed(f);
+    out.refusals.insert(out.refusals.end(), l.refusals.begin(), l.refusals.end());
+    for (const auto& p : l.plugins) {  // each child saw its library alone: duplicates are found here
+      const auto first = std::find_if(out.plugins.begin(), out.plugins.end(), [&](const auto& q) { return q->name == p->name; });
+      if (first == out.plugins.end()) out.plugins.push_back(p);
+      else out.refusals.push_back({f, p->name, "duplicate plugin name '" + p->name + "' (already in " + (*first)->path.string() + ")"});
+    }
+  }
+  return out;
+}
+
+PluginHost::Listing probe_library(const fs::path& path) {
+  PluginHost::Listing out;
+  const auto refused = [&](const std::string& reason) {
+    out.refusals.push_back({path, "", reason});
+    return out;
+  };
+  int fds[2];
+  if (pipe(fds) != 0) return refused(std::string("cannot probe: pipe: ") + std::strerror(errno));
+  // What the child says on stderr (a terminate message, say) ends its refusal's reason.
+  std::FILE* said = std::tmpfile();
+  const pid_t child = fork();
+  if (child < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    if (said) std::fclose(said);
+    return refused(std::string("cannot probe: fork: ") + std::strerror(errno));
+  }
+  if (child == 0) {  // the child: load, report, and leave without running the parent's exit handlers
+    close(fds[0]);
+    if (said) dup2(fileno(said), STDERR_FILENO);
+    std::string report;
+    {
+      PluginHost host;
+      host.load_library(path);
+      for (const auto& p : host.plugins())
+        report += "plugin" + std::string(1, kField) + clean(p->name) + kField + clean(p->version) + kField +
+                  std::to_string(p->kind) + kField + std::to_string(p->abi_version) + kField +
+                  std::to_string(p->capabilities) + kField + clean(p->description) + "\n";
+      for (const Refusal& r : host.refusals()) report += "refused" + std::string(1, kField) + clean(r.name) + kField + clean(r.reason) + "\n";
+      report += "end\n";
+    }
+    for (std::size_t at = 0; at < report.size();) {
+      const ssize_t n = write(fds[1], report.data() + at, report.size() - at);
+      if (n <= 0) break;
+      at += static_cast<std::size_t>(n);
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  // Read until the child closes its end, for at most 30 s (a library that hangs while loading).
+  std::string text;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool hung = false;
+  for (char buffer[4096];;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      hung = true;
+      break;
+    }
+    pollfd pfd{fds[0], POLLIN, 0};
+    if (poll(&pfd, 1, static_cast<int>(left.count())) <= 0) continue;
+    const ssize_t n = read(fds[0], buffer, sizeof(buffer));
+    if (n <= 0) break;
+    text.append(buffer, static_cast<std::size_t>(n));
+  }
+  close(fds[0]);
+  if (hung) kill(child, SIGKILL);
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  std::string last_words;  // the child's last line on stderr
+  if (said) {
+    std::rewind(said);
+    char line[512];
+    while (std::fgets(line, sizeof(line), said))
+      if (std::string l = clean(line); l.find_first_not_of(" \t") != std::string::npos)
+        last_words = l.substr(l.find_first_not_of(" \t"), l.find_last_not_of(" \t") - l.find_first_not_of(" \t") + 1);
+    std::fclose(said);
+  }
+  const std::string tail = last_words.empty() ? "" : ": " + last_words.substr(0, 300);
+  if (hung) return refused("did not finish loading in 30 s (probed in a child process, killed)" + tail);
+  if (WIFSIGNALED(status))
+    return refused("crashed while loading: " + signal_text(WTERMSIG(status)) + " (probed in a child process)" + tail);
+  if (text.size() < 4 || text.compare(text.size() - 4, 4, "end\n") != 0)
+    return refused("exited with status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                   " while loading (a plugin must not end the process; probed in a child process)" + tail);
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> f;
+    std::stringstream fields(line);
+    for (std::string cell; std::getline(fields, cell, kField);) f.push_back(cell);
+    if (f.size() == 7 && f[0] == "plugin") {
+      auto p = std::make_shared<Plugin>();
+      p->name = f[1];
+      p->version = f[2];
+      p->kind = static_cast<dt_plugin_kind>(std::stoul(f[3]));
+      p->abi_version = static_cast<uint32_t>(std::stoul(f[4]));
+      p->capabilities = std::stoull(f[5]);
+      p->description = f[6];
+      p->path = path;
+      out.plugins.push_back(std::move(p));
+    } else if (f.size() >= 2 && f[0] == "refused") {
+      out.refusals.push_back({path, f[1], f.size() > 2 ? f[2] : ""});
+    }
+  }
+  return out;
 }
 
 std::vector<std::string> PluginHost::names_of_kind(dt_plugin_kind kind) const {
@@ -370,12 +600,15 @@ std::vector<std::string> PluginHost::names_of_kind(dt_plugin_kind kind) const {
 std::shared_ptr<const Plugin> PluginHost::get(const std::string& name, dt_plugin_kind kind) const {
   const auto p = find(name);
   if (p && p->kind == kind) return p;
+  // What there is, without loading anything more here.
+  const Listing all = probe();
   std::string known;
-  for (const std::string& n : names_of_kind(kind)) known += (known.empty() ? "" : ", ") + n;
+  for (const auto& q : all.plugins)
+    if (q->kind == kind) known += (known.empty() ? "" : ", ") + q->name;
   if (p)
     throw ConfigError("plugin '" + name + "' is a " + kind_name(p->kind) + " plugin, not a " + kind_name(kind) +
                       " plugin (" + kind_name(kind) + " plugins found: " + (known.empty() ? "none" : known) + ")");
-  for (const Refusal& r : refusals_)
+  for (const Refusal& r : all.refusals)
     if (r.name == name) throw ConfigError("plugin '" + name + "' was refused: " + r.reason + " (" + r.path.string() + ")");
   throw ConfigError("unknown " + std::string(kind_name(kind)) + " plugin '" + name + "' (found: " +
                     (known.empty() ? "none" : known) + "; run `dextrack plugins` to see the search path)");
