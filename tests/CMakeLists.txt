@@ -36,7 +36,7 @@ endforeach()
 add_executable(unit_tests
   test_main.cpp test_plugin_host.cpp test_config.cpp test_mesh.cpp test_scene.cpp test_hands_engines.cpp
   test_sdk_helper.cpp test_tracking.cpp test_retarget.cpp test_deploy.cpp test_mining.cpp)
-target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES})
+target_link_libraries(unit_tests PRIVATE dextrack_core Catch2::Catch2 ${urdfdom_LIBRARIES} hdf5::hdf5)
 target_include_directories(unit_tests SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(unit_tests PRIVATE
   DEXTRACK_FIXTURE_DIR="${DEXTRACK_FIXTURE_DIR}" DEXTRACK_CRASH_FIXTURE_DIR="${DEXTRACK_CRASH_FIXTURE_DIR}"

@@ -125,6 +125,15 @@ check_usage "generate: every sequence count (train, val, s0..s3) is 0: nothing t
 "$dextrack" eval tiny.yaml > eval.log 2>&1 || fail "eval: $(cat eval.log)"
 grep -Eq "^S0 +replay +2 " eval.log && grep -Eq "^ +floor +2 " eval.log || fail "eval table: $(cat eval.log)"
 [ -s runs/tiny/metrics.json ] && [ -s runs/tiny/metrics.txt ] || fail "eval wrote no metrics"
+# A reference file with no sequences: eval refuses it and the results already there stay.
+/usr/bin/python3 -c "
+import h5py, shutil
+shutil.copy('runs/tiny/refs.h5', 'empty.h5')
+with h5py.File('empty.h5', 'a') as f:
+    for k in list(f['sequences']): del f['sequences'][k]"
+results_before=$(find runs/tiny -type f | sort | xargs md5sum)
+check_usage "empty.h5: /: holds no sequence" eval tiny.yaml references.path=empty.h5
+[ "$(find runs/tiny -type f | sort | xargs md5sum)" = "$results_before" ] || fail "eval on an empty reference file changed runs/tiny"
 printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\neval: {splits: [S9]}\n' > badsplit.yaml
 set +e
 msg=$("$dextrack" eval badsplit.yaml 2>&1); status=$?

@@ -3,6 +3,8 @@
 #include <dextrack/dt_scene.h>
 
 #include <catch2/catch.hpp>
+#include <hdf5.h>
+#include <limits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -276,10 +278,30 @@ TEST_CASE("the reference reader refuses bad data, naming file, sequence and fiel
   CHECK_THAT(refused(s), Contains("fps is 30") && Contains("runs at 60"));
   s = tiny_set();
   s.sequences[0].fps = std::nan("");
-  CHECK_THAT(refused(s), Contains("fps is nan") && Contains("runs at 60"));
+  CHECK_THAT(refused(s), Contains("attribute 'fps' is nan, not a finite number"));
   s = tiny_set();
   s.sequences[0].object_id = "ghost";
   CHECK_THAT(refused(s), Contains("object_id 'ghost' is not in /objects"));
+  s = tiny_set();
+  s.sequences[0].object_pos[4] = 1e300;  // finite, but no tabletop is that far
+  CHECK_THAT(refused(s), Contains("object_pos: value") && Contains("is beyond +-100"));
+  s = tiny_set();
+  s.objects.begin()->second.friction = std::numeric_limits<double>::infinity();
+  CHECK_THAT(refused(s), Contains("attribute 'friction' is inf, not a finite number"));
+  s = tiny_set();
+  s.sequences[0].split = "";
+  CHECK_THAT(refused(s), Contains("attribute 'split' is empty"));
+  {  // A sequence without a split: refused, not summarised as a second 'all'.
+    dt::write_references(path, tiny_set());
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    CHECK(H5Adelete_by_name(f, "sequences/seq", "split", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    CHECK_THROWS_WITH(dt::read_references(path, options()), Contains("sequence 'seq'") && Contains("missing attribute 'split'"));
+  }
+  s = tiny_set();
+  s.sequences.clear();
+  CHECK_THAT(refused(s), Contains("holds no sequence"));
   s = tiny_set();
   s.sequences[0].object_pos.resize(6);  // 2 frames of positions for 3 of joints: not even written
   CHECK_THROWS_WITH(dt::write_references(path, s), Contains("object_pos has 2 frames, hand_qpos 3"));

@@ -50,6 +50,7 @@ class Reader {
     Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
     double v = 0;
     if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0) fail(where, std::string("attribute '") + name + "' is not a number");
+    if (!std::isfinite(v)) fail(where, std::string("attribute '") + name + "' is " + std::to_string(v) + ", not a finite number");
     return v;
   }
 

@@ -22,7 +22,15 @@ using namespace hdf5;
 
 constexpr const char* kSchema = "dextrack.references";
 constexpr int kSchemaVersion = 1;
+constexpr double kMaxDistance = 100.0;    // m, from the world's origin
+constexpr double kMaxJointValue = 100.0;  // rad or m (the wrist's translation)
 
+void bounded(const Reader& rd, const std::vector<double>& values, double limit, const char* name, const std::string& where) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (std::abs(values[i]) > limit)
+      rd.fail(where, std::string(name) + ": value " + std::to_string(values[i]) + " (element " + std::to_string(i) +
+                         ") is beyond +-" + std::to_string(static_cast<int>(limit)) + " (a unit error or a damaged file)");
+}
 
 }  // namespace
 
@@ -198,6 +206,8 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
       o.mesh_faces.push_back(static_cast<int>(f));
     }
     if (o.parts.empty() && o.mesh_vertices.empty()) rd.fail(where, "has neither parts nor a mesh");
+    bounded(rd, parts, kMaxDistance, "parts", where);
+    bounded(rd, o.mesh_vertices, kMaxDistance, "mesh_vertices", where);
     set.objects[id] = std::move(o);
   }
 
@@ -212,7 +222,11 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     r.object_id = rd.attr_string(g.get(), "object_id", where);
     if (!set.objects.count(r.object_id)) rd.fail(where, "object_id '" + r.object_id + "' is not in /objects");
     r.motion = rd.has_attr(g.get(), "motion") ? rd.attr_string(g.get(), "motion", where) : "";
-    r.split = rd.has_attr(g.get(), "split") ? rd.attr_string(g.get(), "split", where) : "all";
+    if (!rd.has_attr(g.get(), "split"))
+      rd.fail(where, "missing attribute 'split' (every sequence names its split: train, val, S0 to S3, or the "
+                     "importers' 'all')");
+    r.split = rd.attr_string(g.get(), "split", where);
+    if (r.split.empty()) rd.fail(where, "attribute 'split' is empty");
     r.fps = rd.attr_double(g.get(), "fps", where);
     if (!std::isfinite(r.fps) || std::abs(r.fps - options.fps) > 1e-9)
       rd.fail(where, "fps is " + std::to_string(r.fps) + ", the experiment runs at " + std::to_string(options.fps) +
@@ -229,6 +243,11 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     hsize_t t6 = 0, t7 = 0;
     if (!human) r.actions = rd.dataset(g.get(), "actions", {dofs}, t6, where, false);
     r.rewards = rd.dataset(g.get(), "rewards", {}, t7, where, false);
+    // Magnitudes a tabletop scene can have: a value past them is a unit or a corruption error, and
+    // would reach the metrics as inf.
+    bounded(rd, r.hand_qpos, kMaxJointValue, "hand_qpos", where);
+    bounded(rd, r.object_pos, kMaxDistance, "object_pos", where);
+    bounded(rd, r.mano, kMaxDistance, "mano_keypoints", where);
     if (t2 != T || t3 != T || (!r.mano.empty() && t4 != T) || (!r.contacts.empty() && t5 != T) ||
         (!r.actions.empty() && t6 != T) || (!r.rewards.empty() && t7 != T))
       rd.fail(where, "datasets disagree on the number of frames (hand_qpos has " + std::to_string(T) + ")");
@@ -259,6 +278,8 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     }
     set.sequences.push_back(std::move(r));
   }
+  // Before any command writes results of nothing.
+  if (set.sequences.empty()) rd.fail("/", "holds no sequence (`dextrack generate` or an importer writes them)");
   return set;
 }
 
