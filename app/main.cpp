@@ -863,11 +863,11 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   return 0;
 }
 
-int run_homotopy(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
+int run_homotopy(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks& ranks) {
   const auto& plugin_paths = a.plugin_paths;
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
-  return dt::cli::homotopy_command(e, host);
+  return dt::cli::homotopy_command(e, host, ranks);
 }
 
 int run_mine_cmd(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks& ranks) {
@@ -929,11 +929,11 @@ int main(int argc, char** argv) {
     for (const auto& [command, run] : commands) {
       if (!command->parsed()) continue;
       // Only these split their work across ranks; any other would run R times over the same files.
-      const bool splits = command == c.train || command == c.flywheel || command == c.mine_cmd;
+      const bool splits = command == c.train || command == c.flywheel || command == c.mine_cmd || command == c.homotopy;
       if (ranks.ranks() > 1 && !splits) {
         if (ranks.rank() == 0)
           std::cerr << "error: dextrack " << command->get_name() << " runs in one process; under mpirun only train, "
-                    << "flywheel and mine split their work across ranks\n";
+                    << "flywheel, mine and homotopy split their work across ranks\n";
         return 2;
       }
       return run(a, overrides, host, ranks);

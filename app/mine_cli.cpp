@@ -93,12 +93,18 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   return 0;
 }
 
-int homotopy_command(const Experiment& e, const PluginHost& host) {
+int homotopy_command(const Experiment& e, const PluginHost& host, const Ranks& ranks) {
   const ReferenceSet refs = load_experiment_references(e);
   const std::vector<const Reference*> tasks = select_track_references(e, refs);
   const auto started = std::chrono::steady_clock::now();
-  const HomotopyResult r = homotopy_search(e, refs, tasks);
   const fs::path run_dir(e.config.run_dir);
+  // Under mpirun the tracking is split over the ranks, the results exchanged (and a killed search
+  // resumed) through <run_dir>/homotopy_jobs, removed once the search is done.
+  const fs::path jobs = run_dir / "homotopy_jobs";
+  const HomotopyResult r = homotopy_search(e, refs, tasks, true, nullptr, &ranks, jobs.string());
+  ranks.barrier();
+  if (ranks.rank() != 0) return 0;
+  fs::remove_all(jobs);
   fs::create_directories(run_dir);
   std::ostringstream table;
   table << std::fixed << std::left << std::setw(32) << "task" << std::right << std::setw(14) << "plain T_err" << std::setw(6)

@@ -26,7 +26,8 @@ int mine_command(const Experiment& experiment, const Ranks& ranks);
 
 // The homotopy path search over track.* references (homotopy.*): which tasks only a path solves,
 // their paths, and the share of searched vs random parents that are effective. Writes
-// <run_dir>/homotopy.json, homotopy.txt and the best results as demonstrations.
-int homotopy_command(const Experiment& experiment, const PluginHost& host);
+// <run_dir>/homotopy.json, homotopy.txt and the best results as demonstrations. Under mpirun the
+// tracking is split over the ranks; rank 0 evaluates the generator and writes.
+int homotopy_command(const Experiment& experiment, const PluginHost& host, const Ranks& ranks);
 
 }  // namespace dt::cli

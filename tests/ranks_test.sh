@@ -3,7 +3,8 @@
 #  1. two ranks x 2 worlds train the run one rank x 4 worlds trains: train.csv within 1e-4 relative
 #     (it prints 6 digits; float32 sums in another order move the policy by ~1e-7, which the
 #     validation rollouts' contacts amplify to ~2e-5 on T_err);
-#  2. a flywheel stage on two ranks, one rank killed while mining and again while training, then
+#  2. the homotopy search split over two ranks finds what one rank finds;
+#  3. a flywheel stage on two ranks, one rank killed while mining and again while training, then
 #     a rerun: the same demonstrations as an uninterrupted run, and a training log that resumed.
 # Usage: ranks_test.sh DEXTRACK_BINARY SOURCE_DIR. Skipped (77) without mpirun.
 set -eu
@@ -56,8 +57,17 @@ grep -q "env.worlds: 3 worlds do not split over 2 ranks" t3.log || fail "odd wor
 
 # A command that does not split its work is refused under mpirun, once.
 mpi "$dextrack" eval ranks.yaml > e2.log 2>&1 && fail "eval under mpirun ran"
-[ "$(grep -c "error: dextrack eval runs in one process; under mpirun only train, flywheel and mine" e2.log)" = 1 ] ||
+[ "$(grep -c "error: dextrack eval runs in one process; under mpirun only train, flywheel, mine and homotopy" e2.log)" = 1 ] ||
   fail "eval under mpirun: $(cat e2.log)"
+
+# The homotopy search split over two ranks finds what one rank finds (no generator: tracking only).
+hom="track.tracker=sampling track.split=train track.count=4 track.samples=4 track.horizon=3 track.threads=1 homotopy.neighbours=2 homotopy.iterations=1 homotopy.generator="
+"$dextrack" homotopy ranks.yaml run_dir=h1 $hom > h1.log 2>&1 || fail "homotopy on one rank: $(cat h1.log)"
+mpi "$dextrack" homotopy ranks.yaml run_dir=h2 $hom > h2.log 2>&1 || fail "homotopy on two ranks: $(cat h2.log)"
+/usr/bin/python3 "$src/tests/same_demonstrations.py" h1/demonstrations.h5 h2/demonstrations.h5 > /dev/null ||
+  fail "two ranks' homotopy search found other results than one rank's"
+cmp -s <(grep -v '^wall' h1/homotopy.txt) <(grep -v '^wall' h2/homotopy.txt) || fail "homotopy tables differ: $(cat h2/homotopy.txt)"
+[ ! -e h2/homotopy_jobs ] || fail "the exchanged job files were left behind"
 
 # 2. A flywheel stage across two ranks, killed and resumed.
 cat >> ranks.yaml <<'YAML'

@@ -81,11 +81,18 @@ std::vector<const Reference*> draw(const Experiment& e, const ReferenceSet& refs
   return sampled;
 }
 
-// Stage 2: homotopy paths among the stage's tasks; the generator learns the effective pairs.
+// Stage 2: homotopy paths among the stage's tasks (split over the ranks, results exchanged under
+// <stage>/homotopy); the generator learns the effective pairs (on rank 0, which writes it).
 void search_paths(const Experiment& e, const ReferenceSet& refs, const PluginHost& host, const Pool& pool,
                   const std::vector<const Reference*>& sampled, const std::string& generator_state,
-                  std::vector<Demonstration>& mined, FlywheelStage& stage) {
-  const HomotopyResult h = homotopy_search(e, refs, sampled, true, &mined);
+                  std::vector<Demonstration>& mined, FlywheelStage& stage, const Collective* group,
+                  const std::string& exchange_dir) {
+  const HomotopyResult h = homotopy_search(e, refs, sampled, true, &mined, group, exchange_dir);
+  for (std::size_t i = 0; i < sampled.size(); ++i) {
+    stage.by_path += !mined[i].success && h.best[i].success;
+    mined[i] = h.best[i];
+  }
+  if (rank_of(group) != 0) return;
   std::vector<double> parents, children;
   for (const HomotopyAttempt& a : h.attempts) {
     if (a.random || !a.effective) continue;
@@ -99,10 +106,6 @@ void search_paths(const Experiment& e, const ReferenceSet& refs, const PluginHos
   write_checkpoint_bytes(generator_state,
                          {{"generator", hc.generator}, {"dim", pool.rep_dim}, {"seed", hc.seed}, {"options", hc.generator_options}},
                          g->save());
-  for (std::size_t i = 0; i < sampled.size(); ++i) {
-    stage.by_path += !mined[i].success && h.best[i].success;
-    mined[i] = h.best[i];
-  }
 }
 
 // Stage 3 and later: the generator's parents among the demonstrated references, for each task
@@ -204,8 +207,8 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
       for (const Reference* r : sampled) mined.push_back(mining.load(r->name));
     }
     // 3. Homotopy paths for what mining did not solve.
-    if (lead && f.homotopy && k == 2 && f.stages > 1)
-      search_paths(e, refs, host, pool, sampled, generator_state, mined, stage);
+    if (f.homotopy && k == 2 && f.stages > 1)
+      search_paths(e, refs, host, pool, sampled, generator_state, mined, stage, group, (dir / "homotopy").string());
     else if (lead && f.homotopy && k >= 3 && fs::exists(generator_state))
       generator_paths(e, refs, host, pool, sampled, generator_state, demos, mined, stage);
     // 4. The union: the best demonstration per reference.

@@ -4,6 +4,8 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <map>
 #include <numeric>
 
@@ -11,6 +13,7 @@
 #include "core/common/error.hpp"
 #include "core/common/progress.hpp"
 #include "core/data/object_features.hpp"
+#include "core/scene/scene_builder.hpp"
 #include "core/trackers/sampling_tracker.hpp"
 
 namespace dt {
@@ -123,8 +126,57 @@ bool better_demonstration(const Demonstration& a, const Demonstration& b) {
   return a.success != b.success ? a.success : a.episode_reward > b.episode_reward;
 }
 
+namespace {
+
+// A round's tracking jobs, split over the ranks (job i on rank i mod R), their results exchanged
+// through one file each; alone, the jobs run here and nothing is written.
+class JobRunner {
+ public:
+  JobRunner(const Experiment& e, const Collective* group, std::string dir)
+      : e_(e), group_(group), dir_(std::move(dir)), shared_(ranks_of(group) > 1) {
+    if (shared_ && dir_.empty()) throw Error("homotopy across ranks needs a directory to exchange results in");
+  }
+  // job(i) tracks job i; returns every job's result, the same on every rank.
+  std::vector<Demonstration> run(const std::string& round, std::size_t count,
+                                 const std::function<Demonstration(std::size_t)>& job, Progress* progress) const {
+    std::vector<Demonstration> out(count);
+    if (!shared_) {
+      for (std::size_t i = 0; i < count; ++i) {
+        out[i] = job(i);
+        if (progress) progress->update(static_cast<long>(i + 1));
+      }
+      return out;
+    }
+    const std::string hand = e_.hand.plugin_name;
+    const std::vector<std::string> dofs = dof_names(e_.hand);
+    const auto file = [&](std::size_t i) { return dir_ + "/" + round + "/job" + std::to_string(i) + ".h5"; };
+    std::filesystem::create_directories(dir_ + "/" + round);
+    long done = 0;
+    for (std::size_t i = rank_of(group_); i < count; i += ranks_of(group_)) {
+      if (!std::filesystem::exists(file(i))) write_demonstrations(file(i), hand, dofs, {job(i)});
+      if (progress) progress->update(++done);
+    }
+    barrier_of(group_);
+    for (std::size_t i = 0; i < count; ++i) {
+      DemonstrationSet set = read_demonstrations(file(i));
+      if (set.by_reference.size() != 1) throw InputError(file(i) + ": expected one demonstration");
+      out[i] = std::move(set.by_reference.begin()->second);
+    }
+    return out;
+  }
+
+ private:
+  const Experiment& e_;
+  const Collective* group_;
+  std::string dir_;
+  bool shared_;
+};
+
+}  // namespace
+
 HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& tasks,
-                               bool show_progress, const std::vector<Demonstration>* base) {
+                               bool show_progress, const std::vector<Demonstration>* base, const Collective* group,
+                               const std::string& exchange_dir) {
   const HomotopyConfig& c = e.config.homotopy;
   const std::size_t N = tasks.size();
   HomotopyResult r;
@@ -132,13 +184,18 @@ HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, co
   r.parent.assign(N, -1);
   r.solved_at.assign(N, static_cast<unsigned>(-1));
   const TaskDistance distance(task_features(e, refs, tasks));
-  Progress plain_progress("homotopy: plain", static_cast<long>(N), "tasks");
-  for (std::size_t i = 0; i < N; ++i) {
-    r.plain.push_back(base ? base->at(i) : track_sampling(e, refs, *tasks[i]).demonstration);
-    if (r.plain.back().success) r.solved_at[i] = 0;
-    if (show_progress) plain_progress.update(static_cast<long>(i + 1));
+  const JobRunner runner(e, group, exchange_dir);
+  show_progress = show_progress && rank_of(group) == 0;
+  if (base) {
+    r.plain = *base;
+  } else {
+    Progress plain_progress("homotopy: plain", static_cast<long>(N), "tasks");
+    r.plain = runner.run("plain", N, [&](std::size_t i) { return track_sampling(e, refs, *tasks[i]).demonstration; },
+                         show_progress ? &plain_progress : nullptr);
+    if (show_progress) plain_progress.finish();
   }
-  if (show_progress) plain_progress.finish();
+  for (std::size_t i = 0; i < N; ++i)
+    if (r.plain[i].success) r.solved_at[i] = 0;
   r.best = r.plain;
   std::vector<unsigned> version(N, 0);                     // bumps when a task's best changes
   std::map<std::pair<std::size_t, std::size_t>, unsigned> tried;  // (child, parent) -> parent version
@@ -169,10 +226,17 @@ HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, co
     }
     if (jobs.empty()) break;
     Progress progress("homotopy: round " + std::to_string(k), static_cast<long>(jobs.size()), "transfers");
-    long done = 0;
-    for (const Job& job : jobs) {
-      const std::vector<double> baseline = transfer_result(snapshot[job.parent], *tasks[job.parent], *tasks[job.child]);
-      const Demonstration d = track_sampling(e, refs, *tasks[job.child], baseline.data()).demonstration;
+    const std::vector<Demonstration> results = runner.run(
+        "round" + std::to_string(k), jobs.size(),
+        [&](std::size_t i) {
+          const Job& job = jobs[i];
+          const std::vector<double> baseline = transfer_result(snapshot[job.parent], *tasks[job.parent], *tasks[job.child]);
+          return track_sampling(e, refs, *tasks[job.child], baseline.data()).demonstration;
+        },
+        show_progress ? &progress : nullptr);
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      const Job& job = jobs[i];
+      const Demonstration& d = results[i];
       HomotopyAttempt a{job.child, job.parent, k, job.random, d.episode_reward, d.success, better_demonstration(d, r.plain[job.child])};
       r.attempts.push_back(a);
       if (!job.random && better_demonstration(d, r.best[job.child])) {
@@ -182,7 +246,6 @@ HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, co
         ++version[job.child];
         if (d.success && r.solved_at[job.child] == static_cast<unsigned>(-1)) r.solved_at[job.child] = k;
       }
-      if (show_progress) progress.update(++done);
     }
     if (show_progress) progress.finish();
   }

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/collective.hpp"
 #include "core/common/statistics.hpp"
 #include "core/data/demonstrations.hpp"
 #include "core/data/reference.hpp"
@@ -81,9 +82,15 @@ struct HomotopyResult {
 // homotopy.random_parents, as many random other tasks too in the first iteration.
 // `base`: the tasks' first results, already mined (e.g. on a tracking prior); null = track each
 // from its own reference.
+//
+// Across ranks (`group`, several): the tracking of each round (and of the plain results) is split,
+// job i on rank i mod R, and every result passes through a file under `exchange_dir` (one per job,
+// atomic), which every rank then reads in job order, so all ranks hold the same result. A rerun
+// keeps the job files already there.
 HomotopyResult homotopy_search(const Experiment& experiment, const ReferenceSet& references,
                                const std::vector<const Reference*>& tasks, bool show_progress = true,
-                               const std::vector<Demonstration>* base = nullptr);
+                               const std::vector<Demonstration>* base = nullptr, const Collective* group = nullptr,
+                               const std::string& exchange_dir = "");
 
 // The generator's task representation: each feature block (geometry, trajectory) projected on its
 // first `components` principal components over the task set, every value standardised;
