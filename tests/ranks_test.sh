@@ -3,7 +3,8 @@
 #  1. two ranks x 2 worlds train the run one rank x 4 worlds trains: train.csv within 1e-4 relative
 #     (it prints 6 digits; float32 sums in another order move the policy by ~1e-7, which the
 #     validation rollouts' contacts amplify to ~2e-5 on T_err);
-#  2. the homotopy search split over two ranks finds what one rank finds;
+#  2. the homotopy search split over two ranks finds what one rank finds, and three flywheel
+#     stages with homotopy and the generator run on two ranks;
 #  3. a flywheel stage on two ranks, one rank killed while mining and again while training, then
 #     a rerun: the same demonstrations as an uninterrupted run, and a training log that resumed.
 # Usage: ranks_test.sh DEXTRACK_BINARY SOURCE_DIR. Skipped (77) without mpirun.
@@ -68,6 +69,22 @@ mpi "$dextrack" homotopy ranks.yaml run_dir=h2 $hom > h2.log 2>&1 || fail "homot
   fail "two ranks' homotopy search found other results than one rank's"
 cmp -s <(grep -v '^wall' h1/homotopy.txt) <(grep -v '^wall' h2/homotopy.txt) || fail "homotopy tables differ: $(cat h2/homotopy.txt)"
 [ ! -e h2/homotopy_jobs ] || fail "the exchanged job files were left behind"
+
+# Three flywheel stages with homotopy and the generator on two ranks: every collective step meets.
+cat > fly3.yaml <<'YAML'
+experiment: fly3
+references: {path: refs.h5}
+env: {worlds: 4, threads: 1}
+track: {tracker: sampling, samples: 4, horizon: 3, threads: 1}
+homotopy: {neighbours: 2, iterations: 1, random_parents: false, generator_steps: 50, generator_options: {hidden: "16", diffusion_steps: "10", batch: "32"}}
+flywheel: {stages: 3, samples: 2, later_samples: 2}
+learner: {options: {hidden: '32,32', minibatch: 64}}
+train: {iterations: 2, horizon: 8, validation_count: 2, eval_every: 1}
+eval: {splits: [S0]}
+YAML
+mpi "$dextrack" flywheel fly3.yaml > f3s.log 2>&1 || fail "a 3-stage flywheel on two ranks: $(cat f3s.log)"
+grep -q "^3  *2 " runs/fly3/flywheel.txt || fail "3-stage table on two ranks: $(cat runs/fly3/flywheel.txt)"
+[ -s runs/fly3/stage2/generator.state ] || fail "stage 2 trained no generator on two ranks"
 
 # 2. A flywheel stage across two ranks, killed and resumed.
 cat >> ranks.yaml <<'YAML'

@@ -109,38 +109,53 @@ void search_paths(const Experiment& e, const ReferenceSet& refs, const PluginHos
 }
 
 // Stage 3 and later: the generator's parents among the demonstrated references, for each task
-// whose mining failed.
+// whose mining failed. Every rank asks the generator alike (the same proposals); the transfers are
+// split over the ranks and exchanged under `exchange_dir`.
 void generator_paths(const Experiment& e, const ReferenceSet& refs, const PluginHost& host, const Pool& pool,
                      const std::vector<const Reference*>& sampled, const std::string& generator_state,
                      const std::map<std::string, Demonstration>& demos, std::vector<Demonstration>& mined,
-                     FlywheelStage& stage) {
+                     FlywheelStage& stage, const Collective* group, const std::string& exchange_dir) {
   const HomotopyConfig& hc = e.config.homotopy;
   Generator g(host.get(hc.generator, DT_KIND_GENERATOR), pool.rep_dim, pool.rep_dim, hc.seed, hc.generator_options);
   std::string bytes;
   read_checkpoint(generator_state, &bytes);
   g.load(bytes);
-  Progress progress("stage " + std::to_string(stage.stage) + ": generator paths", static_cast<long>(sampled.size()), "refs");
-  long n = 0;
+  struct Job {
+    std::size_t task, parent;
+  };
+  std::vector<Job> jobs;
+  std::vector<bool> excluded_base(pool.references.size(), true);
+  for (const auto& [name, d] : demos)
+    if (d.success) excluded_base[pool.index.at(name)] = false;
   for (std::size_t i = 0; i < sampled.size(); ++i) {
-    progress.update(++n);
     if (mined[i].success) continue;
-    std::vector<bool> excluded(pool.references.size(), true);
-    for (const auto& [name, d] : demos)
-      if (d.success) excluded[pool.index.at(name)] = false;
+    std::vector<bool> excluded = excluded_base;
     const std::size_t child = pool.index.at(sampled[i]->name);
     excluded[child] = true;
-    for (const std::size_t j : propose_parents(g, pool.reps, pool.rep_dim, pool.rep(child), hc.neighbours, excluded)) {
-      const Reference& parent = *pool.references[j];
-      const std::vector<double> baseline = transfer_result(demos.at(parent.name), parent, *sampled[i]);
-      Demonstration d = track_sampling(e, refs, *sampled[i], baseline.data()).demonstration;
-      d.tracker = "sampling+generator";
-      if (better_demonstration(d, mined[i])) {
-        stage.by_path += !mined[i].success && d.success;
-        mined[i] = d;
-      }
+    for (const std::size_t j : propose_parents(g, pool.reps, pool.rep_dim, pool.rep(child), hc.neighbours, excluded))
+      jobs.push_back({i, j});
+  }
+  Progress progress("stage " + std::to_string(stage.stage) + ": generator paths", static_cast<long>(jobs.size()),
+                    "transfers");
+  const JobRunner runner(e, group, exchange_dir);
+  const std::vector<Demonstration> results = runner.run(
+      "generator", jobs.size(),
+      [&](std::size_t k) {
+        const Reference& parent = *pool.references[jobs[k].parent];
+        const std::vector<double> baseline = transfer_result(demos.at(parent.name), parent, *sampled[jobs[k].task]);
+        Demonstration d = track_sampling(e, refs, *sampled[jobs[k].task], baseline.data()).demonstration;
+        d.tracker = "sampling+generator";
+        return d;
+      },
+      rank_of(group) == 0 ? &progress : nullptr);
+  if (rank_of(group) == 0) progress.finish();
+  for (std::size_t k = 0; k < jobs.size(); ++k) {  // in the order one process would have tried them
+    Demonstration& best = mined[jobs[k].task];
+    if (better_demonstration(results[k], best)) {
+      stage.by_path += !best.success && results[k].success;
+      best = results[k];
     }
   }
-  progress.finish();
 }
 
 std::string split_success(const SplitMetrics& m) {
@@ -209,8 +224,9 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     // 3. Homotopy paths for what mining did not solve.
     if (f.homotopy && k == 2 && f.stages > 1)
       search_paths(e, refs, host, pool, sampled, generator_state, mined, stage, group, (dir / "homotopy").string());
-    else if (lead && f.homotopy && k >= 3 && fs::exists(generator_state))
-      generator_paths(e, refs, host, pool, sampled, generator_state, demos, mined, stage);
+    else if (f.homotopy && k >= 3 && fs::exists(generator_state))
+      generator_paths(e, refs, host, pool, sampled, generator_state, demos, mined, stage, group,
+                      (dir / "homotopy").string());
     // 4. The union: the best demonstration per reference.
     double reward = 0;
     for (const Demonstration& d : mined) {

@@ -18,9 +18,10 @@
 // from last.ckpt, and the draws are deterministic, so it draws the same references.
 //
 // Across ranks (FlywheelOptions::group, mpirun): every rank draws alike; task i of a stage is mined
-// on rank i mod R and the previous controller's evaluation for the draw and stage 2's homotopy
-// search are split the same way; rank 0 alone trains the generator, asks it for parents (stage 3
-// on), writes the union and evaluates; all ranks train the generalist together (train.hpp). The run directory must be one folder for all ranks (a shared file system
+// on rank i mod R, and the previous controller's evaluation for the draw, stage 2's homotopy
+// search and the generator's transfers (stage 3 on) are split the same way; rank 0 alone trains
+// the generator, writes the union and evaluates; all ranks train the generalist together
+// (train.hpp). The run directory must be one folder for all ranks (a shared file system
 // across machines). A killed rank ends the job (mpirun); a rerun resumes as above.
 #pragma once
 

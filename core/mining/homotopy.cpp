@@ -126,53 +126,38 @@ bool better_demonstration(const Demonstration& a, const Demonstration& b) {
   return a.success != b.success ? a.success : a.episode_reward > b.episode_reward;
 }
 
-namespace {
+JobRunner::JobRunner(const Experiment& e, const Collective* group, std::string dir)
+    : e_(e), group_(group), dir_(std::move(dir)), shared_(ranks_of(group) > 1) {
+  if (shared_ && dir_.empty()) throw Error("tracking jobs across ranks need a directory to exchange results in");
+}
 
-// A round's tracking jobs, split over the ranks (job i on rank i mod R), their results exchanged
-// through one file each; alone, the jobs run here and nothing is written.
-class JobRunner {
- public:
-  JobRunner(const Experiment& e, const Collective* group, std::string dir)
-      : e_(e), group_(group), dir_(std::move(dir)), shared_(ranks_of(group) > 1) {
-    if (shared_ && dir_.empty()) throw Error("homotopy across ranks needs a directory to exchange results in");
-  }
-  // job(i) tracks job i; returns every job's result, the same on every rank.
-  std::vector<Demonstration> run(const std::string& round, std::size_t count,
-                                 const std::function<Demonstration(std::size_t)>& job, Progress* progress) const {
-    std::vector<Demonstration> out(count);
-    if (!shared_) {
-      for (std::size_t i = 0; i < count; ++i) {
-        out[i] = job(i);
-        if (progress) progress->update(static_cast<long>(i + 1));
-      }
-      return out;
-    }
-    const std::string hand = e_.hand.plugin_name;
-    const std::vector<std::string> dofs = dof_names(e_.hand);
-    const auto file = [&](std::size_t i) { return dir_ + "/" + round + "/job" + std::to_string(i) + ".h5"; };
-    std::filesystem::create_directories(dir_ + "/" + round);
-    long done = 0;
-    for (std::size_t i = rank_of(group_); i < count; i += ranks_of(group_)) {
-      if (!std::filesystem::exists(file(i))) write_demonstrations(file(i), hand, dofs, {job(i)});
-      if (progress) progress->update(++done);
-    }
-    barrier_of(group_);
+std::vector<Demonstration> JobRunner::run(const std::string& round, std::size_t count,
+                                          const std::function<Demonstration(std::size_t)>& job, Progress* progress) const {
+  std::vector<Demonstration> out(count);
+  if (!shared_) {
     for (std::size_t i = 0; i < count; ++i) {
-      DemonstrationSet set = read_demonstrations(file(i));
-      if (set.by_reference.size() != 1) throw InputError(file(i) + ": expected one demonstration");
-      out[i] = std::move(set.by_reference.begin()->second);
+      out[i] = job(i);
+      if (progress) progress->update(static_cast<long>(i + 1));
     }
     return out;
   }
-
- private:
-  const Experiment& e_;
-  const Collective* group_;
-  std::string dir_;
-  bool shared_;
-};
-
-}  // namespace
+  const std::string hand = e_.hand.plugin_name;
+  const std::vector<std::string> dofs = dof_names(e_.hand);
+  const auto file = [&](std::size_t i) { return dir_ + "/" + round + "/job" + std::to_string(i) + ".h5"; };
+  std::filesystem::create_directories(dir_ + "/" + round);
+  long done = 0;
+  for (std::size_t i = rank_of(group_); i < count; i += ranks_of(group_)) {
+    if (!std::filesystem::exists(file(i))) write_demonstrations(file(i), hand, dofs, {job(i)});
+    if (progress) progress->update(++done);
+  }
+  barrier_of(group_);
+  for (std::size_t i = 0; i < count; ++i) {
+    DemonstrationSet set = read_demonstrations(file(i));
+    if (set.by_reference.size() != 1) throw InputError(file(i) + ": expected one demonstration");
+    out[i] = std::move(set.by_reference.begin()->second);
+  }
+  return out;
+}
 
 HomotopyResult homotopy_search(const Experiment& e, const ReferenceSet& refs, const std::vector<const Reference*>& tasks,
                                bool show_progress, const std::vector<Demonstration>* base, const Collective* group,

@@ -11,12 +11,14 @@
 // geometry and motion count alike whatever their units.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "core/common/collective.hpp"
+#include "core/common/progress.hpp"
 #include "core/common/statistics.hpp"
 #include "core/data/demonstrations.hpp"
 #include "core/data/reference.hpp"
@@ -58,6 +60,23 @@ std::vector<std::size_t> backtrace(const std::vector<long>& parent, std::size_t 
 
 // Success first, then the episode reward.
 bool better_demonstration(const Demonstration& a, const Demonstration& b);
+
+// Tracking jobs split over the ranks of `group` (job i on rank i mod R), each result passing
+// through one file under <dir>/<round>/ (atomic; kept, so a rerun skips it), which every rank then
+// reads in job order: all ranks get the same results. Alone, the jobs run here, nothing written.
+class JobRunner {
+ public:
+  JobRunner(const Experiment& experiment, const Collective* group, std::string dir);
+  // job(i) tracks job i (called on its rank only); every job's result, the same on every rank.
+  std::vector<Demonstration> run(const std::string& round, std::size_t count,
+                                 const std::function<Demonstration(std::size_t)>& job, Progress* progress) const;
+
+ private:
+  const Experiment& e_;
+  const Collective* group_;
+  std::string dir_;
+  bool shared_;
+};
 
 struct HomotopyAttempt {
   std::size_t child = 0, parent = 0;
