@@ -38,6 +38,17 @@ TEST_CASE("malformed YAML names the file, line and column", "[config]") {
   CHECK_THROWS_WITH(dt::load_config(std::filesystem::temp_directory_path().string()), Contains("is a directory, not a config file"));
 }
 
+TEST_CASE("a document that starts with ',' is refused before yaml-cpp, which would never return", "[config]") {
+  // Each of these made yaml-cpp 0.7's LoadAll loop, allocating gigabytes (fuzz_config found it).
+  CHECK_THROWS_WITH(parse(",\n"), Contains("test.yaml:1:1: malformed YAML: a document cannot start with ','"));
+  CHECK_THROWS_WITH(parse("# a comment\n  ,k: 1\neval:\n  controller: policy\n"), Contains("test.yaml:2:3: malformed YAML"));
+  CHECK_THROWS_WITH(parse("experiment: a\n---\n,\n"), Contains("test.yaml:3:1: malformed YAML"));
+  CHECK_THROWS_WITH(parse("experiment: a\n--- ,\n"), Contains("test.yaml:2:5: malformed YAML"));
+  // A comma anywhere else is the parser's to judge, as before.
+  CHECK_THROWS_WITH(parse("experiment: a\n,k: 1\n"), Contains("test.yaml:") && Contains("malformed YAML"));
+  CHECK(parse("experiment: ','\n").experiment == ",");
+}
+
 TEST_CASE("an unknown key is an error that lists the known ones", "[config]") {
   CHECK_THROWS_WITH(parse("experiment: a\nscene:\n  timestep: 0.01\n"),
                     Contains("test.yaml:3:3: scene.timestep: unknown key") && Contains("timestep_s"));

@@ -996,6 +996,13 @@ TEST_CASE("checkpoints load back bit-exactly; truncated, corrupt and foreign fil
   flipped[flipped.size() / 2] ^= 0x5a;
   CHECK_THROWS_WITH(dt::load_policy(e, write("c.ckpt", flipped), O, kDofs), Contains("checksum mismatch"));
   CHECK_THROWS_WITH(dt::load_policy(e, write("f.ckpt", "hello"), O, kDofs), Contains("not a dextrack checkpoint"));
+  // A forged length that would wrap the reader's position (found by fuzz_checkpoint under UBSan).
+  const std::size_t length_at = bytes.find('\n') + 1;  // the metadata length follows the magic line
+  for (const uint64_t forged : {~uint64_t{0} - 3, ~uint64_t{0}}) {
+    std::string huge = bytes;
+    std::memcpy(&huge[length_at], &forged, 8);
+    CHECK_THROWS_WITH(dt::load_policy(e, write("h.ckpt", huge), O, kDofs), Contains("truncated (ends inside the metadata)"));
+  }
   CHECK_THROWS_WITH(dt::load_policy(e, path, O + 1, kDofs), Contains("observations"));
   CHECK_THROWS_WITH(dt::load_policy(e, temp("none.ckpt"), O, kDofs), Contains("cannot open"));
 }

@@ -719,6 +719,30 @@ std::string apply_override(YAML::Node& root, const std::string& setting, const s
   return path;
 }
 
+// yaml-cpp 0.7's LoadAll never returns when a document's first token is ',' (it loops, allocating
+// without bound: found by fuzz_config). Such a document is not valid YAML anyway (a plain scalar
+// cannot start with ','), so it is refused here, before the parser sees it.
+void refuse_leading_comma(const std::string& text, const std::string& source_name) {
+  std::istringstream in(text);
+  bool document_start = true;
+  int number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++number;
+    std::size_t from = 0;
+    if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0) {
+      document_start = true;
+      from = 3;
+    }
+    if (!document_start) continue;
+    const std::size_t p = line.find_first_not_of(" \t\r", from);
+    if (p == std::string::npos || line[p] == '#' || (from == 0 && line[p] == '%')) continue;
+    if (line[p] == ',')
+      throw ConfigError(source_name + ":" + std::to_string(number) + ":" + std::to_string(p + 1) +
+                        ": malformed YAML: a document cannot start with ','");
+    document_start = false;
+  }
+}
+
 }  // namespace
 
 ExperimentConfig parse_config(const std::string& text, const std::string& source_name,
@@ -729,6 +753,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
   YAML::Node root;
   try {
     // One document: a second one (after `---`) would otherwise be dropped without a word.
+    refuse_leading_comma(text, source_name);
     const std::vector<YAML::Node> documents = YAML::LoadAll(text);
     if (documents.size() > 1)
       throw ConfigError(source_name + ": holds " + std::to_string(documents.size()) +

@@ -43,20 +43,22 @@ nlohmann::json read_checkpoint(const std::string& path, std::string* learner_byt
   if (data.compare(0, kMagic.size(), kMagic) != 0) throw fail("not a dextrack checkpoint (no header)");
   std::size_t at = kMagic.size();
   auto read_u64 = [&](const char* what) {
-    if (data.size() < at + 8) throw fail(std::string("truncated (ends before the ") + what + ")");
+    if (data.size() - at < 8) throw fail(std::string("truncated (ends before the ") + what + ")");
     uint64_t v;
     std::memcpy(&v, data.data() + at, 8);
     at += 8;
     return v;
   };
   const uint64_t json_size = read_u64("metadata length");
-  if (data.size() < at + json_size) throw fail("truncated (ends inside the metadata)");
+  // Sizes are compared with what is left, never added to a position: a forged size cannot wrap.
+  if (json_size > data.size() - at) throw fail("truncated (ends inside the metadata)");
   const std::string json = data.substr(at, json_size);
   at += json_size;
   const uint64_t bytes_size = read_u64("learner state length");
-  if (data.size() < at + bytes_size + 8)
+  if (bytes_size > data.size() - at || data.size() - at - bytes_size < 8)
     throw fail("truncated: " + std::to_string(data.size()) + " bytes, the header announces " +
-               std::to_string(at + bytes_size + 8));
+               (bytes_size > data.size() ? std::string("a learner state of ") + std::to_string(bytes_size) + " bytes"
+                                         : std::to_string(at + bytes_size + 8)));
   const std::size_t bytes_at = at;
   at += bytes_size;
   const uint64_t stored = read_u64("checksum");
