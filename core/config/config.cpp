@@ -719,27 +719,47 @@ std::string apply_override(YAML::Node& root, const std::string& setting, const s
   return path;
 }
 
-// yaml-cpp 0.7's LoadAll never returns when a document's first token is ',' (it loops, allocating
-// without bound: found by fuzz_config). Such a document is not valid YAML anyway (a plain scalar
-// cannot start with ','), so it is refused here, before the parser sees it.
+// yaml-cpp 0.7's LoadAll never returns when a document starts with ',' (it loops, allocating
+// without bound: found by fuzz_config), whether the document is explicit (`---`) or begins where
+// the previous one ended, at a line less indented than its first. A line that starts with ',' at
+// or left of the document's own indentation, outside [ ] and { }, is never valid YAML (a plain
+// scalar cannot start with ','; a continuation line is indented further), so it is refused here,
+// before the parser sees it.
 void refuse_leading_comma(const std::string& text, const std::string& source_name) {
   std::istringstream in(text);
-  bool document_start = true;
+  long root_indent = -1;  // of the current document's first line; -1 before it
+  int depth = 0;          // of [ ] and { } still open
   int number = 0;
   for (std::string line; std::getline(in, line);) {
     ++number;
     std::size_t from = 0;
-    if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0) {
-      document_start = true;
+    if (depth == 0 && (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0)) {
+      root_indent = -1;
       from = 3;
     }
-    if (!document_start) continue;
     const std::size_t p = line.find_first_not_of(" \t\r", from);
-    if (p == std::string::npos || line[p] == '#' || (from == 0 && line[p] == '%')) continue;
-    if (line[p] == ',')
+    if (p == std::string::npos || line[p] == '#' || (root_indent < 0 && from == 0 && line[p] == '%')) continue;
+    if (depth == 0 && line[p] == ',' && (root_indent < 0 || static_cast<long>(p) <= root_indent))
       throw ConfigError(source_name + ":" + std::to_string(number) + ":" + std::to_string(p + 1) +
-                        ": malformed YAML: a document cannot start with ','");
-    document_start = false;
+                        ": malformed YAML: a line cannot start with ',' here (outside [ ] or { }, at the "
+                        "document's indentation)");
+    if (root_indent < 0 && depth == 0) root_indent = static_cast<long>(p);
+    // The flow depth after this line: brackets outside quotes and comments.
+    char quote = 0;
+    for (std::size_t i = p; i < line.size(); ++i) {
+      const char ch = line[i];
+      if (quote) {
+        if (ch == quote) quote = 0;
+      } else if (ch == '\'' || ch == '"') {
+        quote = ch;
+      } else if (ch == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+        break;
+      } else if (ch == '[' || ch == '{') {
+        ++depth;
+      } else if ((ch == ']' || ch == '}') && depth > 0) {
+        --depth;
+      }
+    }
   }
 }
 
