@@ -38,18 +38,19 @@ TEST_CASE("malformed YAML names the file, line and column", "[config]") {
   CHECK_THROWS_WITH(dt::load_config(std::filesystem::temp_directory_path().string()), Contains("is a directory, not a config file"));
 }
 
-TEST_CASE("a document that starts with ',' is refused before yaml-cpp, which would never return", "[config]") {
-  // Each of these made yaml-cpp 0.7's LoadAll loop, allocating gigabytes (fuzz_config found it).
-  CHECK_THROWS_WITH(parse(",\n"), Contains("test.yaml:1:1: malformed YAML: a line cannot start with ','"));
+TEST_CASE("a stray ',' where a document could start is refused, where yaml-cpp's LoadAll never returned", "[config]") {
+  // Each of these made yaml-cpp 0.7's LoadAll loop, allocating gigabytes (fuzz_config found them).
+  CHECK_THROWS_WITH(parse(",\n"), Contains("test.yaml:1:1: malformed YAML"));
   CHECK_THROWS_WITH(parse("# a comment\n  ,k: 1\neval:\n  controller: policy\n"), Contains("test.yaml:2:3: malformed YAML"));
   CHECK_THROWS_WITH(parse("experiment: a\n---\n,\n"), Contains("test.yaml:3:1: malformed YAML"));
   CHECK_THROWS_WITH(parse("experiment: a\n--- ,\n"), Contains("test.yaml:2:5: malformed YAML"));
   // A document that ends where a less indented line begins: the next one starts with ','.
   CHECK_THROWS_WITH(parse("  s2: 6\n, S2, S3]\n"), Contains("test.yaml:2:1: malformed YAML"));
   CHECK_THROWS_WITH(parse("experiment: a\n,k: 1\n"), Contains("test.yaml:2:1: malformed YAML"));
-  // Valid YAML with commas at the start of a line is left to the parser.
+  CHECK_THROWS_WITH(parse("\"\",\n"), Contains("test.yaml:1:3: malformed YAML"));
+  // Valid YAML with commas at the start of a line parses.
   CHECK(parse("experiment: a\nrun_dir: some\n  , continued\n").run_dir == "some , continued");
-  CHECK_THROWS_WITH(parse("experiment: a\nscene: [1,\n,2]\n"), !Contains("cannot start with ','"));
+  CHECK_THROWS_WITH(parse("experiment: a\nscene: [1,\n,2]\n"), !Contains("cannot go past"));
   CHECK(parse("experiment: ','\n").experiment == ",");
 }
 

@@ -1,5 +1,6 @@
 #include "core/config/config.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
@@ -719,48 +720,41 @@ std::string apply_override(YAML::Node& root, const std::string& setting, const s
   return path;
 }
 
-// yaml-cpp 0.7's LoadAll never returns when a document starts with ',' (it loops, allocating
-// without bound: found by fuzz_config), whether the document is explicit (`---`) or begins where
-// the previous one ended, at a line less indented than its first. A line that starts with ',' at
-// or left of the document's own indentation, outside [ ] and { }, is never valid YAML (a plain
-// scalar cannot start with ','; a continuation line is indented further), so it is refused here,
-// before the parser sees it.
-void refuse_leading_comma(const std::string& text, const std::string& source_name) {
+// Counts what a document holds, and where it starts.
+class DocumentProbe : public YAML::EventHandler {
+ public:
+  YAML::Mark start;
+  void OnDocumentStart(const YAML::Mark& mark) override { start = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// The number of YAML documents in `text`. yaml-cpp 0.7's LoadAll never returns on a stray ','
+// where a document could start (first in the file, after `---`, after a quoted scalar, on a line
+// less indented than the document's first): its parser hands out empty documents at the same
+// place forever, allocating (found by fuzz_config; `dextrack validate` used 14 GB in a minute).
+// Walking the documents here, a document that starts where the previous one did is refused.
+std::size_t count_documents(const std::string& text, const std::string& source_name) {
   std::istringstream in(text);
-  long root_indent = -1;  // of the current document's first line; -1 before it
-  int depth = 0;          // of [ ] and { } still open
-  int number = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++number;
-    std::size_t from = 0;
-    if (depth == 0 && (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0)) {
-      root_indent = -1;
-      from = 3;
-    }
-    const std::size_t p = line.find_first_not_of(" \t\r", from);
-    if (p == std::string::npos || line[p] == '#' || (root_indent < 0 && from == 0 && line[p] == '%')) continue;
-    if (depth == 0 && line[p] == ',' && (root_indent < 0 || static_cast<long>(p) <= root_indent))
-      throw ConfigError(source_name + ":" + std::to_string(number) + ":" + std::to_string(p + 1) +
-                        ": malformed YAML: a line cannot start with ',' here (outside [ ] or { }, at the "
-                        "document's indentation)");
-    if (root_indent < 0 && depth == 0) root_indent = static_cast<long>(p);
-    // The flow depth after this line: brackets outside quotes and comments.
-    char quote = 0;
-    for (std::size_t i = p; i < line.size(); ++i) {
-      const char ch = line[i];
-      if (quote) {
-        if (ch == quote) quote = 0;
-      } else if (ch == '\'' || ch == '"') {
-        quote = ch;
-      } else if (ch == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
-        break;
-      } else if (ch == '[' || ch == '{') {
-        ++depth;
-      } else if ((ch == ']' || ch == '}') && depth > 0) {
-        --depth;
-      }
-    }
+  YAML::Parser parser(in);
+  std::size_t documents = 0;
+  int last = -1;
+  for (DocumentProbe probe; parser.HandleNextDocument(probe); probe = DocumentProbe()) {
+    if (probe.start.pos == last)
+      throw ConfigError(source_name + ":" + std::to_string(probe.start.line + 1) + ":" +
+                        std::to_string(probe.start.column + 1) +
+                        ": malformed YAML: the parser cannot go past this point (a stray ',' or a line less indented "
+                        "than the document's first?)");
+    last = probe.start.pos;
+    ++documents;
   }
+  return documents;
 }
 
 }  // namespace
@@ -773,12 +767,11 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
   YAML::Node root;
   try {
     // One document: a second one (after `---`) would otherwise be dropped without a word.
-    refuse_leading_comma(text, source_name);
-    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1)
-      throw ConfigError(source_name + ": holds " + std::to_string(documents.size()) +
+    const std::size_t documents = count_documents(text, source_name);
+    if (documents > 1)
+      throw ConfigError(source_name + ": holds " + std::to_string(documents) +
                         " YAML documents (separated by ---); an experiment is one document");
-    if (!documents.empty()) root = documents.front();
+    if (documents == 1) root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                       ": malformed YAML: " + e.msg);
