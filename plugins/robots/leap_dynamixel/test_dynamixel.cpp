@@ -192,9 +192,12 @@ TEST_CASE("Dynamixel configure: the LEAP API's settings, byte for byte, then rea
   // Again with torque on and the EEPROM already right: only the RAM registers are written, and
   // torque stays on (the fingers do not go limp).
   bus.torque(true);
+  // The torque write is unanswered: a read's round trip makes sure the simulated bus has taken it
+  // before counting (the count raced the bus's thread otherwise).
+  (void)bus.read_state();
   const std::size_t before = sim.written().size();
   CHECK(bus.configure(dx::MotorSettings{}).front() == "operating mode 5, return delay 0 us: already set");
-  CHECK(sim.written().size() - before == 1 + 3 + 4 + 6);
+  CHECK(sim.written().size() - before == 3 + 4 + 6);
   CHECK(sim.torque(0));
   // A new mode while torque is on: torque goes off first, then the EEPROM is written.
   dx::MotorSettings position_mode;
