@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "core/adapters/robot.hpp"
-#include "core/common/atomic_file.hpp"
+#include "core/common/run_outputs.hpp"
 #include "core/common/error.hpp"
 #include "core/common/progress.hpp"
 #include "core/config/config.hpp"
@@ -236,16 +236,19 @@ int deploy_command(const Experiment& e, Controller& controller, const PluginHost
   if (levels_total > 0) progress.finish();
   table << robust.str();
 
-  write_run_config(run_dir.string(), e.config);
-  write_file_atomic((run_dir / "deploy.json").string(), json.dump(2) + "\n");
-  write_file_atomic((run_dir / "deploy.txt").string(), table.str());
-  write_file_atomic((run_dir / "metrics.json").string(), metrics_json(d.eval, e));
+  // The summary is staged and committed together; the cycle logs were written as they ran.
+  RunOutputs out(run_dir);
+  write_run_config(out, e.config);
+  out.write("deploy.json", json.dump(2) + "\n");
+  out.write("deploy.txt", table.str());
+  out.write("metrics.json", metrics_json(d.eval, e));
   std::vector<const Reference*> logged;
   for (const Reference* r : sequences)
     if (d.eval.trajectories.count(r->name)) logged.push_back(r);
-  write_run_recording(run_dir.string(), d.eval, refs, logged);
-  write_viewer(e, run_dir.string());
-  write_report(run_dir.string());
+  write_run_recording(out, d.eval, refs, logged);
+  write_viewer(e, out);
+  write_report(out);
+  out.commit();
   std::cout << table.str() << "results in " << run_dir.string()
             << "/ (deploy.txt, deploy.json, cycles/*.csv, viewer.html, report.html, rollouts.h5)\n";
   return d.robot_fault.empty() ? 0 : 3;

@@ -12,7 +12,7 @@
 #include <random>
 #include <sstream>
 
-#include "core/common/atomic_file.hpp"
+#include "core/common/run_outputs.hpp"
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
 #include "core/common/spelling.hpp"
@@ -153,9 +153,10 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
       csv << "," << 1000 * r.penetration[t] << "\n";
     }
   }
-  fs::create_directories(e.config.run_dir);
+  dt::RunOutputs out(e.config.run_dir);
+  out.write("retarget_residuals.csv", csv.str());
+  out.commit();
   const std::string csv_path = (fs::path(e.config.run_dir) / "retarget_residuals.csv").string();
-  dt::write_file_atomic(csv_path, csv.str());
   std::cout << "median keypoint residual (mm) per sequence, " << e.hand.plugin_name << "; pen: deepest point of the "
             << "hand inside the object (mm)\n" << std::left << std::setw(34) << "sequence" << std::right
             << std::setw(8) << "frames" << std::setw(10) << "frames/s" << std::setw(7) << "scale" << std::setw(7) << "pen";
@@ -448,10 +449,12 @@ int run_simulate(const Args& a, const Overrides& overrides, dt::PluginHost& host
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
   const fs::path run_dir(e.config.run_dir);
-  dt::write_run_config(run_dir.string(), e.config);
   const dt::SimulateSummary s = dt::run_simulate(e);
   dt::print_summary(s, std::cout);
-  dt::write_file_atomic((run_dir / "simulate.json").string(), dt::summary_json(s));
+  dt::RunOutputs out(run_dir);
+  dt::write_run_config(out, e.config);
+  out.write("simulate.json", dt::summary_json(s));
+  out.commit();
   std::cout << "results in " << run_dir.string() << "/ (config.yaml, simulate.json)\n";
   return 0;
 }
@@ -518,21 +521,26 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
     }
     json["perturbation"] = e.config.eval.perturbation;
     json["controller"] = replay.name();
-    dt::write_run_config(run_dir.string(), e.config);
-    dt::write_file_atomic((run_dir / "robustness.json").string(), json.dump(2) + "\n");
-    dt::write_file_atomic((run_dir / "robustness.txt").string(), table.str());
-    dt::write_report(run_dir.string());
+    dt::RunOutputs out(run_dir);
+    dt::write_run_config(out, e.config);
+    out.write("robustness.json", json.dump(2) + "\n");
+    out.write("robustness.txt", table.str());
+    dt::write_report(out);
+    out.commit();
     std::cout << table.str() << "results in " << run_dir.string() << "/ (report.html, robustness.json, robustness.txt)\n";
     return 0;
   }
   const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
-  dt::write_run_config(run_dir.string(), e.config);
-  dt::write_run_metrics(run_dir.string(), result, e);
-  dt::write_run_recording(run_dir.string(), result, refs, sequences);
+  // Staged and committed together: a failure on the way leaves the run's earlier results whole.
+  dt::RunOutputs out(run_dir);
+  dt::write_run_config(out, e.config);
+  dt::write_run_metrics(out, result, e);
+  dt::write_run_recording(out, result, refs, sequences);
   std::ostringstream table;
   dt::print_metrics_table(result, table);
-  dt::write_viewer(e, run_dir.string());
-  dt::write_report(run_dir.string());
+  dt::write_viewer(e, out);
+  dt::write_report(out);
+  out.commit();
   std::cout << table.str() << "results in " << run_dir.string()
             << "/ (report.html, viewer.html, metrics.json, metrics.txt, rollouts.h5, references.h5, config.yaml)\n";
   return 0;
@@ -558,9 +566,11 @@ int run_sim2sim(const Args& a, const Overrides& overrides, dt::PluginHost& host,
   std::ostringstream table;
   dt::print_sim2sim(result, table);
   const fs::path run_dir(config.run_dir);
-  dt::write_run_config(run_dir.string(), config);
-  dt::write_file_atomic((run_dir / "sim2sim.json").string(), dt::sim2sim_json(result));
-  dt::write_file_atomic((run_dir / "sim2sim.txt").string(), table.str());
+  dt::RunOutputs out(run_dir);
+  dt::write_run_config(out, config);
+  out.write("sim2sim.json", dt::sim2sim_json(result));
+  out.write("sim2sim.txt", table.str());
+  out.commit();
   std::cout << table.str() << "results in " << run_dir.string() << "/ (config.yaml, sim2sim.json, sim2sim.txt)\n";
   return 0;
 }
@@ -597,7 +607,11 @@ int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   check_ranks(e, ranks);
   if (resume && fs::exists(last)) (void)dt::load_policy(e, last.string(), O, D, &ranks);
   else (void)dt::make_learner(e, O, D, &ranks);
-  if (ranks.rank() == 0) dt::write_run_config(run.run_dir, e.config);
+  if (ranks.rank() == 0) {  // before training: a resumed run is checked against it
+    dt::RunOutputs out(run.run_dir);
+    dt::write_run_config(out, e.config);
+    out.commit();
+  }
   const dt::TrainResult r = dt::train_policy(e, refs, run);
   if (ranks.rank() != 0) return 0;
   print_training(r, std::cout);
@@ -637,9 +651,11 @@ int run_flywheel(const Args& a, const Overrides& overrides, dt::PluginHost& host
   if (ranks.rank() != 0) return 0;
   // The last stage's rollouts, for the viewer and the report.
   const dt::FlywheelStage& last = stages.back();
-  dt::write_run_recording(last.dir, last.eval, refs, dt::select_splits(refs, e.config));
-  dt::write_viewer(e, last.dir);
-  dt::write_report(last.dir);
+  dt::RunOutputs out(last.dir);
+  dt::write_run_recording(out, last.eval, refs, dt::select_splits(refs, e.config));
+  dt::write_viewer(e, out);
+  dt::write_report(out);
+  out.commit();
   if (stages.size() > 1) {
     print_flywheel_table(stages, std::cout);
     std::cout << "(succ%: success at the two thresholds per split, of the stage's controller)\n";
@@ -830,7 +846,8 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
     }
     std::cout << "\n";
   }
-  dt::write_run_config(run_dir.string(), e.config);
+  dt::RunOutputs out(run_dir);  // the config and the demonstrations, committed together
+  dt::write_run_config(out, e.config);
   const auto succeeded = [](const dt::EvalResult& r) {
     return std::count_if(r.sequences.begin(), r.sequences.end(), [](const dt::SequenceMetrics& m) { return m.success[0]; });
   };
@@ -841,7 +858,7 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
     const std::string name = variants.size() == 1 ? file.string()
                                                   : (file.stem().string() + "_" + variants[k].label + file.extension().string());
     const std::string demo_path = (run_dir / name).string();
-    dt::write_demonstrations(demo_path, e.hand.plugin_name, dt::dof_names(e.hand), demos[k]);
+    dt::write_demonstrations(out.stage(name), e.hand.plugin_name, dt::dof_names(e.hand), demos[k]);
     double wall = 0, reward = 0, roughness = 0;
     std::vector<double> t_err;
     std::size_t kept = 0;
@@ -860,6 +877,7 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
               << std::setprecision(2) << roughness / n << std::setprecision(1) << ", " << wall / n
               << " s per reference; demonstrations in " << demo_path << "\n";
   }
+  out.commit();
   return 0;
 }
 

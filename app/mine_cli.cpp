@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/common/atomic_file.hpp"
 #include "core/common/error.hpp"
 #include "core/common/progress.hpp"
 #include "core/config/config.hpp"
@@ -86,7 +85,9 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
   std::size_t succeeded = 0;
   double task_seconds = 0;
   for (const Demonstration& d : all) succeeded += d.success, task_seconds += d.wall_s;
-  write_run_config(run_dir.string(), e.config);
+  RunOutputs config_out(run_dir);
+  write_run_config(config_out, e.config);
+  config_out.commit();
   std::cout << std::setprecision(1) << "stage: " << all.size() << " tasks, " << succeeded << " succeeded, "
             << task_seconds / static_cast<double>(all.size()) << " s of mining per task; this run " << slowest << " s on "
             << ranks.size() << " rank" << (ranks.size() > 1 ? "s" : "") << "; demonstrations in " << out << "\n";
@@ -196,11 +197,12 @@ int homotopy_command(const Experiment& e, const PluginHost& host, const Ranks& r
                              {"searched_round_1", first_round ? static_cast<double>(first_effective) / static_cast<double>(first_round) : 0.0},
                              {"random", random ? static_cast<double>(random_effective) / static_cast<double>(random) : 0.0}};
   json["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  write_run_config(run_dir.string(), e.config);
-  write_file_atomic((run_dir / "homotopy.json").string(), json.dump(2) + "\n");
-  write_file_atomic((run_dir / "homotopy.txt").string(), table.str());
-  const std::string demo_path = (run_dir / e.config.track.demonstrations).string();
-  write_demonstrations(demo_path, e.hand.plugin_name, dof_names(e.hand), r.best);
+  RunOutputs out(run_dir);  // committed together
+  write_run_config(out, e.config);
+  out.write("homotopy.json", json.dump(2) + "\n");
+  out.write("homotopy.txt", table.str());
+  write_demonstrations(out.stage(e.config.track.demonstrations), e.hand.plugin_name, dof_names(e.hand), r.best);
+  out.commit();
   std::cout << table.str() << "results in " << run_dir.string() << "/ (homotopy.txt, homotopy.json, "
             << e.config.track.demonstrations << ": the best result of every task)\n";
   return 0;

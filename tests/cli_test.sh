@@ -134,6 +134,16 @@ with h5py.File('empty.h5', 'a') as f:
 results_before=$(find runs/tiny -type f | sort | xargs md5sum)
 check_usage "empty.h5: /: holds no sequence" eval tiny.yaml references.path=empty.h5
 [ "$(find runs/tiny -type f | sort | xargs md5sum)" = "$results_before" ] || fail "eval on an empty reference file changed runs/tiny"
+# A failure after the evaluation (here the report, on a damaged train.csv beside the results)
+# leaves every earlier result as it was: eval's outputs are staged and committed together. What a
+# killed command staged (its process is gone) is removed.
+mkdir -p runs/tiny/.staging.999999999 && echo half > runs/tiny/.staging.999999999/metrics.json
+printf 'iteration,transitions\n1,abc\n' > runs/tiny/train.csv
+results_before=$(find runs/tiny -type f -not -path '*/.staging.*' | sort | xargs md5sum)
+check_usage "runs/tiny/train.csv:2: 'abc' in column transitions is not a number" eval tiny.yaml
+[ "$(find runs/tiny -type f | sort | xargs md5sum)" = "$results_before" ] || fail "a failed eval changed runs/tiny"
+[ -z "$(find runs/tiny -name '.staging.*')" ] || fail "a killed command's staging stayed: $(find runs/tiny -name '.staging.*')"
+rm runs/tiny/train.csv
 printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\neval: {splits: [S9]}\n' > badsplit.yaml
 set +e
 msg=$("$dextrack" eval badsplit.yaml 2>&1); status=$?

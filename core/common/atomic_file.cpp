@@ -13,6 +13,12 @@
 
 namespace dt {
 
+bool writer_is_gone(const std::string& pid) {
+  if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) return false;
+  const pid_t owner = static_cast<pid_t>(std::stol(pid));
+  return owner != ::getpid() && ::kill(owner, 0) != 0 && errno == ESRCH;
+}
+
 std::string atomic_temporary(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path target(path);
@@ -22,10 +28,7 @@ std::string atomic_temporary(const std::string& path) {
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string pid = name.substr(prefix.size());
-    if (pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
-    const pid_t owner = static_cast<pid_t>(std::stol(pid));
-    if (owner != ::getpid() && ::kill(owner, 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+    if (writer_is_gone(name.substr(prefix.size()))) fs::remove(it->path(), ec);
   }
   return path + ".tmp." + std::to_string(::getpid());
 }

@@ -12,4 +12,8 @@ void write_file_atomic(const std::string& path, const std::string& content);
 // litter past the next write of that file.
 std::string atomic_temporary(const std::string& path);
 
+// Whether the process a temporary's name ends with (<pid>) is gone: its writer was killed, and
+// what it left can be removed. False for this process and for anything that is not a pid.
+bool writer_is_gone(const std::string& pid);
+
 }  // namespace dt

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "core/adapters/generator.hpp"
-#include "core/common/atomic_file.hpp"
+#include "core/common/run_outputs.hpp"
 #include "core/common/error.hpp"
 #include "core/common/progress.hpp"
 #include "core/common/statistics.hpp"
@@ -174,7 +174,11 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
   const bool lead = rank == 0;  // searches paths, writes the union, evaluates
   const fs::path run_dir(e.config.run_dir);
   fs::create_directories(run_dir);
-  if (lead) write_run_config(run_dir.string(), e.config);
+  if (lead) {  // before the stages: a rerun resumes them under it
+    RunOutputs out(run_dir);
+    write_run_config(out, e.config);
+    out.commit();
+  }
   Pool pool;
   pool.references = training_references(e, refs);
   for (std::size_t i = 0; i < pool.references.size(); ++i) pool.index[pool.references[i]->name] = i;
@@ -261,7 +265,9 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     previous = std::make_unique<LoadedPolicy>(e, stage.trained.best_checkpoint, "flywheel stage " + std::to_string(k));
     if (lead) {
       stage.eval = evaluate(e, refs, select_splits(refs, e.config), *previous, /*record=*/k == f.stages, true);
-      write_run_metrics(dir.string(), stage.eval, e);
+      RunOutputs out(dir);
+      write_run_metrics(out, stage.eval, e);
+      out.commit();
       if (options.on_stage) options.on_stage(stage);
     }
     stages.push_back(std::move(stage));
@@ -269,8 +275,10 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
   if (!lead) return stages;
   std::ostringstream table;
   print_flywheel_table(stages, table);
-  write_file_atomic((run_dir / "flywheel.txt").string(), table.str());
-  write_file_atomic((run_dir / "flywheel.json").string(), flywheel_json(stages).dump(2) + "\n");
+  RunOutputs out(run_dir);
+  out.write("flywheel.txt", table.str());
+  out.write("flywheel.json", flywheel_json(stages).dump(2) + "\n");
+  out.commit();
   return stages;
 }
 

@@ -9,7 +9,6 @@
 #include <sstream>
 #include <vector>
 
-#include "core/common/atomic_file.hpp"
 #include "core/common/error.hpp"
 #include "core/learning/train.hpp"
 #include "core/report/page.hpp"
@@ -75,23 +74,23 @@ nlohmann::json training_curves(const fs::path& path) {
 
 }  // namespace
 
-std::string write_report(const std::string& run_dir) {
-  const fs::path dir(run_dir);
+std::string write_report(RunOutputs& out) {
+  const fs::path& dir = out.dir();
   const std::string script = bundled_script("report.js", "DEXTRACK_REPORT_JS");
   nlohmann::json data;
   std::ostringstream body;
   body << "<h1>" << escape(dir.filename().string()) << "</h1>\n<p class=\"links\">";
   for (const char* f : {"viewer.html", "metrics.json", "metrics.txt", "train.csv", "robustness.txt", "config.yaml",
                         "events.out.tfevents.dextrack", "rollouts.h5", "demonstrations.h5"})
-    if (fs::exists(dir / f)) body << "<a href=\"" << f << "\">" << f << "</a> ";
-  if (fs::exists(dir / "frames")) body << "<a href=\"frames/\">rendered frames</a> ";
+    if (out.exists(f)) body << "<a href=\"" << f << "\">" << f << "</a> ";
+  if (out.exists("frames")) body << "<a href=\"frames/\">rendered frames</a> ";
   body << "</p>\n";
   // The checkpoints (a training run's, or the one an eval ran), and the export of one.
   std::vector<std::string> checkpoints;
   for (const char* f : {"best.ckpt", "last.ckpt"})
-    if (fs::exists(dir / f)) checkpoints.push_back(f);
+    if (out.exists(f)) checkpoints.push_back(f);
   const nlohmann::json metrics =
-      fs::exists(dir / "metrics.json") ? read_json_file((dir / "metrics.json").string()) : nlohmann::json();
+      out.exists("metrics.json") ? read_json_file(out.path("metrics.json")) : nlohmann::json();
   if (!metrics.is_null()) {  // an eval of a policy names its checkpoint
     const nlohmann::json& m = metrics;
     if (m.contains("checkpoint") && fs::exists(m["checkpoint"].get<std::string>())) {
@@ -99,10 +98,10 @@ std::string write_report(const std::string& run_dir) {
       if (std::find(checkpoints.begin(), checkpoints.end(), link) == checkpoints.end()) checkpoints.push_back(link);
     }
   }
-  if (!checkpoints.empty() || fs::exists(dir / "export")) {
+  if (!checkpoints.empty() || out.exists("export")) {
     body << "<p class=\"links\">checkpoints: ";
     for (const std::string& c : checkpoints) body << "<a href=\"" << escape(c) << "\">" << escape(c) << "</a> ";
-    if (fs::exists(dir / "export/policy.pt"))
+    if (out.exists("export/policy.pt"))
       body << "exported: <a href=\"export/policy.pt\">policy.pt</a> <a href=\"export/policy.json\">policy.json</a>";
     body << "</p>\n";
   }
@@ -147,7 +146,7 @@ std::string write_report(const std::string& run_dir) {
     // Every sequence, sortable by any column (report.js), each linked to itself in the viewer.
     const nlohmann::json sequences = m.value("sequences", nlohmann::json::array());
     if (!sequences.empty()) {
-      const bool viewer = fs::exists(dir / "viewer.html");
+      const bool viewer = out.exists("viewer.html");
       body << "<h2>Sequences</h2>\n<p>" << sequences.size()
            << " sequences; click a column to sort" << (viewer ? ", a name to watch it in the viewer" : "")
            << "; success at the first threshold</p>\n<table class=\"sortable\" id=\"sequences\"><tr><th>sequence</th>"
@@ -170,22 +169,22 @@ std::string write_report(const std::string& run_dir) {
       body << "</table>\n";
     }
   }
-  if (fs::exists(dir / "robustness.txt"))
-    body << "<h2>Robustness</h2>\n<pre>" << escape(read_text(dir / "robustness.txt")) << "</pre>\n";
-  if (fs::exists(dir / "train.csv")) {
-    const nlohmann::json t = training_curves(dir / "train.csv");
+  if (out.exists("robustness.txt"))
+    body << "<h2>Robustness</h2>\n<pre>" << escape(read_text(out.path("robustness.txt"))) << "</pre>\n";
+  if (out.exists("train.csv")) {
+    const nlohmann::json t = training_curves(out.path("train.csv"));
     for (const char* key : {"transitions", "mean_reward", "episode_success", "val_success", "policy_loss", "value_loss",
                             "imitation_loss"})
-      if (!t.contains(key)) throw InputError((dir / "train.csv").string() + ": no column '" + key + "'");
+      if (!t.contains(key)) throw InputError(out.path("train.csv") + ": no column '" + key + "'");
     data["training"] = t;
     body << "<h2>Training</h2>\n<p>" << t["transitions"].size() << " iterations, "
          << number(t["transitions"].back(), 0) << " transitions</p>\n";
   }
   body << "<h2>Plots</h2>\n<div id=\"plots\"></div>\n";
   for (const char* f : {"plots/training.svg", "plots/splits.svg", "plots/training.png", "plots/splits.png"})
-    if (fs::exists(dir / f)) body << "<p><img src=\"" << f << "\" style=\"max-width:100%\"></p>\n";  // tools/plot_run.py
-  if (fs::exists(dir / "config.yaml"))
-    body << "<h2>Config</h2>\n<pre>" << escape(read_text(dir / "config.yaml")) << "</pre>\n";
+    if (out.exists(f)) body << "<p><img src=\"" << f << "\" style=\"max-width:100%\"></p>\n";  // tools/plot_run.py
+  if (out.exists("config.yaml"))
+    body << "<h2>Config</h2>\n<pre>" << escape(read_text(out.path("config.yaml"))) << "</pre>\n";
 
   std::ostringstream html;
   html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dextrack report: " << escape(dir.filename().string())
@@ -195,9 +194,15 @@ std::string write_report(const std::string& run_dir) {
           ".links a{margin-right:12px}table.sortable th{cursor:pointer}\n</style></head><body>\n"
        << body.str() << "<script type=\"application/json\" id=\"dextrack-report\">" << inline_json(data) << "</script>\n<script>\n"
        << script << "\n</script>\n</body></html>\n";
-  const std::string out = (dir / "report.html").string();
-  write_file_atomic(out, html.str());
-  return out;
+  out.write("report.html", html.str());
+  return (dir / "report.html").string();
+}
+
+std::string write_report(const std::string& run_dir) {
+  RunOutputs out(run_dir);
+  const std::string page = write_report(out);
+  out.commit();
+  return page;
 }
 
 }  // namespace dt

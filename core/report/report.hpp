@@ -7,9 +7,15 @@
 
 #include <string>
 
+#include "core/common/run_outputs.hpp"
+
 namespace dt {
 
-// Writes <run_dir>/report.html; returns its path. Throws InputError naming a corrupt input file.
+// Stages report.html among a command's outputs, reading the files it shows as the command sees
+// them (staged over committed); returns the path it will have. Throws InputError naming a corrupt
+// input file.
+std::string write_report(RunOutputs& out);
+// The same for a run directory as it is (`dextrack report`), committed at once.
 std::string write_report(const std::string& run_dir);
 
 }  // namespace dt

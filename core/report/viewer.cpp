@@ -53,7 +53,7 @@ ReferenceSet read_run_references(const std::string& path, const Experiment& e) {
   return read_references(path, options);
 }
 
-void write_run_recording(const std::string& run_dir, const EvalResult& result, const ReferenceSet& refs,
+void write_run_recording(RunOutputs& out, const EvalResult& result, const ReferenceSet& refs,
                          const std::vector<const Reference*>& sequences) {
   ReferenceSet tracked, achieved;
   tracked.hand = achieved.hand = refs.hand;
@@ -89,32 +89,34 @@ void write_run_recording(const std::string& run_dir, const EvalResult& result, c
     achieved.sequences.push_back(std::move(a));
   }
   achieved.objects = tracked.objects;
-  fs::create_directories(run_dir);
-  write_references((fs::path(run_dir) / "references.h5").string(), tracked);
-  write_references((fs::path(run_dir) / "rollouts.h5").string(), achieved);
+  write_references(out.stage("references.h5"), tracked);
+  write_references(out.stage("rollouts.h5"), achieved);
 }
 
 
 namespace {
 
 // One run's part of the page: its hand and its chosen sequences (appended to `sequences`).
-nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const ViewOptions& options, int run_index,
-                        nlohmann::json& sequences) {
-  const fs::path dir(run_dir);
-  const ReferenceSet refs = read_run_references((dir / "references.h5").string(), e);
-  const ReferenceSet rollouts = read_run_references((dir / "rollouts.h5").string(), e);
-  const fs::path metrics_path = dir / "metrics.json";
+nlohmann::json run_json(const ViewedRun& run, const ViewOptions& options, int run_index, nlohmann::json& sequences) {
+  const Experiment& e = *run.experiment;
+  const std::string& run_dir = run.dir;
+  const auto file = [&](const char* name) {  // as the command writing the page sees the run
+    return run.outputs ? run.outputs->path(name) : (fs::path(run_dir) / name).string();
+  };
+  const ReferenceSet refs = read_run_references(file("references.h5"), e);
+  const ReferenceSet rollouts = read_run_references(file("rollouts.h5"), e);
+  const fs::path metrics_path = file("metrics.json");
   const nlohmann::json metrics = fs::exists(metrics_path) ? read_json_file(metrics_path.string()) : nlohmann::json();
   // Which sequences, in the file's order.
   std::vector<const Reference*> chosen;
   for (const std::string& name : options.sequences) {
     const Reference* r = rollouts.find(name);
-    if (!r) throw InputError((dir / "rollouts.h5").string() + ": no sequence '" + name + "'");
+    if (!r) throw InputError(file("rollouts.h5") + ": no sequence '" + name + "'");
     chosen.push_back(r);
   }
   for (const Reference& r : rollouts.sequences)
     if (options.sequences.empty() && chosen.size() < options.max_sequences) chosen.push_back(&r);
-  if (chosen.empty()) throw InputError((dir / "rollouts.h5").string() + ": holds no sequence: nothing to view");
+  if (chosen.empty()) throw InputError(file("rollouts.h5") + ": holds no sequence: nothing to view");
 
   std::map<std::string, bool> success;
   if (metrics.contains("sequences"))
@@ -139,7 +141,7 @@ nlohmann::json run_json(const Experiment& e, const std::string& run_dir, const V
 
   for (const Reference* a : chosen) {
     const Reference* r = refs.find(a->name);
-    if (!r) throw InputError((dir / "references.h5").string() + ": no reference for the rollout '" + a->name + "'");
+    if (!r) throw InputError(file("references.h5") + ": no reference for the rollout '" + a->name + "'");
     const ObjectModel& object = rollouts.object(a->object_id);
     const Scene scene = build_scene(e.hand, e.config.scene, object, Pose{});
     const ObjectSdf sdf(object);
@@ -196,7 +198,7 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
   j["runs"] = nlohmann::json::array();
   j["sequences"] = nlohmann::json::array();
   for (std::size_t i = 0; i < runs.size(); ++i)
-    j["runs"].push_back(run_json(*runs[i].experiment, runs[i].dir, options, static_cast<int>(i), j["sequences"]));
+    j["runs"].push_back(run_json(runs[i], options, static_cast<int>(i), j["sequences"]));
 
   std::ostringstream html;
   html << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>dextrack viewer</title><style>\n"
@@ -220,8 +222,9 @@ std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& 
   return out;
 }
 
-std::string write_viewer(const Experiment& e, const std::string& run_dir, const ViewOptions& options) {
-  return write_viewer({ViewedRun{&e, run_dir}}, options, (fs::path(run_dir) / "viewer.html").string());
+std::string write_viewer(const Experiment& e, RunOutputs& out, const ViewOptions& options) {
+  write_viewer({ViewedRun{&e, out.dir().string(), &out}}, options, out.stage("viewer.html"));
+  return (out.dir() / "viewer.html").string();
 }
 
 }  // namespace dt

@@ -18,14 +18,15 @@
 #include <string>
 #include <vector>
 
+#include "core/common/run_outputs.hpp"
 #include "core/data/reference.hpp"
 #include "core/setup/experiment.hpp"
 #include "core/stages/evaluate.hpp"
 
 namespace dt {
 
-// Writes <run_dir>/rollouts.h5 and <run_dir>/references.h5 from a recorded evaluation.
-void write_run_recording(const std::string& run_dir, const EvalResult& result, const ReferenceSet& references,
+// Stages rollouts.h5 and references.h5 from a recorded evaluation.
+void write_run_recording(RunOutputs& out, const EvalResult& result, const ReferenceSet& references,
                          const std::vector<const Reference*>& sequences);
 
 struct ViewOptions {
@@ -33,13 +34,15 @@ struct ViewOptions {
   std::size_t max_sequences = 12;
 };
 
-// Writes <run_dir>/viewer.html; returns its path. Throws InputError naming a missing or corrupt file.
-std::string write_viewer(const Experiment& experiment, const std::string& run_dir, const ViewOptions& options = {});
+// Stages viewer.html, from the recording as the command sees it (staged over committed); returns
+// the path it will have. Throws InputError naming a missing or corrupt file.
+std::string write_viewer(const Experiment& experiment, RunOutputs& out, const ViewOptions& options = {});
 
 // Several runs (methods) in one page at `out`: each run's sequences are selectable, side by side.
 struct ViewedRun {
   const Experiment* experiment;
   std::string dir;
+  const RunOutputs* outputs = nullptr;  // read its files through these when set (staged ones first)
 };
 std::string write_viewer(const std::vector<ViewedRun>& runs, const ViewOptions& options, const std::string& out);
 
