@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "core/common/error.hpp"
+#include "core/common/run_outputs.hpp"
 #include "core/data/reference.hpp"
 #include "core/data/tensorboard.hpp"
 #include "core/env/control_step.hpp"
@@ -256,6 +257,55 @@ TEST_CASE("an atomic write removes the temporaries killed writers of that file l
   for (const std::string& f : {alive, other}) std::filesystem::remove(f);
 }
 
+TEST_CASE("a command's outputs are staged and land together at commit, or not at all", "[references]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = temp("dextrack_run_outputs");
+  fs::remove_all(dir);
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  {  // a command that fails before its end leaves no directory where there was none
+    dt::RunOutputs out(dir);
+    out.write("metrics.json", "{}");
+    CHECK_FALSE(fs::exists(dir / "metrics.json"));
+  }
+  CHECK_FALSE(fs::exists(dir));
+  {
+    dt::RunOutputs out(dir);
+    out.write("metrics.json", "old");
+    out.commit();
+  }
+  REQUIRE(read(dir / "metrics.json") == "old");
+  fs::create_directories(dir / ".staging.999999999");  // a killed command's (no such process)
+  fs::create_directories(dir / ".staging.1");          // a live one's (process 1)
+  {
+    dt::RunOutputs out(dir);
+    CHECK_FALSE(fs::exists(dir / ".staging.999999999"));
+    CHECK(fs::exists(dir / ".staging.1"));
+    out.write("metrics.json", "new");
+    out.write("sub/frames.txt", "frames");
+    CHECK(read(out.path("metrics.json")) == "new");  // what the command sees
+    CHECK(read(dir / "metrics.json") == "old");       // what everyone else sees
+    CHECK(out.path("train.csv") == (dir / "train.csv").string());  // not staged: the run's own
+    const std::string elsewhere = temp("dextrack_elsewhere.h5");     // pointed out of the run: not staged
+    CHECK(out.stage(elsewhere) == elsewhere);
+  }
+  CHECK(read(dir / "metrics.json") == "old");  // never committed
+  CHECK_FALSE(fs::exists(dir / "sub"));
+  {
+    dt::RunOutputs out(dir);
+    out.write("metrics.json", "new");
+    out.write("sub/frames.txt", "frames");
+    out.commit();
+  }
+  CHECK(read(dir / "metrics.json") == "new");
+  CHECK(read(dir / "sub/frames.txt") == "frames");
+  for (const auto& f : fs::directory_iterator(dir))
+    CHECK((f.path().filename() == ".staging.1" || f.path().filename().string().rfind(".staging.", 0) != 0));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("the reference reader refuses bad data, naming file, sequence and field", "[references]") {
   const std::string path = temp("dextrack_refs_bad.h5");
   auto refused = [&](dt::ReferenceSet set, const dt::ReadOptions& o = options()) {
@@ -298,6 +348,13 @@ TEST_CASE("the reference reader refuses bad data, naming file, sequence and fiel
     CHECK(H5Adelete_by_name(f, "sequences/seq", "split", H5P_DEFAULT) >= 0);
     H5Fclose(f);
     CHECK_THROWS_WITH(dt::read_references(path, options()), Contains("sequence 'seq'") && Contains("missing attribute 'split'"));
+  }
+  {  // HDF5's oldest format has no metadata checksums: refused before any header is decoded.
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    H5Fclose(f);
+    CHECK_THROWS_WITH(dt::read_references(path, options()),
+                      Contains("written in HDF5's oldest format (superblock version 0") && Contains("h5repack -L"));
   }
   s = tiny_set();
   s.sequences.clear();

@@ -448,7 +448,9 @@ def write(tool, output, name, keypoints, object_pos, object_quat, shape, fps, sp
         if append and os.path.exists(output):
             with open(output, "rb") as src, open(temp, "wb") as dst:
                 dst.write(src.read())
-        with h5py.File(temp, "a" if append else "w") as f:
+        # HDF5 1.10's format (metadata checksums), which dextrack's reader requires; an appended
+        # file keeps its own.
+        with h5py.File(temp, "a" if append else "w", libver=("v110", "v110")) as f:
             if "schema" not in f.attrs:
                 f.attrs["schema"] = string("dextrack.references")
                 f.attrs["version"] = 1.0

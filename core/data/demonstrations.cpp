@@ -49,9 +49,8 @@ DemonstrationSet read_demonstrations(const std::string& path) {
   using namespace hdf5;
   quiet();
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such demonstrations file");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw InputError(path + ": not an HDF5 file");
   const Reader rd(path);
+  Handle file = rd.open();
   const std::string schema = rd.attr_string(file.get(), "schema", "/");
   if (schema != kSchema) rd.fail("/", "schema is '" + schema + "', expected '" + kSchema + "'");
   DemonstrationSet set;

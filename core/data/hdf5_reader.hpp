@@ -18,13 +18,38 @@ namespace dt::hdf5 {
 // --- reading, with every failure naming where it happened ---------------------------------------
 class Reader {
  public:
+  static constexpr const char* kRewrite =
+      "this reader takes HDF5 1.10's format, with metadata checksums; write it again with this version "
+      "of dextrack, or rewrite it: `h5repack -L IN OUT` (Debian's hdf5-tools), or h5py with "
+      "libver=('v110', 'v110')";
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
     throw InputError(file_ + ": " + where + ": " + what);
   }
 
-  bool has_attr(hid_t loc, const char* name) const { return H5Aexists(loc, name) > 0; }
+  // Every attribute read starts here. The object's header must be one the library checksums
+  // (version 2): version 1 headers are decoded unchecked, and libhdf5 1.10 reads past a damaged
+  // attribute message's end (found by fuzz_references).
+  bool has_attr(hid_t loc, const char* name) const {
+    H5O_info_t info;
+    if (H5Oget_info2(loc, &info, H5O_INFO_HDR) < 0) fail("object header", "unreadable (a damaged file?)");
+    if (info.hdr.version < 2)
+      fail("object header", "version " + std::to_string(info.hdr.version) + " (no checksum): " + kRewrite);
+    return H5Aexists(loc, name) > 0;
+  }
+
+  // Opens `file_` read-only; refuses HDF5's oldest format (superblock 0 or 1: no checksums).
+  Handle open() const {
+    Handle file(H5Fopen(file_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file.ok()) throw InputError(file_ + ": not an HDF5 file");
+    H5F_info2_t info;
+    if (H5Fget_info2(file.get(), &info) < 0) fail("/", "unreadable superblock");
+    if (info.super.version < 2)
+      fail("/", "written in HDF5's oldest format (superblock version " + std::to_string(info.super.version) +
+                    ", no checksums): " + kRewrite);
+    return file;
+  }
 
   std::string attr_string(hid_t loc, const char* name, const std::string& where) const {
     if (!has_attr(loc, name)) fail(where, std::string("missing attribute '") + name + "'");

@@ -16,7 +16,12 @@ void write_atomically(const std::string& path, const std::function<void(hid_t fi
   if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
   const std::string temp = atomic_temporary(path);
   try {
-    Handle file(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // HDF5 1.10's format: the superblock, every object header and chunk index carry checksums the
+    // library checks on read, so a damaged header is refused before anything decodes it.
+    Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (H5Pset_libver_bounds(access.get(), H5F_LIBVER_V110, H5F_LIBVER_V110) < 0) throw Error(path + ": cannot set the file format");
+    Handle create = untimed(H5P_FILE_CREATE);  // the root group's header too: the same data, the same bytes
+    Handle file(H5Fcreate(temp.c_str(), H5F_ACC_TRUNC, create.get(), access.get()), H5Fclose);
     if (!file.ok()) throw Error(path + ": cannot create the file");
     fill(file.get());
   } catch (...) {

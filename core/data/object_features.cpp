@@ -37,9 +37,8 @@ ObjectFeatures read_object_features(const std::string& path) {
   quiet();
   if (!std::filesystem::exists(path))
     throw InputError(path + ": no such object features file (run `dextrack features CONFIG`)");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw InputError(path + ": not an HDF5 file");
   const Reader rd(path);
+  Handle file = rd.open();
   const std::string schema = rd.attr_string(file.get(), "schema", "/");
   if (schema != kSchema) rd.fail("/", "schema is '" + schema + "', expected '" + kSchema + "'");
   ObjectFeatures f;

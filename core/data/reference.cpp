@@ -145,8 +145,7 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
   quiet();
   const Reader rd(path);
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such reference file");
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw InputError(path + ": not an HDF5 file");
+  Handle file = rd.open();
   const std::string schema = rd.attr_string(file.get(), "schema", "/");
   if (schema != kSchema) rd.fail("/", "schema is '" + schema + "', expected '" + kSchema + "'");
   const double version = rd.attr_double(file.get(), "version", "/");
