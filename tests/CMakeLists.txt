@@ -103,7 +103,7 @@ catch_discover_tests(dynamixel_tests)
 # PPO's own pieces (GAE, the clipped objective, the KL-adaptive step, the imitation term), on the
 # plugin's core library.
 add_executable(ppo_il_tests test_main.cpp ${PROJECT_SOURCE_DIR}/plugins/learners/ppo_il/test_ppo_il.cpp)
-target_link_libraries(ppo_il_tests PRIVATE dextrack_ppo_core Catch2::Catch2)
+target_link_libraries(ppo_il_tests PRIVATE dextrack_ppo_core dextrack_sdk Catch2::Catch2)
 dextrack_warnings(ppo_il_tests)
 catch_discover_tests(ppo_il_tests)
 add_test(NAME viewer/render_view_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:dextrack>)

@@ -3,11 +3,11 @@
 // default options. A tiny task with a known optimum must be solved in seconds; seeding, save and
 // load, refusal of bad state and bad options, and the use of expert actions are checked.
 #include <catch2/catch.hpp>
+
+#include <dextrack/testing/thread_ranks.hpp>
 #include <algorithm>
 #include <cmath>
-#include <condition_variable>
 #include <cstdlib>
-#include <mutex>
 #include <random>
 #include <thread>
 #include <vector>
@@ -223,45 +223,17 @@ TEST_CASE("a learner imitates expert actions where the mask allows, and only the
 
 namespace {
 
-// Two ranks in one process, one thread each: each deposits its values, waits for the other's,
-// and both take the sum (rank 0's + rank 1's, as MPI's for two ranks).
-class ThreadPair {
- public:
-  void sum(unsigned rank, double* values, std::size_t count) {
-    slots_[rank].assign(values, values + count);
-    wait();
-    for (std::size_t i = 0; i < count; ++i) values[i] = slots_[0][i] + slots_[1][i];
-    wait();  // neither overwrites its slot before both have read
-  }
-  void wait() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const unsigned generation = generation_;
-    if (++arrived_ == 2) {
-      arrived_ = 0;
-      ++generation_;
-      woken_.notify_all();
-    } else {
-      woken_.wait(lock, [&] { return generation_ != generation; });
-    }
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable woken_;
-  unsigned arrived_ = 0, generation_ = 0;
-  std::vector<double> slots_[2];
-};
-
+// Two ranks in one process, one thread each (the SDK's test group), as the host's collective.
 class PairRank : public dt::Collective {
  public:
-  PairRank(ThreadPair& pair, unsigned rank) : pair_(pair), rank_(rank) {}
+  PairRank(dt::sdk::testing::ThreadRanks& pair, unsigned rank) : pair_(pair), rank_(rank) {}
   unsigned rank() const override { return rank_; }
   unsigned ranks() const override { return 2; }
   void sum(double* values, std::size_t count) const override { pair_.sum(rank_, values, count); }
-  void barrier() const override { pair_.wait(); }
+  void barrier() const override { pair_.barrier(); }
 
  private:
-  ThreadPair& pair_;
+  dt::sdk::testing::ThreadRanks& pair_;
   unsigned rank_;
 };
 
@@ -306,7 +278,7 @@ dt::RolloutBatch batch_of(const Rollout& r, std::size_t count) {
 
 TEST_CASE("a learner with capability collective learns on two ranks what it learns alone on their worlds") {
   constexpr std::size_t half = kEnvs / 2;
-  ThreadPair pair;
+  dt::sdk::testing::ThreadRanks pair(2);
   const PairRank rank0(pair, 0), rank1(pair, 1);
   if (!plugin()->has(DT_LEARNER_CAP_COLLECTIVE)) {  // the host refuses to make it learn across ranks
     WARN(plugin()->name << " has no capability collective");

@@ -1,10 +1,10 @@
 // PPO's pieces on hand-computed cases, and the imitation term on a fixed batch.
 #include <catch2/catch.hpp>
+
+#include <dextrack/testing/thread_ranks.hpp>
 #include <cmath>
 #include <algorithm>
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -330,39 +330,6 @@ TEST_CASE("the critic warm-up leaves the actor alone for its updates; kl_stop bo
   CHECK(stopped < free);
 }
 
-namespace {
-
-// Two ranks in one process, one thread each: sum() deposits this rank's values, waits for the
-// other's, and both take the sum (rank 0's + rank 1's, as MPI's for two ranks).
-class ThreadPair {
- public:
-  void sum(std::size_t rank, double* values, std::size_t count) {
-    slots_[rank].assign(values, values + count);
-    wait();
-    for (std::size_t i = 0; i < count; ++i) values[i] = slots_[0][i] + slots_[1][i];
-    wait();  // neither overwrites its slot before both have read
-  }
-
- private:
-  void wait() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const unsigned generation = generation_;
-    if (++arrived_ == 2) {
-      arrived_ = 0;
-      ++generation_;
-      woken_.notify_all();
-    } else {
-      woken_.wait(lock, [&] { return generation_ != generation; });
-    }
-  }
-  std::mutex mutex_;
-  std::condition_variable woken_;
-  unsigned arrived_ = 0, generation_ = 0;
-  std::vector<double> slots_[2];
-};
-
-}  // namespace
-
 TEST_CASE("two ranks of two worlds each learn what one learner learns from all four worlds") {
   constexpr std::size_t obs = 5, act = 3, steps = 6, envs = 4, half = envs / 2;
   ppo::Options o;
@@ -438,7 +405,7 @@ TEST_CASE("two ranks of two worlds each learn what one learner learns from all f
   std::vector<ppo::Stats> alone_stats;
   for (int update = 0; update < 3; ++update) alone_stats.push_back(whole.update(alone, envs));
 
-  ThreadPair pair;
+  dt::sdk::testing::ThreadRanks pair(2);
   std::vector<std::unique_ptr<ppo::Learner>> ranks;
   for (std::size_t r = 0; r < 2; ++r) {
     ppo::Group g;
