@@ -21,9 +21,8 @@ cp "$src"/configs/*.yaml "$corpus/config/"
 export ASAN_OPTIONS=allocator_may_return_null=1
 export LSAN_OPTIONS="suppressions=$src/fuzz/lsan.supp"
 cd "$out"
-# The config harness runs without the leak check: over thousands of inputs its memory grows
-# (yaml-cpp keeps nodes alive through anchors; not triaged to our code), and LeakSanitizer's scan
-# of a large process at exit takes minutes.
+# The config harness runs without the leak check: LeakSanitizer's scan at exit of its large
+# process (yaml-cpp's nodes over thousands of inputs) takes minutes.
 for run in config:2000:0 references:1500:1 checkpoint:5000:1 dynamixel:20000:1; do
   IFS=: read -r harness runs leaks <<< "$run"
   if ! ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=$leaks" "./fuzz_$harness" -seed=1 -runs="$runs" -rss_limit_mb=1536 \
