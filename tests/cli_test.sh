@@ -244,10 +244,23 @@ sed -i 's/iterations: 2,/iterations: 3,/' learn.yaml
 "$dextrack" train learn.yaml --resume > tr.log 2>&1 || fail "resume: $(cat tr.log)"
 grep -q "trained 3 iterations, 24 transitions" tr.log || fail "resume output: $(cat tr.log)"
 [ "$(wc -l < runs/learn/train.csv)" -eq 4 ] || fail "resumed train.csv: $(cat runs/learn/train.csv)"
+# Resuming under other settings than the ones that made the checkpoint is refused, by key, writing nothing.
+config_before=$(md5sum runs/learn/config.yaml)
+set +e
+msg=$("$dextrack" train learn.yaml --resume "learner.options={hidden: '32', minibatch: 16, mini_epochs: 1, threads: 1}" 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "train --resume would resume a run made with other settings:" &&
+  echo "$msg" | grep -q "learner.options.hidden: 16 -> 32" || fail "resume under other settings: $msg"
+[ "$(md5sum runs/learn/config.yaml)" = "$config_before" ] || fail "a refused resume rewrote runs/learn/config.yaml"
 "$dextrack" eval learn.yaml > ev.log 2>&1 || fail "eval policy: $(cat ev.log)"
 grep -q "controller: policy best.ckpt" ev.log || fail "eval policy output: $(cat ev.log)"
 "$dextrack" flywheel learn.yaml > fw.log 2>&1 || fail "flywheel: $(cat fw.log)"
 grep -q "mined 1 demonstrations with the sampling tracker" fw.log || fail "flywheel output: $(cat fw.log)"
+set +e
+msg=$("$dextrack" flywheel learn.yaml track.samples=8 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "flywheel would resume a run made with other settings:" &&
+  echo "$msg" | grep -q "track.samples: 4 -> 8" || fail "flywheel rerun under other settings: $msg"
 # New objects for the trained policy: encoded by the trained encoder, no training; then evaluated.
 sed -e 's#runs/tiny/refs.h5#runs/novel/refs.h5#' -e 's/seed: 2,/seed: 9,/' tiny.yaml > novel.yaml
 "$dextrack" generate novel.yaml > ng.log 2>&1 || fail "generate new objects: $(cat ng.log)"

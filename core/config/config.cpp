@@ -820,6 +820,45 @@ std::string to_yaml(const ExperimentConfig& config) {
   return header + p.str();
 }
 
+namespace {
+
+std::string flow(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "~";
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  return out.c_str();
+}
+
+void differences(const YAML::Node& before, const YAML::Node& after, const std::string& prefix, std::vector<std::string>& out) {
+  if (after.IsMap() && before.IsMap()) {
+    for (const auto& kv : after) {
+      const std::string key = kv.first.as<std::string>();
+      const YAML::Node old = before[key];
+      if (!old.IsDefined()) continue;  // written before the key existed
+      differences(old, kv.second, prefix.empty() ? key : prefix + "." + key, out);
+    }
+    return;
+  }
+  const std::string a = flow(before), b = flow(after);
+  if (a != b) out.push_back(prefix + ": " + a + " -> " + b);
+}
+
+}  // namespace
+
+std::vector<std::string> config_differences(const std::string& before_yaml, const std::string& after_yaml,
+                                            const std::string& before_name) {
+  YAML::Node before, after = YAML::Load(after_yaml);
+  try {
+    before = YAML::Load(before_yaml);
+  } catch (const YAML::Exception& error) {
+    throw ConfigError(before_name + ": not YAML (" + error.msg + ")");
+  }
+  std::vector<std::string> out;
+  differences(before, after, "", out);
+  return out;
+}
+
 std::string policy_checkpoint(const ExperimentConfig& c) {
   return c.eval.checkpoint.empty() ? (std::filesystem::path(c.run_dir) / "best.ckpt").string() : c.eval.checkpoint;
 }

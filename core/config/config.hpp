@@ -313,6 +313,12 @@ std::string config_schema();
 // The resolved configuration as YAML (written into the run directory).
 std::string to_yaml(const ExperimentConfig& config);
 
+// The keys whose values differ between two resolved configurations (to_yaml's), as
+// "key.path: before -> after", in the schema's order. A key the first lacks (a config written by
+// an older version) is not a difference. ConfigError naming `before_name` when it is not YAML.
+std::vector<std::string> config_differences(const std::string& before_yaml, const std::string& after_yaml,
+                                            const std::string& before_name);
+
 // The checkpoint eval, deploy and report use with eval.controller: policy: eval.checkpoint, or
 // <run_dir>/best.ckpt.
 std::string policy_checkpoint(const ExperimentConfig& config);

@@ -174,6 +174,7 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
   const bool lead = rank == 0;  // searches paths, writes the union, evaluates
   const fs::path run_dir(e.config.run_dir);
   fs::create_directories(run_dir);
+  check_resumable(run_dir.string(), e.config, kFreeOnResume, "flywheel");
   if (lead) {  // before the stages: a rerun resumes them under it
     RunOutputs out(run_dir);
     write_run_config(out, e.config);

@@ -14,6 +14,16 @@ namespace dt {
 
 // <run_dir>/config.yaml: the config the stage ran with, every key resolved.
 void write_run_config(RunOutputs& out, const ExperimentConfig& config);
+// A rerun that resumes what <run_dir> holds (finished mining tasks, stages, checkpoints) must run
+// under the settings that made it: ConfigError listing the keys whose values differ from
+// <run_dir>/config.yaml's, except those under a prefix in `free` (settings that change how fast
+// it runs, or only what is evaluated). Nothing to check when there is no config.yaml yet.
+void check_resumable(const std::string& run_dir, const ExperimentConfig& config, const std::vector<std::string>& free,
+                     const std::string& what);
+// The settings a resumed run may change: threads, where plugins are found, and the sections that
+// other commands read (evaluation, deployment, generating and retargeting references).
+inline const std::vector<std::string> kFreeOnResume = {"env.threads:", "plugins.search_path:", "eval.", "deploy.",
+                                                       "simulate.", "generate.", "retarget."};
 // <run_dir>/metrics.json and metrics.txt (the table, a floor row under each split).
 void write_run_metrics(RunOutputs& out, const EvalResult& result, const Experiment& experiment);
 
