@@ -22,7 +22,7 @@ TEST_CASE("the build tree's plugins load with their versions, ABI and capabiliti
   const dt::PluginHost& host = dt::test::host();
   const auto mujoco = host.get("dextrack.physics.mujoco", DT_KIND_PHYSICS);
   CHECK(mujoco->version == "1.0.0");
-  CHECK(dt::abi_text(mujoco->abi_version) == "1.7");
+  CHECK(dt::abi_text(mujoco->abi_version) == "1.8");
   CHECK(mujoco->has(DT_PHYSICS_CAP_CONTACTS | DT_PHYSICS_CAP_SAVE_RESTORE));
   CHECK(dt::capability_names(DT_KIND_PHYSICS, mujoco->capabilities).find("save_restore") != std::string::npos);
   const auto allegro = host.get("dextrack.hand.allegro", DT_KIND_HAND);
@@ -38,7 +38,7 @@ TEST_CASE("broken plugins are each refused with the reason, and the rest still l
 
   const auto* abi = refusal_of(host, "libfixture_wrong_abi.so");
   REQUIRE(abi != nullptr);
-  CHECK_THAT(abi->reason, Catch::Contains("built for ABI 2.0") && Catch::Contains("speaks ABI 1.0 to 1.7"));
+  CHECK_THAT(abi->reason, Catch::Contains("built for ABI 2.0") && Catch::Contains("speaks ABI 1.0 to 1.8"));
 
   const auto* missing = refusal_of(host, "libfixture_missing_function.so");
   REQUIRE(missing != nullptr);

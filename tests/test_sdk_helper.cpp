@@ -1,7 +1,9 @@
 #include <dextrack/dt_hand.h>
+#include <dextrack/physics_sdk.hpp>
 #include <dextrack/sdk.hpp>
 
 #include <catch2/catch.hpp>
+#include <cstddef>
 #include <new>
 
 TEST_CASE("the SDK guard turns exceptions into statuses with the message kept", "[sdk]") {
@@ -32,4 +34,32 @@ TEST_CASE("negotiation refuses a host whose ABI range excludes the plugin's majo
   response.struct_size = sizeof(response);
   CHECK(dt::sdk::negotiate(&request, &response, nullptr, 0) == DT_ERROR_ABI);
   CHECK(response.error != nullptr);
+}
+
+TEST_CASE("a geom's collision filter: the host's bits, or the rule for an older host's geom", "[sdk]") {
+  namespace sdk = dt::sdk;
+  const auto touch = [](sdk::CollisionFilter a, sdk::CollisionFilter b) { return (a.category & b.mask) && (b.category & a.mask); };
+  const sdk::CollisionFilter hand = sdk::default_collision_filter(DT_COLLISION_HAND, false),
+                             object = sdk::default_collision_filter(DT_COLLISION_OBJECT, false),
+                             table = sdk::default_collision_filter(DT_COLLISION_TABLE, false),
+                             self = sdk::default_collision_filter(DT_COLLISION_HAND, true);
+  CHECK(touch(hand, object));
+  CHECK(touch(hand, table));
+  CHECK(touch(object, table));
+  CHECK_FALSE(touch(hand, hand));
+  CHECK(touch(self, self));
+  CHECK_FALSE(touch(table, table));
+  CHECK_THROWS_WITH(sdk::default_collision_filter(9, false), "geom with unknown collision group 9");
+  dt_geom g{};
+  g.struct_size = sizeof(dt_geom);
+  g.struct_version = DT_GEOM_VERSION;
+  g.collision_group = DT_COLLISION_HAND;
+  g.collision_category = 1u << 7, g.collision_mask = 1u << 9;  // the host's, whatever the group says
+  CHECK(sdk::collision_filter(g, false).category == 1u << 7);
+  CHECK(sdk::collision_filter(g, false).mask == 1u << 9);
+  dt_geom v1 = dt::sdk::element<dt_geom>(&g, offsetof(dt_geom, collision_category), 0);  // a 1.7 host's
+  v1.struct_size = static_cast<uint32_t>(offsetof(dt_geom, collision_category));
+  v1.struct_version = 1;
+  CHECK(sdk::collision_filter(v1, true).category == self.category);
+  CHECK(sdk::collision_filter(v1, true).mask == self.mask);
 }

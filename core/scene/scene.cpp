@@ -1,5 +1,7 @@
 #include "core/scene/scene.hpp"
 
+#include <dextrack/physics_sdk.hpp>
+
 #include "core/common/error.hpp"
 
 namespace dt {
@@ -83,6 +85,9 @@ SceneView::SceneView(const Scene& s) {
       cg.mesh_vertices = g.mesh_vertices.empty() ? nullptr : g.mesh_vertices.data();
       cg.mesh_vertex_count = static_cast<uint32_t>(g.mesh_vertices.size() / 3);
       cg.friction = g.friction;
+      const sdk::CollisionFilter filter = sdk::default_collision_filter(g.collision_group, s.hand_self_collision);
+      cg.collision_category = filter.category;
+      cg.collision_mask = filter.mask;
       geoms_.push_back(cg);
     }
     bodies_.push_back(c);

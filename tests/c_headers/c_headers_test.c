@@ -48,7 +48,8 @@ _Static_assert(sizeof(dt_host_services) == 24, "dt_host_services layout");
 _Static_assert(sizeof(dt_plugin_descriptor) == 64, "dt_plugin_descriptor layout");
 _Static_assert(sizeof(dt_negotiate_request) == 24, "dt_negotiate_request layout");
 _Static_assert(sizeof(dt_negotiate_response) == 32, "dt_negotiate_response layout");
-_Static_assert(sizeof(dt_geom) == 120, "dt_geom layout");
+_Static_assert(sizeof(dt_geom) == 128, "dt_geom layout");  /* 120 in version 1 */
+_Static_assert(offsetof(dt_geom, collision_category) == 120, "dt_geom v2 appends after v1");
 _Static_assert(sizeof(dt_joint) == 104, "dt_joint layout");
 _Static_assert(sizeof(dt_body) == 272, "dt_body layout");
 _Static_assert(sizeof(dt_scene) == 128, "dt_scene layout");

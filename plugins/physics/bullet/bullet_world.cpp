@@ -5,15 +5,6 @@ namespace dt::bullet {
 
 using dt::sdk::Error;
 
-int group_bit(int group) { return 1 << group; }
-int mask_of(int group, bool self) {
-  switch (group) {
-    case DT_COLLISION_HAND: return group_bit(DT_COLLISION_OBJECT) | group_bit(DT_COLLISION_TABLE) | (self ? group_bit(DT_COLLISION_HAND) : 0);
-    case DT_COLLISION_OBJECT: return group_bit(DT_COLLISION_HAND) | group_bit(DT_COLLISION_TABLE);
-    default: return group_bit(DT_COLLISION_HAND) | group_bit(DT_COLLISION_OBJECT);
-  }
-}
-
 std::unique_ptr<dt_physics_model> compile(const dt_scene& in) {
   const dt_scene s = dt::sdk::read_struct(&in);
   auto m = std::make_unique<dt_physics_model>();
@@ -111,9 +102,13 @@ std::unique_ptr<btCollisionShape> make_shape(dt_physics_world& w, std::size_t bo
   return compound;
 }
 
-int collision_group(const dt_physics_model& m, std::size_t body) {
+// A body's collider is one compound of its geoms: it filters as its first geom does (Bullet's
+// group and mask).
+std::pair<int, int> collision_filter(const dt_physics_model& m, std::size_t body) {
   const dt_body& b = m.bodies[body];
-  return b.geom_count ? m.geoms[b.geom_begin].collision_group : DT_COLLISION_HAND;
+  const sdk::CollisionFilter f = b.geom_count ? sdk::collision_filter(m.geoms[b.geom_begin], m.self_collision)
+                                              : sdk::default_collision_filter(DT_COLLISION_HAND, m.self_collision);
+  return {static_cast<int>(f.category), static_cast<int>(f.mask)};
 }
 
 void set_user_index(btCollisionObject& o, std::size_t body) { o.setUserIndex(static_cast<int>(body)); }
@@ -164,8 +159,8 @@ void build(dt_physics_world& w) {
     collider->setCollisionShape(shape.get());
     collider->setFriction(m.geoms[m.bodies[i].geom_begin].friction);
     set_user_index(*collider, i);
-    const int group = collision_group(m, i);
-    w.world->addCollisionObject(collider.get(), group_bit(group), mask_of(group, m.self_collision));
+    const auto [group, mask] = collision_filter(m, i);
+    w.world->addCollisionObject(collider.get(), group, mask);
     w.hand->getLink(l).m_collider = collider.get();
     w.shapes.push_back(std::move(shape));
     w.colliders.push_back(std::move(collider));
@@ -187,7 +182,8 @@ void build(dt_physics_world& w) {
       w.object = std::make_unique<btRigidBody>(info);
       w.object->setActivationState(DISABLE_DEACTIVATION);
       set_user_index(*w.object, i);
-      w.world->addRigidBody(w.object.get(), group_bit(DT_COLLISION_OBJECT), mask_of(DT_COLLISION_OBJECT, false));
+      const auto [group, mask] = collision_filter(m, i);
+      w.world->addRigidBody(w.object.get(), group, mask);
       w.shapes.push_back(std::move(shape));
     } else if (b.role == DT_BODY_STATIC) {
       std::unique_ptr<btCollisionShape> shape = make_shape(w, i);
@@ -197,7 +193,8 @@ void build(dt_physics_world& w) {
       o->setWorldTransform(bt(m.rest[i] * m.principal[i]));
       o->setFriction(m.geoms[b.geom_begin].friction);
       set_user_index(*o, i);
-      w.world->addCollisionObject(o.get(), group_bit(DT_COLLISION_TABLE), mask_of(DT_COLLISION_TABLE, false));
+      const auto [group, mask] = collision_filter(m, i);
+      w.world->addCollisionObject(o.get(), group, mask);
       w.statics.push_back(std::move(o));
       w.shapes.push_back(std::move(shape));
     }

@@ -1,6 +1,6 @@
 #include "mjcf_writer.hpp"
 
-#include <dextrack/sdk.hpp>
+#include <dextrack/physics_sdk.hpp>
 
 #include <cmath>
 #include <iomanip>
@@ -8,22 +8,6 @@
 
 namespace dt::mujoco {
 namespace {
-
-// Collision bits: hand geoms collide with objects and the table, never with each other unless
-// self-collision is on; objects collide with the table (see DT_COLLISION_*).
-struct CollisionBits {
-  int contype;
-  int conaffinity;
-};
-
-CollisionBits collision_bits(int group, bool hand_self_collision) {
-  switch (group) {
-    case DT_COLLISION_HAND: return {1, hand_self_collision ? 1 : 0};
-    case DT_COLLISION_OBJECT: return {2, 1 | 4};
-    case DT_COLLISION_TABLE: return {4, 1 | 2};
-    default: throw sdk::Error(DT_ERROR_INVALID_ARGUMENT, "geom with unknown collision group " + std::to_string(group));
-  }
-}
 
 class Xml {
  public:
@@ -44,7 +28,9 @@ class Xml {
 };
 
 void write_geom(Xml& x, const dt_geom& g, int index, bool self_collision) {
-  const CollisionBits bits = collision_bits(g.collision_group, self_collision);
+  // MuJoCo pairs geoms whose contype meets the other's conaffinity: the host's category and mask
+  // (symmetric, so the same pairs).
+  const sdk::CollisionFilter filter = sdk::collision_filter(g, self_collision);
   x << "<geom name=\"g" << index << "\" ";
   switch (g.type) {
     case DT_GEOM_SPHERE: x << "type=\"sphere\" size=\"" << g.size[0] << "\""; break;
@@ -57,7 +43,7 @@ void write_geom(Xml& x, const dt_geom& g, int index, bool self_collision) {
   }
   x << " pos=\"";
   x.vec(g.pos, 3) << "\" quat=\"";
-  x.vec(g.quat, 4) << "\" contype=\"" << bits.contype << "\" conaffinity=\"" << bits.conaffinity
+  x.vec(g.quat, 4) << "\" contype=\"" << filter.category << "\" conaffinity=\"" << filter.mask
                    << "\" friction=\"" << g.friction << " 0.005 0.0001\" condim=\"4\"/>\n";
 }
 

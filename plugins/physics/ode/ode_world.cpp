@@ -5,16 +5,6 @@ namespace dt::ode {
 
 using dt::sdk::Error;
 
-unsigned long category(int group) { return 1ul << static_cast<unsigned>(group); }
-
-unsigned long collides_with(int group, bool self) {
-  switch (group) {
-    case DT_COLLISION_HAND: return category(DT_COLLISION_OBJECT) | category(DT_COLLISION_TABLE) | (self ? category(DT_COLLISION_HAND) : 0);
-    case DT_COLLISION_OBJECT: return category(DT_COLLISION_HAND) | category(DT_COLLISION_TABLE);
-    default: return category(DT_COLLISION_HAND) | category(DT_COLLISION_OBJECT);
-  }
-}
-
 // Inertia of a body about its centre of mass, in body axes, with the armature about the joint axis.
 Eigen::Matrix3d body_inertia(const dt_body& b) {
   Eigen::Matrix3d I;
@@ -130,8 +120,9 @@ void build(dt_physics_world& w) {
         }
         default: throw Error(DT_ERROR_UNSUPPORTED, "geom type " + std::to_string(gd.type));
       }
-      dGeomSetCategoryBits(geom, category(gd.collision_group));
-      dGeomSetCollideBits(geom, collides_with(gd.collision_group, m.self_collision));
+      const sdk::CollisionFilter filter = sdk::collision_filter(gd, m.self_collision);
+      dGeomSetCategoryBits(geom, filter.category);
+      dGeomSetCollideBits(geom, filter.mask);
       dGeomSetData(geom, const_cast<dt_geom*>(&gd));
       if (gd.type != DT_GEOM_PLANE) {
         const dQuaternion gq = {gd.quat[0], gd.quat[1], gd.quat[2], gd.quat[3]};

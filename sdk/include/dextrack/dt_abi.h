@@ -25,12 +25,13 @@ extern "C" {
 
 /* ABI version: major changes break compatibility, minor ones only append. */
 #define DT_ABI_VERSION_MAJOR 1u
-#define DT_ABI_VERSION_MINOR 7u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners, encoders;
+#define DT_ABI_VERSION_MINOR 8u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners, encoders;
                                   1.3: perception sources, robots, generators;
                                   1.4: physics renderer, robot stand-in (dry runs);
                                   1.5: robot probe and report, learner export;
                                   1.6: render view v2 (markers and lines, the hand hidden);
-                                  1.7: learner spec v2 (a collective: data-parallel training) */
+                                  1.7: learner spec v2 (a collective: data-parallel training);
+                                  1.8: dt_geom v2 (the host's collision category and mask) */
 #define DT_MAKE_VERSION(major, minor) ((((uint32_t)(major)) << 16) | ((uint32_t)(minor) & 0xffffu))
 #define DT_VERSION_MAJOR(v) (((uint32_t)(v)) >> 16)
 #define DT_VERSION_MINOR(v) (((uint32_t)(v)) & 0xffffu)

@@ -23,12 +23,14 @@ extern "C" {
 #define DT_GEOM_PLANE 6       /* infinite plane through pos with normal +z of quat; size unused */
 
 /* Which other groups a geom collides with is fixed: hand-object, hand-table, object-table, and
- * hand-hand only when dt_scene.hand_self_collision is set (minus contact_excludes). */
+ * hand-hand only when dt_scene.hand_self_collision is set (minus contact_excludes). The host
+ * writes it into each geom as a category and mask (version 2); physics_sdk.hpp's
+ * collision_filter() reads them, or works them out for an older host. */
 #define DT_COLLISION_HAND 1
 #define DT_COLLISION_OBJECT 2
 #define DT_COLLISION_TABLE 3
 
-#define DT_GEOM_VERSION 1u
+#define DT_GEOM_VERSION 2u /* 2: collision_category, collision_mask (ABI 1.8) */
 typedef struct dt_geom {
   uint32_t struct_size;
   uint32_t struct_version;
@@ -40,6 +42,10 @@ typedef struct dt_geom {
   const double* mesh_vertices; /* CONVEX_MESH only: mesh_vertex_count x 3, row-major */
   uint32_t mesh_vertex_count;
   double friction; /* sliding friction coefficient */
+  /* Version 2. Two geoms may touch when each one's category has a bit in the other's mask
+   * (contact_excludes aside); symmetric, so an engine testing either way agrees. */
+  uint32_t collision_category;
+  uint32_t collision_mask;
 } dt_geom;
 
 #define DT_JOINT_FIXED 0
