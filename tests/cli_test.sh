@@ -125,6 +125,14 @@ check_usage "generate: every sequence count (train, val, s0..s3) is 0: nothing t
 "$dextrack" eval tiny.yaml > eval.log 2>&1 || fail "eval: $(cat eval.log)"
 grep -Eq "^S0 +replay +2 " eval.log && grep -Eq "^ +floor +2 " eval.log || fail "eval table: $(cat eval.log)"
 [ -s runs/tiny/metrics.json ] && [ -s runs/tiny/metrics.txt ] || fail "eval wrote no metrics"
+# Runs side by side (tools/compare_runs.py): a method per name, its seeds; the floor under each split.
+table=$(/usr/bin/python3 "$src/tools/compare_runs.py" "replay=runs/tiny,runs/tiny") || fail "compare_runs: $table"
+echo "$table" | grep -Eq '^\| S0 \| replay \| 2 \|' && echo "$table" | grep -q '^| S0 | floor (static object) | 1 |' ||
+  fail "compare_runs table: $table"
+set +e
+msg=$(/usr/bin/python3 "$src/tools/compare_runs.py" "replay=runs/nothing" 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "runs/nothing/metrics.json: missing" || fail "compare_runs on a missing run: $msg"
 # A reference file with no sequences: eval refuses it and the results already there stay.
 /usr/bin/python3 -c "
 import h5py, shutil

@@ -14,9 +14,22 @@ import json
 import sys
 
 
+class InputError(Exception):
+    pass
+
+
 def load(run_dir):
-    with open(f"{run_dir}/metrics.json") as f:
-        return json.load(f)
+    path = f"{run_dir}/metrics.json"
+    try:
+        with open(path) as f:
+            metrics = json.load(f)
+    except FileNotFoundError:
+        raise InputError(f"{path}: missing (`dextrack eval` writes it; run it on that run's config first)")
+    except json.JSONDecodeError as e:
+        raise InputError(f"{path}: not JSON ({e})")
+    if "splits" not in metrics:
+        raise InputError(f"{path}: no 'splits' (not an evaluation's metrics)")
+    return metrics
 
 
 def main(argv):
@@ -29,8 +42,19 @@ def main(argv):
         if not dirs:
             print(f"error: expected NAME=RUN_DIR[,RUN_DIR...], got '{arg}'", file=sys.stderr)
             return 2
-        methods.append((name, [load(d) for d in dirs.split(",")]))
+        try:
+            methods.append((name, [load(d) for d in dirs.split(",")]))
+        except InputError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     splits = list(methods[0][1][0]["splits"].keys())
+    for name, runs in methods:
+        for run in runs:
+            missing = [s for s in splits if s not in run["splits"]]
+            if missing:
+                print(f"error: {name}: a run has no split {', '.join(missing)} (evaluated on other splits than the first run)",
+                      file=sys.stderr)
+                return 2
     print("| split | method | seeds | ended | R_err | T_err (cm) | E_wrist | E_finger | succ 10cm-20deg-0.8 (%) | succ 10cm-40deg-1.2 (%) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
 
