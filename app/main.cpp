@@ -605,10 +605,8 @@ int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   const std::size_t O = dt::observation_dim(e), D = e.scene.dof_count();
   const fs::path last = fs::path(run.run_dir) / "last.ckpt";
   check_ranks(e, ranks);
-  if (resume && fs::exists(last)) {  // more iterations, or another evaluation cadence, may continue it
-    std::vector<std::string> free = dt::kFreeOnResume;
-    free.insert(free.end(), {"train.iterations:", "train.eval_every:", "track.", "homotopy.", "flywheel."});
-    dt::check_resumable(run.run_dir, e.config, free, "train --resume");
+  if (resume && fs::exists(last)) {
+    dt::check_resumable(run.run_dir, e.config, dt::kFreeOnTrainResume, "train --resume");
     (void)dt::load_policy(e, last.string(), O, D, &ranks);
   } else {
     (void)dt::make_learner(e, O, D, &ranks);

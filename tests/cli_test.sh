@@ -432,17 +432,7 @@ grep -q "effective parents (first round, plain results transferred): nearest [0-
   fail "homotopy shares: $(cat mh.log)"
 [ -s runs/mine/homotopy.json ] || fail "homotopy wrote no homotopy.json"
 # The three-stage flywheel on the same small stage: runs, and a rerun resumes to the same table.
-cat > fly.yaml <<'YAML'
-experiment: fly
-references: {path: runs/mine/refs.h5}
-env: {worlds: 4, threads: 2}
-track: {tracker: sampling, samples: 4, horizon: 3, threads: 1}
-homotopy: {neighbours: 2, iterations: 1, random_parents: false, generator_steps: 50, generator_options: {hidden: "16", diffusion_steps: "10", batch: "32"}}
-flywheel: {stages: 3, samples: 2, later_samples: 2}
-learner: {options: {hidden: '32,32', minibatch: 64}}
-train: {iterations: 2, horizon: 8, validation_count: 2, eval_every: 1}
-eval: {splits: [S0]}
-YAML
+sed -e "s#@EXPERIMENT@#fly#" -e "s#@REFS@#runs/mine/refs.h5#" -e "s#@THREADS@#2#" "$src/tests/fixtures/flywheel_three_stages.yaml" > fly.yaml
 "$dextrack" flywheel fly.yaml > f1.log 2>&1 || fail "staged flywheel: $(cat f1.log)"
 grep -q "^3  *2 " runs/fly/flywheel.txt || fail "staged flywheel table: $(cat runs/fly/flywheel.txt)"
 for k in 1 2 3; do [ -s runs/fly/stage$k/best.ckpt ] && [ -s runs/fly/stage$k/metrics.json ] || fail "stage $k incomplete"; done

@@ -71,17 +71,7 @@ cmp -s <(grep -v '^wall' h1/homotopy.txt) <(grep -v '^wall' h2/homotopy.txt) || 
 [ ! -e h2/homotopy_jobs ] || fail "the exchanged job files were left behind"
 
 # Three flywheel stages with homotopy and the generator on two ranks: every collective step meets.
-cat > fly3.yaml <<'YAML'
-experiment: fly3
-references: {path: refs.h5}
-env: {worlds: 4, threads: 1}
-track: {tracker: sampling, samples: 4, horizon: 3, threads: 1}
-homotopy: {neighbours: 2, iterations: 1, random_parents: false, generator_steps: 50, generator_options: {hidden: "16", diffusion_steps: "10", batch: "32"}}
-flywheel: {stages: 3, samples: 2, later_samples: 2}
-learner: {options: {hidden: '32,32', minibatch: 64}}
-train: {iterations: 2, horizon: 8, validation_count: 2, eval_every: 1}
-eval: {splits: [S0]}
-YAML
+sed -e "s#@EXPERIMENT@#fly3#" -e "s#@REFS@#refs.h5#" -e "s#@THREADS@#1#" "$src/tests/fixtures/flywheel_three_stages.yaml" > fly3.yaml
 mpi "$dextrack" flywheel fly3.yaml > f3s.log 2>&1 || fail "a 3-stage flywheel on two ranks: $(cat f3s.log)"
 grep -q "^3  *2 " runs/fly3/flywheel.txt || fail "3-stage table on two ranks: $(cat runs/fly3/flywheel.txt)"
 [ -s runs/fly3/stage2/generator.state ] || fail "stage 2 trained no generator on two ranks"

@@ -24,6 +24,12 @@ void check_resumable(const std::string& run_dir, const ExperimentConfig& config,
 // other commands read (evaluation, deployment, generating and retargeting references).
 inline const std::vector<std::string> kFreeOnResume = {"env.threads:", "plugins.search_path:", "eval.", "deploy.",
                                                        "simulate.", "generate.", "retarget."};
+// train --resume may also train longer, validate at another cadence, and mine differently.
+inline const std::vector<std::string> kFreeOnTrainResume = [] {
+  std::vector<std::string> free = kFreeOnResume;
+  free.insert(free.end(), {"train.iterations:", "train.eval_every:", "track.", "homotopy.", "flywheel."});
+  return free;
+}();
 // <run_dir>/metrics.json and metrics.txt (the table, a floor row under each split).
 void write_run_metrics(RunOutputs& out, const EvalResult& result, const Experiment& experiment);
 
