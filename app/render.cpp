@@ -65,9 +65,11 @@ class SequenceDrawer {
         bones_(human_bones()) {
     // A fixed camera looks at the middle of everything the sequence moves through.
     Eigen::Vector3d low = Eigen::Vector3d::Constant(1e9), high = -low;
-    for (std::size_t t = 0; t < shown.frames(); ++t)
-      for (const Eigen::Vector3d& p : {Eigen::Vector3d(shown.object_pos.data() + 3 * t), hand_centre(shown, t)})
+    for (std::size_t t = 0; t < shown.frames(); ++t) {
+      const Eigen::Vector3d hand = hand_centre(shown, t);
+      for (const Eigen::Vector3d& p : {scene.object_body >= 0 ? Eigen::Vector3d(shown.object_pos.data() + 3 * t) : hand, hand})
         low = low.cwiseMin(p), high = high.cwiseMax(p);
+    }
     fixed_lookat_ = 0.5 * (low + high);
     fixed_distance_ = std::max(0.6, 1.6 * (high - low).norm());
   }
@@ -151,8 +153,11 @@ RenderOutput render_sequence(const Experiment& e, const ReferenceSet& shown_set,
     throw ConfigError("render: --camera '" + o.camera + "': expected follow-object, follow-hand or fixed");
   if (shown.dofs == 0 && shown.mano.size() != 63 * shown.frames())
     throw InputError("render: '" + shown.name + "' has neither hand joints nor human keypoints");
-  const Scene scene = build_scene(e.hand, e.config.scene, shown_set.object(shown.object_id), Pose{});
-  SequenceDrawer renderer(e, scene, o, shown);
+  const ObjectModel& object = shown_set.object(shown.object_id);
+  const Scene scene = build_scene(e.hand, e.config.scene, object, Pose{});
+  RenderOptions options = o;
+  if (object.none() && options.camera == "follow-object") options.camera = "follow-hand";  // nothing else to follow
+  SequenceDrawer renderer(e, scene, options, shown);
   RenderOutput out;
   const fs::path dir = fs::path(o.out_dir) / shown.name;
   fs::create_directories(dir);

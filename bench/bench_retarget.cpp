@@ -31,11 +31,8 @@ int main(int argc, char** argv) {
     config.generate.s1 = config.generate.s3 = 0;
     const dt::Experiment e = dt::prepare_experiment(config, host);
     const dt::ReferenceSet human = dt::human_references(e, dt::generate_benchmark(e));
-    dt::RetargetOptions options;
+    dt::RetargetOptions options = dt::retarget_options(config.retarget);
     options.scale = 0;
-    options.smoothness = config.retarget.smoothness;
-    options.penetration = config.retarget.penetration;
-    options.clearance = config.retarget.clearance;
     std::vector<dt::RetargetReport> with, without;
     dt::retarget_references(e, human, options, &with);
     options.penetration = 0;

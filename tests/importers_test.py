@@ -191,6 +191,33 @@ class SceneConventions(unittest.TestCase):
         np.testing.assert_allclose(pos, np.tile([0, 0, 0.03], (T, 1)), atol=1e-9)
         np.testing.assert_allclose(np.abs(q[:, 0]), 1.0, atol=1e-9)
 
+    def test_up_axis_found_from_the_resting_object(self):
+        T = 40
+        hand = human_hand(T) + [0.0, -0.08, 0.05]  # z up: palm down over a box that rests, then lifts 20 cm
+        lift = 0.2 * np.clip(np.linspace(-0.5, 1.5, T), 0, 1)
+        hand[:, :, 2] += lift[:, None]
+        table, centre = 0.95, np.array([1.2, -0.4, 0.0])
+        y_up = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # ours -> a y-up capture's frame
+        capture = (hand + centre + [0, 0, table]) @ y_up.T
+        poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (T, 1))
+        poses[:, :3] = (np.array([0, 0, 0.03 + table]) + centre + lift[:, None] * [0, 0, 1]) @ y_up.T
+        poses[:, 3:] = human_refs.quat_wxyz(np.tile(y_up, (T, 1, 1)))
+        np.save(os.path.join(self.dir, "k.npy"), capture)
+        np.save(os.path.join(self.dir, "p.npy"), poses)
+        out = os.path.join(self.dir, "auto.h5")
+        p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "box:0.03,0.03,0.03",
+                "--object-pose", os.path.join(self.dir, "p.npy"), "--up", "auto", "--name", "s")
+        self.assertIn("up axis: y", p.stdout)
+        with h5py.File(out, "r") as f:
+            k = f["sequences/s/mano_keypoints"][()]
+        np.testing.assert_allclose(k, hand, atol=1e-9)
+        # An object that never moves, held from above by a hand spread wider than it: the sideways
+        # axes fit as badly as the right one fits well, but without a lift nothing tells the
+        # resting start from the rest; a hand-only capture has no table to find at all.
+        p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "none", "--up", "auto", ok=False)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("give --up", p.stderr)
+
     def test_mesh_object_with_an_offset(self):
         obj = os.path.join(self.dir, "cube.obj")
         with open(obj, "w") as f:  # a 4 cm cube in millimetres, its origin at a corner
@@ -215,6 +242,29 @@ class SceneConventions(unittest.TestCase):
         np.testing.assert_allclose(v.min(axis=0), [-0.02] * 3, atol=1e-12)  # centred by the offset
         np.testing.assert_allclose(pos[0], [0, 0, 0.02], atol=1e-12)  # its lowest point on our table
         np.testing.assert_allclose(k - k[0, 0], hand - hand[0, 0], atol=1e-12)
+
+    def test_no_object(self):
+        hand = human_hand(10) + np.array([0.4, -0.2, 0.9])
+        np.save(os.path.join(self.dir, "k.npy"), hand)
+        out = os.path.join(self.dir, "n.h5")
+        p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "none", "--name", "s")
+        self.assertIn("no object", p.stdout)
+        with h5py.File(out, "r") as f:
+            o = f["objects/s_object"]
+            self.assertEqual(o.attrs["category"].decode(), "none")
+            self.assertEqual(o["parts"].shape, (0, 11))
+            self.assertNotIn("mesh_vertices", o)
+            k = f["sequences/s/mano_keypoints"][()]
+        self.assertAlmostEqual(float(k[:, :, 2].min()), 0.02, places=12)  # the hand's lowest point 2 cm up
+        np.testing.assert_allclose(k[0, 0, :2], [0, 0], atol=1e-12)  # the wrist starts above the table's centre
+        np.testing.assert_allclose(k - k[0, 0], hand - hand[0, 0], atol=1e-12)
+        np.save(os.path.join(self.dir, "p.npy"), np.tile([0, 0, 0, 1.0, 0, 0, 0], (10, 1)))
+        p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "none", "--object-pose",
+                os.path.join(self.dir, "p.npy"), ok=False)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("--object none", p.stderr)
+        p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "none:1", ok=False)
+        self.assertIn("takes no sizes", p.stderr)
 
 
 def write_obj(path, half, scale):

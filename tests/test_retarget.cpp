@@ -1,5 +1,5 @@
-// Retargeting human captures: independent of the world's yaw, an approach that clears the object,
-// joint limits reported.
+// Retargeting human captures: independent of the world's yaw, an approach that clears the object
+// (for both hands), joint limits reported, hand-only captures.
 #include <dextrack/dt_scene.h>
 
 #include <Eigen/Geometry>
@@ -15,6 +15,7 @@
 #include "core/references/retarget.hpp"
 #include "core/scene/object_sdf.hpp"
 #include "core/setup/experiment.hpp"
+#include "core/setup/experiment_references.hpp"
 #include "core/stages/evaluate.hpp"
 #include "test_support.hpp"
 
@@ -84,7 +85,9 @@ TEST_CASE("retargeting does not depend on which way the world points: the same c
 }
 
 TEST_CASE("an approach from 80 cm clears an upright object: no link inside it, replay leaves it standing", "[retarget]") {
-  const dt::Experiment e = experiment_for("dextrack.hand.allegro", "{seed: 5}");
+  const std::string hand = GENERATE(as<std::string>{}, "dextrack.hand.allegro", "dextrack.hand.leap");
+  INFO(hand);
+  const dt::Experiment e = experiment_for(hand, "{seed: 5}");
   // An upright cylinder on the table; a human right hand comes from 80 cm away (above and to the
   // side), palm towards the object, fingers first and angled 25 deg towards it, to a side grasp;
   // its keypoints pass no closer than 2.5 cm to the surface until it closes. The robot hand is
@@ -154,10 +157,8 @@ TEST_CASE("an approach from 80 cm clears an upright object: no link inside it, r
   off.penetration = 0;
   std::vector<dt::RetargetReport> without;
   dt::retarget_references(e, human, off, &without);
-  dt::RetargetOptions on;  // the defaults `dextrack retarget` uses
-  on.scale = 0;
-  on.penetration = dt::RetargetConfig{}.penetration;
-  on.approach_clearance = dt::RetargetConfig{}.approach_clearance;
+  const dt::RetargetOptions on = dt::retarget_options(dt::RetargetConfig{});  // `dextrack retarget`'s defaults
+  REQUIRE(on.scale == 0);
   std::vector<dt::RetargetReport> with;
   const dt::ReferenceSet robot = dt::retarget_references(e, human, on, &with);
   INFO("deepest hand geometry inside the bottle before the grasp: " << 1000 * before_grasp(without.front())
@@ -199,4 +200,37 @@ TEST_CASE("a wrist that leaves the hand's reach is reported by joint, limit and 
   REQUIRE(!warnings.empty());
   CHECK_THAT(warnings.front(), Catch::Contains("'wrist_tz'") && Catch::Contains("upper limit (1.000 m)") &&
                                    Catch::Contains("100 %") && Catch::Contains("--table-height"));
+}
+
+TEST_CASE("a hand-only capture (object 'none') retargets; the stages that track an object refuse it", "[retarget]") {
+  const dt::Experiment e = experiment_for(
+      "dextrack.hand.allegro", "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
+                               " frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}");
+  dt::ReferenceSet human = dt::human_references(e, dt::generate_benchmark(e));
+  REQUIRE(human.sequences.size() == 1);
+  dt::ObjectModel none;
+  none.id = "nothing";
+  none.category = dt::ObjectModel::kNone;
+  REQUIRE(none.none());
+  human.objects = {{none.id, none}};
+  human.sequences.front().object_id = none.id;
+  const std::filesystem::path where = std::filesystem::temp_directory_path() / "dextrack_hand_only";
+  std::filesystem::create_directories(where);
+  const std::string dir = where.string();
+  dt::write_references(dir + "/human.h5", human);
+  const dt::ReferenceSet read = dt::read_references(dir + "/human.h5", dt::ReadOptions{});
+  REQUIRE(read.object(none.id).none());
+
+  std::vector<dt::RetargetReport> reports;
+  const dt::ReferenceSet robot = dt::retarget_references(e, read, dt::retarget_options(dt::RetargetConfig{}), &reports);
+  REQUIRE(reports.size() == 1);
+  CHECK(reports.front().max_penetration == 0);
+  for (const auto& [keypoint, median] : reports.front().median_residual) CHECK(median < 0.03);
+  dt::write_references(dir + "/robot.h5", robot);
+
+  dt::ExperimentConfig c = e.config;
+  c.references.path = dir + "/robot.h5";
+  const dt::Experiment with_robot = dt::prepare_experiment(c, dt::test::host());
+  CHECK_THROWS_WITH(dt::load_experiment_references(with_robot),
+                    Catch::Contains("robot.h5") && Catch::Contains("has no object") && Catch::Contains("retargeted"));
 }

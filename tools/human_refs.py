@@ -290,6 +290,10 @@ class Shape:
     def __init__(self, category, parts, mesh=None):
         self.category, self.parts, self.mesh = category, parts, mesh
 
+    def none(self):
+        """A hand-only capture: no object (category 'none', no parts, no mesh)."""
+        return self.mesh is None and len(self.parts) == 0
+
     def offset(self, position, quat):
         """Moves the shape by a rigid offset (the capture's object frame -> the shape's)."""
         R = quat_matrix(np.asarray([quat], dtype=np.float64))[0]
@@ -320,15 +324,19 @@ class Shape:
 
 
 def parse_object(tool, spec, mesh_units="m"):
-    """'box:0.03,0.03,0.03' (half extents, m), 'mesh:PATH.obj' -> Shape."""
+    """'box:0.03,0.03,0.03' (half extents, m), 'mesh:PATH.obj', 'none' (a hand-only capture) -> Shape."""
     name, _, sizes = spec.partition(":")
+    if name == "none":
+        if sizes:
+            fail(tool, f"--object none takes no sizes, got '{sizes}'")
+        return Shape("none", np.zeros((0, 11)))
     if name == "mesh":
         if not sizes:
             fail(tool, "--object mesh: expected mesh:PATH.obj")
         category = os.path.splitext(os.path.basename(sizes))[0]
         return Shape(category, np.zeros((0, 11)), load_obj(tool, sizes, UNITS[mesh_units]))
     if name not in PRIMITIVES:
-        fail(tool, f"--object: expected one of {', '.join(PRIMITIVES)} or mesh:PATH.obj, got '{name}'")
+        fail(tool, f"--object: expected one of {', '.join(PRIMITIVES)}, mesh:PATH.obj or none, got '{name}'")
     try:
         values = [float(v) for v in sizes.split(",") if v]
     except ValueError:
@@ -370,7 +378,9 @@ def add_arguments(ap, input_fps=None, units=False):
         ap.add_argument("--input-fps", type=float, default=input_fps, help=f"the capture's frame rate ({input_fps:g})")
     if units:
         ap.add_argument("--units", choices=list(UNITS), default="m", help="the capture's length unit")
-    ap.add_argument("--up", choices=list(UP_AXES), default="z", help="the capture's up axis")
+    ap.add_argument("--up", choices=[*UP_AXES, "auto"], default="z",
+                    help="the capture's up axis; auto: the one on which the object starts resting on a table the hand "
+                         "stays above (refused unless exactly one axis fits)")
     ap.add_argument("--table-height", default="auto",
                     help="the capture's table height (after --up and units), moved to our table top (z = 0): a "
                          "number, 'auto' (the object's lowest point over the sequence) or 'keep'")
@@ -384,12 +394,43 @@ def add_arguments(ap, input_fps=None, units=False):
     ap.add_argument("--append", action="store_true", help="add the sequence to an existing file")
 
 
+def up_axis_fits(keypoints, object_pos, object_quat, shape):
+    """Per candidate up axis: (misfit, lift). misfit: the share of hand keypoints more than 1 cm under
+    the table (the object's lowest point over the sequence) plus how far (in 2 cm) the object starts
+    above it; 0 fits a capture whose object starts resting on a table the hand stays above. lift:
+    how far the object's lowest point leaves the table (m): a lift along up, nothing along a wall."""
+    fits = {}
+    for name, A in UP_AXES.items():
+        k, p, R = keypoints @ A.T, object_pos @ A.T, A[None] @ quat_matrix(object_quat)
+        low = np.array([shape.lowest(R[t], p[t]) for t in range(len(p))])
+        table = float(low.min())
+        fits[name] = (float(np.mean(k[:, :, 2] < table - 0.01)) + float(low[0] - table) / 0.02, float(low.max() - table))
+    return fits
+
+
+def detect_up(tool, keypoints, object_pos, object_quat, shape):
+    """--up auto: of the axes that fit (misfit below 0.05), the one the object is lifted along, by at
+    least 5 cm and twice as far as along any other that fits. Geometry alone cannot tell a table from
+    a wall the object slides on; the lift can. Refused, with the figures, otherwise."""
+    if shape.none():
+        fail(tool, "--up auto finds the table from the object, and this capture has none: give --up")
+    fits = up_axis_fits(keypoints, object_pos, object_quat, shape)
+    candidates = sorted((name for name, (misfit, _) in fits.items() if misfit < 0.05), key=lambda n: -fits[n][1])
+    listed = ", ".join(f"{n} misfit {m:.2f} lift {100 * l:.0f} cm" for n, (m, l) in sorted(fits.items(), key=lambda x: x[1][0]))
+    best = candidates[0] if candidates else None
+    if best is None or fits[best][1] < 0.05 or any(fits[n][1] * 2 > fits[best][1] for n in candidates[1:]):
+        fail(tool, f"--up auto: no single axis on which the object starts on a table the hand stays above and is "
+                   f"lifted from it ({listed}); give --up")
+    note(tool, f"up axis: {best} ({listed})")
+    return best
+
+
 def to_scene(tool, args, keypoints, object_pos, object_quat, shape):
     """Applies the shared conventions: up axis, resampling to --fps, table height, centring, the
     shape's offset. keypoints (T, 21, 3), object_pos (T, 3) in metres; returns the three, resampled."""
     if args.fps <= 0 or (args.input_fps is not None and args.input_fps <= 0):
         fail(tool, "--fps and --input-fps must be positive")
-    A = UP_AXES[args.up]
+    A = UP_AXES[detect_up(tool, keypoints, object_pos, object_quat, shape) if args.up == "auto" else args.up]
     keypoints, object_pos = keypoints @ A.T, object_pos @ A.T
     object_quat = quat_wxyz(A[None] @ quat_matrix(object_quat))
     if args.object_offset:
@@ -403,7 +444,12 @@ def to_scene(tool, args, keypoints, object_pos, object_quat, shape):
         object_quat = resample_quat(times, object_quat, new_times)
         note(tool, f"resampled {T} frames at {input_fps:g} fps to {len(new_times)} at {args.fps:g} fps")
     shift = np.zeros(3)
-    if args.table_height == "auto":
+    if args.table_height == "auto" and shape.none():
+        # No object to rest on the table: the hand's lowest point over the sequence goes 2 cm above it.
+        table = float(np.min(keypoints[:, :, 2])) - 0.02
+        shift[2] = -table
+        note(tool, f"no object: the hand's lowest point moved 2 cm above the table top (capture z = {table:.3f} m -> 0)")
+    elif args.table_height == "auto":
         R = quat_matrix(object_quat)
         table = min(shape.lowest(R[t], object_pos[t]) for t in range(len(object_pos)))
         shift[2] = -table
@@ -413,7 +459,9 @@ def to_scene(tool, args, keypoints, object_pos, object_quat, shape):
             shift[2] = -float(args.table_height)
         except ValueError:
             fail(tool, f"--table-height: expected a number, 'auto' or 'keep', got '{args.table_height}'")
-    if args.centre == "object":
+    if args.centre == "object" and shape.none():
+        shift[:2] = -keypoints[0, 0, :2]  # no object: the wrist starts above the table's centre
+    elif args.centre == "object":
         shift[:2] = -object_pos[0, :2]
     if np.any(shift != 0):
         keypoints, object_pos = keypoints + shift, object_pos + shift
@@ -478,7 +526,8 @@ def write(tool, output, name, keypoints, object_pos, object_quat, shape, fps, sp
         if os.path.exists(temp):
             os.remove(temp)
         raise
-    print(f"wrote {output}: sequence '{name}' ({T} frames, object {shape.category})")
+    what = "no object: retarget and render take it, eval and training need an object" if shape.none() else f"object {shape.category}"
+    print(f"wrote {output}: sequence '{name}' ({T} frames, {what})")
 
 
 def finish(tool, args, name, keypoints, object_pos, object_quat, shape):

@@ -12,7 +12,8 @@ array, a list of frames, a dict holding --key, or a dict keyed by frame) or .csv
 numbers), in a named joint order (--joint-order; checked against a hand's bones: a mismatch is
 refused, naming the order that fits). POSES: the object's pose per frame, T x 7 (x, y, z, qw, qx,
 qy, qz) or T x 4 x 4 (object -> world), in the same file kinds; default: the object resting at the
-origin. --object: a primitive (half extents, m) or mesh:PATH.obj (--mesh-units). The capture is
+origin. --object: a primitive (half extents, m), mesh:PATH.obj (--mesh-units) or none (a hand-only
+capture, e.g. a video hand track: it retargets and renders; eval and training need an object). The capture is
 then turned to z up, resampled to --fps (slerp for rotations), lowered onto our table (its
 height found from the object's lowest point unless given) and centred on the object's start.
 The output is written atomically (a temporary file, then a rename); --append adds the sequence
@@ -66,7 +67,8 @@ def main():
     ap.add_argument("keypoints")
     ap.add_argument("output")
     ap.add_argument("--object", required=True,
-                    help="primitive:sizes (half extents, m), e.g. box:0.03,0.03,0.03, or mesh:PATH.obj")
+                    help="primitive:sizes (half extents, m), e.g. box:0.03,0.03,0.03, mesh:PATH.obj, or none "
+                         "(a hand-only capture: retargeted and rendered, not evaluated)")
     ap.add_argument("--object-pose")
     ap.add_argument("--joint-order", default="mediapipe", choices=list(human_refs.JOINT_ORDERS),
                     help="the keypoints' order (mediapipe = manopth = openpose; mano: wrist, index, middle, pinky, "
@@ -81,8 +83,12 @@ def main():
     k = human_refs.reorder(TOOL, k, args.joint_order, args.keypoints)
     T = k.shape[0]
     shape = human_refs.parse_object(TOOL, args.object, args.mesh_units)
+    if args.object_pose and shape.none():
+        fail("--object none: a hand-only capture has no object pose to read (--object-pose)")
     if args.object_pose:
         position, quat = load_poses(args.object_pose, args.pose_key, T, args.units)
+    elif shape.none():  # a hand-only capture: the object's pose is unused
+        position, quat = np.zeros((T, 3)), np.tile([1.0, 0, 0, 0], (T, 1))
     else:
         rest = -shape.lowest(np.eye(3), np.zeros(3))  # resting on the table at the origin
         position, quat = np.tile([0.0, 0.0, rest], (T, 1)), np.tile([1.0, 0, 0, 0], (T, 1))

@@ -204,7 +204,8 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
       if (f < 0 || f >= static_cast<double>(nv)) rd.fail(where, "mesh_faces: index out of range");
       o.mesh_faces.push_back(static_cast<int>(f));
     }
-    if (o.parts.empty() && o.mesh_vertices.empty()) rd.fail(where, "has neither parts nor a mesh");
+    if (o.parts.empty() && o.mesh_vertices.empty() && o.category != ObjectModel::kNone)
+      rd.fail(where, "has neither parts nor a mesh (a hand-only capture's object has category 'none')");
     bounded(rd, parts, kMaxDistance, "parts", where);
     bounded(rd, o.mesh_vertices, kMaxDistance, "mesh_vertices", where);
     set.objects[id] = std::move(o);

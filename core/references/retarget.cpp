@@ -1,15 +1,20 @@
 #include "core/references/retarget.hpp"
 
 #include <ceres/ceres.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <iterator>
+#include <mutex>
 #include <sstream>
 
 #include "core/common/error.hpp"
+#include "core/common/progress.hpp"
 #include "core/common/pose.hpp"
 #include "core/scene/scene_builder.hpp"
 
@@ -138,11 +143,16 @@ struct Frame {
   double previous_wrist[4] = {1, 0, 0, 0};
   double clearance = 0;  // m the hand's geometry keeps from the object this frame
   // Spheres within reach of the object or the table at the frame's warm start; the others cannot
-  // touch either within one frame's motion and get no residual (most of the hand, most frames).
-  std::vector<char> near;                   // near_object or near_table: the spheres placed at all
-  std::vector<char> near_object, near_table;  // which residuals each sphere gets
+  // touch either within one frame's motion and get no residual (most of the hand, most frames):
+  // the problem then has rows only for the spheres that can touch.
+  std::vector<char> near;  // placed at all (in table_spheres or object_spheres)
+  std::vector<std::size_t> table_spheres, object_spheres;  // which residuals each sphere gets
 };
 constexpr double kNear = 0.015;  // m: more than a hand moves in a frame (0.9 m/s at 60 fps)
+// The shadow solution is taken where it fits the keypoints better by this much (weighted m^2:
+// 2 mm on one keypoint).
+constexpr double kShadowGain = 4e-6;
+constexpr double kSameSolution = 1e-3;  // rad or m (and quaternion components): no jump at all
 
 // A human keypoint this close to the object's surface is a digit touching it (a phalanx's radius).
 constexpr double kHumanDigitRadius = 0.009;
@@ -154,24 +164,21 @@ struct HandCost {
   const Frame* frame;
   const ObjectSdf* sdf;  // null: no penetration residuals
   double penetration;
-  bool table;  // residuals for the hand's depth below the table top
+  bool geometry;  // false: the keypoint term only (the placed spheres get no rows)
   template <class T>
   bool operator()(const T* q, const T* wrist, T* residual) const {
     T points[3 * kMaxPoints];
     const std::size_t M = chain->points.size(), S = chain->spheres.size();
-    const bool geometry = sdf || table;
-    std::vector<T> centres(geometry ? 3 * S : 0);
-    chain->points_at(q, points, geometry ? centres.data() : nullptr, wrist, frame->near.data());
+    const bool placed = geometry && (!frame->table_spheres.empty() || !frame->object_spheres.empty());
+    std::vector<T> centres(placed ? 3 * S : 0);
+    chain->points_at(q, points, placed ? centres.data() : nullptr, wrist, frame->near.data());
     for (std::size_t j = 0; j < M; ++j) {
       const double w = std::sqrt(chain->points[j].weight);
       for (std::size_t k = 0; k < 3; ++k) residual[3 * j + k] = w * (points[3 * j + k] - frame->target[3 * j + k]);
     }
+    if (!placed) return true;
     std::size_t next = 3 * M;
-    for (std::size_t j = 0; table && j < S; ++j) {
-      if (!frame->near_table[j]) {
-        residual[next++] = T(0);
-        continue;
-      }
+    for (const std::size_t j : frame->table_spheres) {
       const T depth = T(chain->spheres[j].radius + chain->table_top) - centres[3 * j + 2];
       const bool over = std::abs(scalar(centres[3 * j])) < chain->table_half_x && std::abs(scalar(centres[3 * j + 1])) < chain->table_half_y;
       residual[next++] = over && depth > T(0) ? T(penetration) * depth : T(0);
@@ -179,14 +186,10 @@ struct HandCost {
     if (!sdf) return true;
     const Mat3<T> R = frame->world_to_object.cast<T>();
     const Vec3<T> o = frame->object_position.cast<T>();
-    for (std::size_t j = 0; j < S; ++j) {
-      if (!frame->near_object[j]) {
-        residual[next + j] = T(0);
-        continue;
-      }
+    for (const std::size_t j : frame->object_spheres) {
       const Vec3<T> c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
       const T depth = T(frame->clearance + chain->spheres[j].radius) - (*sdf)(Vec3<T>(R * (c - o)));
-      residual[next + j] = depth > T(0) ? T(penetration) * depth : T(0);
+      residual[next++] = depth > T(0) ? T(penetration) * depth : T(0);
     }
     return true;
   }
@@ -387,8 +390,6 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   frame.target.resize(3 * M);
   frame.previous = q;
   frame.near.assign(S, 1);
-  frame.near_object.assign(S, 1);
-  frame.near_table.assign(S, 1);
   std::vector<double> points(3 * M), centres(3 * S);
   // The solver turns the palm by a unit quaternion (no lock, no bound); q[3..5] are held and set
   // from it after each frame, unwrapped next to the previous frame's angles.
@@ -396,22 +397,6 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   double wrist[4] = {initial_wrist.w(), initial_wrist.x(), initial_wrist.y(), initial_wrist.z()};
   std::copy(wrist, wrist + 4, frame.previous_wrist);
   const bool penetration = object.sdf && options_.penetration > 0, table = chain_->table && options_.penetration > 0;
-  ceres::Problem problem;
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs, 4>(
-                               new HandCost{chain_.get(), &frame, penetration ? object.sdf : nullptr,
-                                            std::sqrt(options_.penetration), table},
-                               static_cast<int>(3 * M + ((penetration ? 1 : 0) + (table ? 1 : 0)) * S)),
-                           nullptr, q.data(), wrist);
-  if (options_.smoothness > 0)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothnessCost, kDofs, kDofs, 4>(new SmoothnessCost{&frame}),
-                             nullptr, q.data(), wrist);
-  problem.SetManifold(q.data(), new ceres::SubsetManifold(kDofs, {3, 4, 5}));
-  problem.SetManifold(wrist, new ceres::QuaternionManifold);
-  for (int d = 0; d < kDofs; ++d) {
-    if (d >= 3 && d < 6) continue;
-    problem.SetParameterLowerBound(q.data(), d, chain_->lower[static_cast<std::size_t>(d)]);
-    problem.SetParameterUpperBound(q.data(), d, chain_->upper[static_cast<std::size_t>(d)]);
-  }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = options_.max_iterations;
@@ -423,6 +408,70 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   first.function_tolerance = 1e-10;
   first.max_num_iterations = 4 * options_.max_iterations;
   options.function_tolerance = 1e-4;
+  // The spheres that get rows, from where the hand is at (qq, ww): those within reach of the table
+  // or the object this frame; every one when `all` (the first frame may start anywhere).
+  const auto place = [&](const double* qq, const double* ww, bool all) {
+    frame.table_spheres.clear();
+    frame.object_spheres.clear();
+    if (!penetration && !table) return;
+    if (!all) chain_->points_at(qq, points.data(), centres.data(), ww);
+    for (std::size_t j = 0; j < S; ++j) {
+      const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
+      const double reach = chain_->spheres[j].radius + kNear;
+      if (table && (all || c.z() - chain_->table_top < reach)) frame.table_spheres.push_back(j);
+      if (penetration && (all || (*object.sdf)(Eigen::Vector3d(frame.world_to_object * (c - frame.object_position))) <
+                                     reach + frame.clearance))
+        frame.object_spheres.push_back(j);
+    }
+    std::fill(frame.near.begin(), frame.near.end(), 0);
+    for (const std::size_t j : frame.table_spheres) frame.near[j] = 1;
+    for (const std::size_t j : frame.object_spheres) frame.near[j] = 1;
+  };
+  // A problem per solve, with rows for the placed spheres only (none without `geometry`): most of
+  // a hand's spheres are far from everything in most frames, and zero rows still cost (J^T J).
+  const auto solve_frame = [&](const ceres::Solver::Options& o, bool geometry, std::vector<double>& qq, double* ww) {
+    const std::size_t rows = geometry ? frame.table_spheres.size() + frame.object_spheres.size() : 0;
+    ceres::Problem problem;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs, 4>(
+                                 new HandCost{chain_.get(), &frame, penetration ? object.sdf : nullptr,
+                                              std::sqrt(options_.penetration), geometry},
+                                 static_cast<int>(3 * M + rows)),
+                             nullptr, qq.data(), ww);
+    if (options_.smoothness > 0)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothnessCost, kDofs, kDofs, 4>(new SmoothnessCost{&frame}),
+                               nullptr, qq.data(), ww);
+    problem.SetManifold(qq.data(), new ceres::SubsetManifold(kDofs, {3, 4, 5}));
+    problem.SetManifold(ww, new ceres::QuaternionManifold);
+    for (int d = 0; d < kDofs; ++d) {
+      if (d >= 3 && d < 6) continue;
+      problem.SetParameterLowerBound(qq.data(), d, chain_->lower[static_cast<std::size_t>(d)]);
+      problem.SetParameterUpperBound(qq.data(), d, chain_->upper[static_cast<std::size_t>(d)]);
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, &problem, &summary);
+    r.iterations += summary.iterations.size();
+    r.evaluations += static_cast<std::size_t>(summary.num_residual_evaluations + summary.num_jacobian_evaluations);
+  };
+  // The weighted keypoint term at (qq, ww); whether every sphere there keeps its clearance.
+  std::vector<double> residual;
+  const auto keypoint_cost = [&](const double* qq, const double* ww) {
+    residual.resize(3 * M);
+    HandCost{chain_.get(), &frame, nullptr, 0.0, false}(qq, ww, residual.data());
+    double sum = 0;
+    for (const double v : residual) sum += v * v;
+    return sum;
+  };
+  const auto clear = [&](const double* qq, const double* ww) {
+    place(qq, ww, false);
+    residual.resize(3 * M + frame.table_spheres.size() + frame.object_spheres.size());
+    HandCost{chain_.get(), &frame, penetration ? object.sdf : nullptr, 1.0, true}(qq, ww, residual.data());
+    return std::all_of(residual.begin() + static_cast<long>(3 * M), residual.end(), [](double v) { return v == 0; });
+  };
+  const bool geometry = penetration || table;
+  std::vector<double> free_q = q;  // the shadow solution, without the geometry
+  double free_wrist[4];
+  std::copy(wrist, wrist + 4, free_wrist);
+  bool on_shadow = false;  // the hand took the shadow's solution last frame
   Eigen::Vector3d euler(q[3], q[4], q[5]);
   for (std::size_t t = 0; t < frames; ++t) {
     const double* k = keypoints.data() + 63 * t;
@@ -448,22 +497,42 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
     }
     for (std::size_t d = 0; d < kDofs; ++d)
       if (d < 3 || d >= 6) q[d] = std::clamp(q[d], chain_->lower[d], chain_->upper[d]);
-    if (t > 0 && (penetration || table)) {
-      chain_->points_at(q.data(), points.data(), centres.data(), wrist);
-      for (std::size_t j = 0; j < S; ++j) {
-        const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
-        const double reach = chain_->spheres[j].radius + kNear;
-        frame.near_table[j] = table && c.z() - chain_->table_top < reach;
-        frame.near_object[j] =
-            penetration &&
-            (*object.sdf)(Eigen::Vector3d(frame.world_to_object * (c - frame.object_position))) < reach + frame.clearance;
-        frame.near[j] = frame.near_table[j] || frame.near_object[j];
+    // Warm starts keep a digit in the basin the geometry pushed it into (a finger held over the
+    // table at the grasp stays bent on a joint limit after the lift). A shadow solution without the
+    // geometry runs beside, from its own previous frame; where it is clear of the object and the
+    // table (with the clearances) the hand takes it: at once while the hand is on it (then it is
+    // the hand's own solution), else where it fits the keypoints better or differs by nothing.
+    bool on = false;
+    if (geometry) {
+      std::swap(frame.previous, free_q);
+      for (int c = 0; c < 4; ++c) std::swap(frame.previous_wrist[c], free_wrist[c]);
+      std::vector<double> shadow = frame.previous;
+      double shadow_wrist[4];
+      std::copy(frame.previous_wrist, frame.previous_wrist + 4, shadow_wrist);
+      solve_frame(t == 0 ? first : options, false, shadow, shadow_wrist);
+      std::swap(frame.previous, free_q);
+      for (int c = 0; c < 4; ++c) std::swap(frame.previous_wrist[c], free_wrist[c]);
+      free_q = shadow;
+      std::copy(shadow_wrist, shadow_wrist + 4, free_wrist);
+      on = on_shadow && clear(free_q.data(), free_wrist);
+    }
+    if (!on) {
+      place(q.data(), wrist, t == 0);
+      solve_frame(t == 0 ? first : options, geometry, q, wrist);
+      if (geometry) {
+        double apart = 0;
+        for (std::size_t d = 0; d < kDofs; ++d) apart = std::max(apart, d >= 3 && d < 6 ? 0.0 : std::abs(q[d] - free_q[d]));
+        for (int c = 0; c < 4; ++c) apart = std::max(apart, std::abs(wrist[c] - free_wrist[c]));
+        const double gain = keypoint_cost(q.data(), wrist) - keypoint_cost(free_q.data(), free_wrist);
+        on = (gain > kShadowGain || apart < kSameSolution) && clear(free_q.data(), free_wrist);
       }
     }
-    ceres::Solver::Summary summary;
-    ceres::Solve(t == 0 ? first : options, &problem, &summary);
-    r.iterations += summary.iterations.size();
-    r.evaluations += static_cast<std::size_t>(summary.num_residual_evaluations + summary.num_jacobian_evaluations);
+    if (on) {
+      q = free_q;
+      std::copy(free_wrist, free_wrist + 4, wrist);
+      ++r.shadow_frames;
+    }
+    on_shadow = on;
     const Eigen::Quaterniond turned = Eigen::Quaterniond(wrist[0], wrist[1], wrist[2], wrist[3]).normalized();
     euler = continuous_wrist_euler(turned, t == 0 ? Eigen::Vector3d::Zero() : euler);
     for (std::size_t k3 = 0; k3 < 3; ++k3) q[3 + k3] = std::clamp(euler[static_cast<long>(k3)], chain_->lower[3 + k3], chain_->upper[3 + k3]);
@@ -485,6 +554,16 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+RetargetOptions retarget_options(const RetargetConfig& c) {
+  RetargetOptions o;
+  o.smoothness = c.smoothness;
+  o.scale = c.scale;
+  o.penetration = c.penetration;
+  o.clearance = c.clearance;
+  o.approach_clearance = c.approach_clearance;
+  return o;
 }
 
 double robot_hand_length(const Experiment& e) {
@@ -510,7 +589,7 @@ double human_middle_finger_length(const Reference& h) {
 }
 
 ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human, const RetargetOptions& options,
-                                 std::vector<RetargetReport>* reports) {
+                                 std::vector<RetargetReport>* reports, unsigned threads) {
   if (human.hand != kHumanHand)
     throw InputError("retarget: the input holds references for '" + human.hand + "', not human (" + kHumanHand + ") ones");
   ReferenceSet out;
@@ -518,7 +597,13 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
   out.dof_names = dof_names(e.hand);
   out.objects = human.objects;
   const double robot_length = robot_hand_length(e);
-  for (const Reference& h : human.sequences) {
+  const std::size_t n = human.sequences.size();
+  out.sequences.resize(n);
+  std::vector<RetargetReport> made(reports ? n : 0);
+  // Sequences are independent: one per thread, each written to its own slot (the same output
+  // whatever the thread count).
+  const auto retarget_one = [&](std::size_t i) {
+    const Reference& h = human.sequences[i];
     RetargetOptions o = options;
     if (o.scale == 0) {
       const double human_length = human_middle_finger_length(h);
@@ -532,36 +617,48 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
     // fits the human keypoints: the basin then does not depend on which way the world points.
     std::vector<double> start = e.scene.hand_initial_qpos;
     retargeter.align_wrist(h.mano.data(), start);
-    const ObjectSdf sdf(human.object(h.object_id));
-    const RetargetResult r =
-        retargeter.solve(h.mano, start, RetargetObject{&sdf, h.object_pos.data(), h.object_quat.data()});
+    const ObjectModel& object = human.object(h.object_id);
+    const ObjectSdf sdf(object);  // a hand-only capture's object: no penetration term
+    const RetargetResult r = retargeter.solve(
+        h.mano, start, RetargetObject{object.none() ? nullptr : &sdf, h.object_pos.data(), h.object_quat.data()});
     Reference robot = h;
     robot.dofs = e.scene.dof_count();
     robot.hand_qpos = r.qpos;
-    out.sequences.push_back(std::move(robot));
-    if (reports) {
-      RetargetReport rep;
-      rep.sequence = h.name;
-      rep.frames = h.frames();
-      rep.seconds = r.seconds;
-      rep.iterations = r.iterations;
-      rep.evaluations = r.evaluations;
-      rep.scale = o.scale;
-      rep.max_penetration = *std::max_element(r.penetration.begin(), r.penetration.end());
-      rep.residuals = r.residuals;
-      rep.penetration = r.penetration;
-      rep.frames_at_lower = r.frames_at_lower;
-      rep.frames_at_upper = r.frames_at_upper;
-      const std::size_t M = retargeter.correspondences();
-      for (std::size_t j = 0; j < M; ++j) {
-        std::vector<double> v;
-        for (std::size_t t = 0; t < rep.frames; ++t) v.push_back(r.residuals[t * M + j]);
-        std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-        rep.median_residual.emplace_back(retargeter.keypoint_indices()[j], v[v.size() / 2]);
-      }
-      reports->push_back(std::move(rep));
+    out.sequences[i] = std::move(robot);
+    if (!reports) return;
+    RetargetReport& rep = made[i];
+    rep.sequence = h.name;
+    rep.frames = h.frames();
+    rep.seconds = r.seconds;
+    rep.iterations = r.iterations;
+    rep.evaluations = r.evaluations;
+    rep.scale = o.scale;
+    rep.max_penetration = *std::max_element(r.penetration.begin(), r.penetration.end());
+    rep.residuals = r.residuals;
+    rep.penetration = r.penetration;
+    rep.frames_at_lower = r.frames_at_lower;
+    rep.frames_at_upper = r.frames_at_upper;
+    const std::size_t M = retargeter.correspondences();
+    for (std::size_t j = 0; j < M; ++j) {
+      std::vector<double> v;
+      for (std::size_t t = 0; t < rep.frames; ++t) v.push_back(r.residuals[t * M + j]);
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+      rep.median_residual.emplace_back(retargeter.keypoint_indices()[j], v[v.size() / 2]);
     }
-  }
+  };
+  Progress progress("retarget", static_cast<long>(n), "sequences");
+  std::mutex progress_mutex;
+  long done = 0;
+  oneapi::tbb::task_arena arena(static_cast<int>(std::max(1u, threads)));
+  arena.execute([&] {
+    oneapi::tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+      retarget_one(i);
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.update(++done);
+    });
+  });
+  progress.finish();
+  if (reports) std::move(made.begin(), made.end(), std::back_inserter(*reports));
   return out;
 }
 

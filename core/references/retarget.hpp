@@ -46,6 +46,7 @@ struct RetargetResult {
   std::vector<std::size_t> frames_at_lower, frames_at_upper;  // dofs: frames the solution sits on that limit
   double seconds = 0;
   std::size_t iterations = 0, evaluations = 0;  // the solver's, summed over the frames
+  std::size_t shadow_frames = 0;  // frames whose solution came from the shadow without the geometry
 };
 
 class Retargeter {
@@ -99,9 +100,13 @@ double human_middle_finger_length(const Reference& human);
 
 // Human references (hand kHumanHand) to robot references for the experiment's hand: the objects
 // and their trajectories are kept, the hand DoF come from retargeting the keypoints. options.scale
-// 0 scales each sequence by robot_hand_length / human_middle_finger_length.
+// 0 scales each sequence by robot_hand_length / human_middle_finger_length. Sequences are solved
+// on `threads` threads, with a progress line; reports come in the input's order.
 ReferenceSet retarget_references(const Experiment& experiment, const ReferenceSet& human, const RetargetOptions& options,
-                                 std::vector<RetargetReport>* reports = nullptr);
+                                 std::vector<RetargetReport>* reports = nullptr, unsigned threads = 1);
+
+// The retargeting options a config's retarget section gives.
+RetargetOptions retarget_options(const RetargetConfig& config);
 
 // One line per wrist DoF whose solutions sit on a joint limit in any frame (the joint, the limit,
 // the share of frames, the worst sequence), and one line for the finger joints (joint and share).

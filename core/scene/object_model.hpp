@@ -25,6 +25,11 @@ struct ObjectModel {
   std::vector<double> mesh_vertices;   // a convex mesh: N x 3 in the object frame
   std::vector<int> mesh_faces;         // F x 3 (for the mass properties)
 
+  // A hand-only capture's object: category "none", no parts, no mesh. Retargeting and rendering
+  // take it; the stages that track an object refuse it.
+  static constexpr const char* kNone = "none";
+  bool none() const { return category == kNone && parts.empty() && mesh_vertices.empty(); }
+
   // Mass, centre of mass and inertia (about the centre of mass, object axes); overlaps between
   // parts are counted twice, which is negligible for the handle-and-head tools we build.
   void mass_properties(double& mass, Eigen::Vector3d& com, Eigen::Matrix3d& inertia) const;

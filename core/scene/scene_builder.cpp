@@ -320,7 +320,7 @@ Scene build_scene(const HandDescription& hand, const SceneConfig& config, const 
     scene.hand_initial_qpos[d] = std::clamp(scene.hand_initial_qpos[d], j.lower, j.upper);
   }
 
-  add_object(scene, object, object_pose);
+  if (!object.none()) add_object(scene, object, object_pose);  // a hand-only capture's scene: no object body
   if (config.table.enabled) add_table(scene, config.table);
   if (config.table.floor_depth > 0) add_floor(scene, config.table);
   return scene;

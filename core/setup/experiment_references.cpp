@@ -14,7 +14,13 @@ ReferenceSet load_experiment_references(const Experiment& e) {
   options.limits = &limits;
   options.expected_hand = e.hand.plugin_name;
   options.expected_dof_names = dof_names(e.hand);
-  return read_references(e.config.references.path, options);
+  ReferenceSet refs = read_references(e.config.references.path, options);
+  for (const Reference& r : refs.sequences)
+    if (refs.object(r.object_id).none())
+      throw InputError(e.config.references.path + ": sequence '" + r.name +
+                       "' has no object (a hand-only capture, object category 'none'): it can be retargeted and "
+                       "rendered, but the experiment's stages track an object");
+  return refs;
 }
 
 std::vector<const Reference*> select_splits(const ReferenceSet& refs, const ExperimentConfig& config) {
