@@ -74,10 +74,9 @@ void print_plugins(const dt::PluginHost& host, std::ostream& out) {
   }
 }
 
-// --seed N: another seed of the same experiment, in a run directory of its own.
-// What the command line changes in a config, applied before it is resolved (the config is then
-// never changed again): --seed N trains and evaluates into <run_dir>_seed<N>, --controller into
-// <run_dir>_<controller>; simulate's --worlds, --threads and --duration set simulate.*.
+// What the command line changes in a config, all applied as it is resolved (the config is then
+// never changed again): key.path=value settings; simulate's --worlds, --threads and --duration as
+// the settings simulate.*; --seed and --controller as a dt::RunVariant (their own run directories).
 struct Overrides {
   std::vector<std::string> settings;  // key.path=value, over the file (checked by the schema as it is)
   long seed = -1;
@@ -85,18 +84,19 @@ struct Overrides {
   unsigned simulate_worlds = 0, simulate_threads = 0;
   double simulate_duration = -1;
 
-  void apply(dt::ExperimentConfig& config) const {
-    if (seed >= 0) {
-      config.learner.seed = static_cast<unsigned>(seed);
-      config.run_dir += "_seed" + std::to_string(seed);
+  std::vector<std::string> all_settings() const {
+    std::vector<std::string> all = settings;
+    if (simulate_worlds > 0) all.push_back("simulate.worlds=" + std::to_string(simulate_worlds));
+    if (simulate_threads > 0) all.push_back("simulate.threads=" + std::to_string(simulate_threads));
+    if (simulate_duration >= 0) {
+      std::ostringstream d;
+      d << std::setprecision(17) << simulate_duration;
+      all.push_back("simulate.duration_s=" + d.str());
     }
-    if (!controller.empty() && controller != config.eval.controller) {
-      config.eval.controller = controller;
-      config.run_dir += "_" + controller;  // keeps the configured controller's results
-    }
-    if (simulate_worlds > 0) config.simulate.worlds = simulate_worlds;
-    if (simulate_threads > 0) config.simulate.threads = std::min(simulate_threads, config.simulate.worlds);
-    if (simulate_duration >= 0) config.simulate.duration_s = simulate_duration;
+    return all;
+  }
+  dt::ExperimentConfig load(const std::string& config_path) const {
+    return dt::load_config(config_path, all_settings(), dt::RunVariant{seed, controller});
   }
 };
 
@@ -115,27 +115,14 @@ dt::Experiment prepare_with_plugins(const dt::ExperimentConfig& config, dt::Plug
 
 dt::Experiment load_experiment(const std::string& config_path, const Overrides& overrides, dt::PluginHost& host,
                                const std::vector<std::string>& extra_paths) {
-  dt::ExperimentConfig config = dt::load_config(config_path, overrides.settings);
-  overrides.apply(config);
-  return prepare_with_plugins(config, host, extra_paths);
-}
-
-// The eval stage's controller: replay, or a trained policy from its checkpoint.
-dt::RetargetOptions retarget_options(const dt::RetargetConfig& c) {
-  dt::RetargetOptions o;
-  o.smoothness = c.smoothness;
-  o.scale = c.scale;
-  o.penetration = c.penetration;
-  o.clearance = c.clearance;
-  o.approach_clearance = c.approach_clearance;
-  return o;
+  return prepare_with_plugins(overrides.load(config_path), host, extra_paths);
 }
 
 // Retargets human references to the experiment's hand: writes references.path and, per frame,
 // the keypoint residuals and penetration to <run_dir>/retarget_residuals.csv; prints a summary.
 void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) {
   std::vector<dt::RetargetReport> reports;
-  const dt::ReferenceSet robot = dt::retarget_references(e, human, retarget_options(e.config.retarget), &reports);
+  const dt::ReferenceSet robot = dt::retarget_references(e, human, dt::retarget_options(e.config.retarget), &reports, e.config.env.threads);
   dt::write_references(e.config.references.path, robot);
   static const char* const names[21] = {"wrist", "thumb1", "thumb2", "thumb3", "thumb_tip", "index1", "index2",
                                         "index3", "index_tip", "middle1", "middle2", "middle3", "middle_tip",
@@ -181,6 +168,7 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
   for (const std::string& w : dt::joint_limit_warnings(e, reports)) dt::log::write(dt::log::Level::warning, "retarget", w);
 }
 
+// The eval stage's controller: replay, or a trained policy from its checkpoint.
 std::unique_ptr<dt::Controller> make_controller(const dt::Experiment& e) {
   if (e.config.eval.controller == "replay") return std::make_unique<dt::ReplayController>();
   const std::string path = dt::policy_checkpoint(e.config);
@@ -560,7 +548,7 @@ int run_deploy(const Args& a, const Overrides& overrides, dt::PluginHost& host, 
 int run_sim2sim(const Args& a, const Overrides& overrides, dt::PluginHost& host, const dt::cli::Ranks&) {
   const auto& plugin_paths = a.plugin_paths;
   const auto& config_path = a.config_path;
-  const dt::ExperimentConfig config = dt::load_config(config_path, overrides.settings);
+  const dt::ExperimentConfig config = overrides.load(config_path);
   load_plugins(config, host, plugin_paths);
   const dt::Sim2SimResult result = dt::run_sim2sim(config, host);
   std::ostringstream table;

@@ -12,11 +12,11 @@ cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
-echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.8 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.2\.0 +1\.8" || fail "plugins lacks ppo_il: $out"
-echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.8" || fail "plugins lacks allegro: $out"
-echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.8 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
-echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.8" || fail "plugins lacks the UDP perception: $out"
+echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.9 +contacts" || fail "plugins lacks mujoco: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.2\.0 +1\.9" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.9" || fail "plugins lacks allegro: $out"
+echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.9 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
+echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.9" || fail "plugins lacks the UDP perception: $out"
 
 # Libraries that crash, abort or exit while loading: `plugins` probes each in a child and names
 # it; commands load only what they name, so they run as if the libraries were not there.
@@ -308,7 +308,7 @@ $py "$src/tests/make_hand_keypoints.py" hand.npy
 $py "$src/tools/import_keypoints.py" hand.npy human.h5 --object box:0.03,0.03,0.03 --split S0 > imp.log 2>&1 || fail "import: $(cat imp.log)"
 set +e
 msg=$($py "$src/tools/import_keypoints.py" hand.npy bad.h5 --object cone:1 2>&1); status=$?
-[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected one of sphere, box, capsule, cylinder or mesh:PATH.obj, got 'cone'" || fail "bad object: $msg"
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "expected one of sphere, box, capsule, cylinder, mesh:PATH.obj or none, got 'cone'" || fail "bad object: $msg"
 $py -c "import numpy as np; np.savez('k.npz', other=np.zeros((4, 21, 3)))"
 msg=$($py "$src/tools/import_keypoints.py" k.npz bad.h5 --object box:0.03,0.03,0.03 2>&1); status=$?
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "no array 'keypoints' (it has: other)" || fail "missing key: $msg"

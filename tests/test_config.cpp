@@ -148,3 +148,20 @@ TEST_CASE("command-line settings override the file, are checked by the schema an
   CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"env.worlds.x=1"}), Contains("env.worlds is a value"));
   CHECK_THROWS_WITH(dt::parse_config(file, "o.yaml", {"eval.splits=[S0"}), Contains("override 1: eval.splits: malformed value"));
 }
+
+TEST_CASE("the command line's seed and controller are resolved with the config: checked, in their own run directories",
+          "[config]") {
+  const std::string yaml = "experiment: variant\neval: {controller: replay}\n";
+  const dt::ExperimentConfig plain = dt::parse_config(yaml, "variant.yaml");
+  CHECK(plain.run_dir == "runs/variant");
+  const dt::ExperimentConfig seeded = dt::parse_config(yaml, "variant.yaml", {}, dt::RunVariant{7, ""});
+  CHECK(seeded.learner.seed == 7);
+  CHECK(seeded.run_dir == "runs/variant_seed7");
+  // The configured controller keeps the run directory; another gets its own.
+  CHECK(dt::parse_config(yaml, "variant.yaml", {}, dt::RunVariant{-1, "replay"}).run_dir == "runs/variant");
+  const dt::ExperimentConfig policy = dt::parse_config(yaml, "variant.yaml", {"run_dir=out/x"}, dt::RunVariant{2, "policy"});
+  CHECK(policy.eval.controller == "policy");
+  CHECK(policy.run_dir == "out/x_seed2_policy");
+  CHECK_THROWS_WITH(dt::parse_config(yaml, "variant.yaml", {}, dt::RunVariant{5000000000L, ""}),
+                    Contains("--seed 5000000000"));
+}

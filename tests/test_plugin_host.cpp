@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "core/adapters/hand.hpp"
+#include "core/adapters/host_callbacks.hpp"
 #include "core/common/error.hpp"
 #include "core/host/plugin_host.hpp"
 #include "test_support.hpp"
@@ -22,7 +23,7 @@ TEST_CASE("the build tree's plugins load with their versions, ABI and capabiliti
   const dt::PluginHost& host = dt::test::host();
   const auto mujoco = host.get("dextrack.physics.mujoco", DT_KIND_PHYSICS);
   CHECK(mujoco->version == "1.0.0");
-  CHECK(dt::abi_text(mujoco->abi_version) == "1.8");
+  CHECK(dt::abi_text(mujoco->abi_version) == "1.9");
   CHECK(mujoco->has(DT_PHYSICS_CAP_CONTACTS | DT_PHYSICS_CAP_SAVE_RESTORE));
   CHECK(dt::capability_names(DT_KIND_PHYSICS, mujoco->capabilities).find("save_restore") != std::string::npos);
   const auto allegro = host.get("dextrack.hand.allegro", DT_KIND_HAND);
@@ -38,7 +39,7 @@ TEST_CASE("broken plugins are each refused with the reason, and the rest still l
 
   const auto* abi = refusal_of(host, "libfixture_wrong_abi.so");
   REQUIRE(abi != nullptr);
-  CHECK_THAT(abi->reason, Catch::Contains("built for ABI 2.0") && Catch::Contains("speaks ABI 1.0 to 1.8"));
+  CHECK_THAT(abi->reason, Catch::Contains("built for ABI 2.0") && Catch::Contains("speaks ABI 1.0 to 1.9"));
 
   const auto* missing = refusal_of(host, "libfixture_missing_function.so");
   REQUIRE(missing != nullptr);
@@ -141,4 +142,14 @@ TEST_CASE("a lookup loads the library its file name claims, and no other", "[hos
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());
   CHECK(files == std::vector<std::string>{"libdextrack_hand_allegro.so", "libdextrack_perception.so"});
+}
+
+TEST_CASE("the host's callbacks follow the ABI the plugin was built for (1.9: a dt_status)", "[plugin]") {
+  dt::Plugin old_plugin, new_plugin;
+  old_plugin.abi_version = DT_MAKE_VERSION(1, 8);
+  new_plugin.abi_version = DT_MAKE_VERSION(1, 9);
+  std::string bytes;
+  CHECK(dt::string_writer(old_plugin)(&bytes, "ab", 2) == 1);
+  CHECK(dt::string_writer(new_plugin)(&bytes, "cd", 2) == DT_OK);
+  CHECK(bytes == "abcd");
 }

@@ -63,3 +63,35 @@ TEST_CASE("a geom's collision filter: the host's bits, or the rule for an older 
   CHECK(sdk::collision_filter(v1, true).category == self.category);
   CHECK(sdk::collision_filter(v1, true).mask == self.mask);
 }
+
+TEST_CASE("host callbacks keep the negotiated convention: a dt_status from ABI 1.9, nonzero = ok before", "[sdk]") {
+  const uint32_t saved = dt::sdk::host_abi();
+  std::string received;
+  // What a 1.8 host passes (nonzero = go on) and what a 1.9 host passes (DT_OK = go on).
+  const dt_write_fn old_ok = [](void*, const void*, uint64_t) -> int32_t { return 1; };
+  const dt_write_fn old_refuses = [](void*, const void*, uint64_t) -> int32_t { return 0; };
+  const dt_write_fn new_ok = [](void* c, const void* d, uint64_t n) -> int32_t {
+    static_cast<std::string*>(c)->append(static_cast<const char*>(d), n);
+    return DT_OK;
+  };
+  const dt_write_fn new_refuses = [](void*, const void*, uint64_t) -> int32_t { return DT_ERROR_GENERIC; };
+
+  dt_negotiate_request request{};
+  request.struct_size = sizeof(request);
+  request.struct_version = DT_NEGOTIATE_REQUEST_VERSION;
+  request.host_abi_min = DT_MAKE_VERSION(1, 0);
+  dt_negotiate_response response{};
+  response.struct_size = sizeof(response);
+  request.host_abi_max = DT_MAKE_VERSION(1, 8);
+  REQUIRE(dt::sdk::negotiate(&request, &response, nullptr, 0) == DT_OK);
+  CHECK_NOTHROW(dt::sdk::write_state(old_ok, nullptr, "state"));
+  CHECK_THROWS(dt::sdk::write_state(old_refuses, nullptr, "state"));
+
+  request.host_abi_max = DT_MAKE_VERSION(1, 9);
+  REQUIRE(dt::sdk::negotiate(&request, &response, nullptr, 0) == DT_OK);
+  CHECK_NOTHROW(dt::sdk::write_state(new_ok, &received, "state"));
+  CHECK(received == "state");
+  CHECK_THROWS(dt::sdk::write_state(new_refuses, nullptr, "state"));
+  CHECK_THROWS(dt::sdk::write_state(old_ok, nullptr, "state"));  // 1 is an error status now
+  dt::sdk::host_abi() = saved;
+}

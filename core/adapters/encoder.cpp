@@ -2,22 +2,10 @@
 
 #include <cstring>
 
+#include "core/adapters/host_callbacks.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
-namespace {
-
-int32_t append_bytes(void* context, const void* data, uint64_t size) {
-  try {
-    static_cast<std::string*>(context)->append(static_cast<const char*>(data), size);
-    return 1;
-  } catch (...) {
-    return 0;
-  }
-}
-
-}  // namespace
-
 Encoder::Encoder(std::shared_ptr<const Plugin> plugin, std::size_t points, std::size_t latent, uint64_t seed,
                  const LearnerOptions& options)
     : plugin_(std::move(plugin)), points_(points), latent_(latent) {
@@ -64,7 +52,7 @@ std::vector<double> Encoder::reconstruct(const std::vector<double>& clouds) {
 
 std::string Encoder::save() const {
   std::string bytes;
-  check(vt_.save(handle_, append_bytes, &bytes), "save");
+  check(vt_.save(handle_, string_writer(*plugin_), &bytes), "save");
   return bytes;
 }
 

@@ -3,16 +3,10 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/adapters/host_callbacks.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
-
-namespace {
-int32_t append_bytes(void* context, const void* data, uint64_t size) {
-  static_cast<std::string*>(context)->append(static_cast<const char*>(data), size);
-  return 1;
-}
-}  // namespace
 
 Generator::Generator(std::shared_ptr<const Plugin> plugin, std::size_t dim, std::size_t condition_dim, uint64_t seed,
                      const std::map<std::string, std::string>& options)
@@ -60,7 +54,7 @@ std::vector<double> Generator::sample(const std::vector<double>& conditions, std
 
 std::string Generator::save() const {
   std::string bytes;
-  check(vt_.save(handle_, append_bytes, &bytes), "save");
+  check(vt_.save(handle_, string_writer(*plugin_), &bytes), "save");
   return bytes;
 }
 

@@ -2,30 +2,10 @@
 
 #include <vector>
 
+#include "core/adapters/host_callbacks.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
-namespace {
-
-int32_t append_bytes(void* context, const void* data, uint64_t size) {
-  try {
-    static_cast<std::string*>(context)->append(static_cast<const char*>(data), size);
-    return 1;
-  } catch (...) {
-    return 0;
-  }
-}
-
-int32_t sum_over_group(void* context, double* values, uint64_t count) {
-  try {
-    static_cast<const Collective*>(context)->sum(values, count);
-    return 1;
-  } catch (...) {
-    return 0;
-  }
-}
-
-}  // namespace
 
 Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim,
                  uint64_t seed, const LearnerOptions& options, const Collective* group)
@@ -51,7 +31,7 @@ Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_d
     collective_.rank = group->rank();
     collective_.ranks = group->ranks();
     collective_.context = const_cast<Collective*>(group);
-    collective_.sum = sum_over_group;
+    collective_.sum = collective_sum(*plugin_);
     spec.collective = &collective_;
   }
   check(vt_.create(&spec, &handle_), "create");
@@ -92,7 +72,7 @@ dt_learner_stats Learner::update(const RolloutBatch& b) {
 
 std::string Learner::save() const {
   std::string bytes;
-  check(vt_.save(handle_, append_bytes, &bytes), "save");
+  check(vt_.save(handle_, string_writer(*plugin_), &bytes), "save");
   return bytes;
 }
 
@@ -102,7 +82,7 @@ std::string Learner::export_policy(const std::string& format) const {
   if (!plugin_->has(DT_LEARNER_CAP_EXPORT) || vt_.export_policy == nullptr)
     throw PluginError(DT_ERROR_UNSUPPORTED, plugin_->name + " cannot export its policy (capability export)");
   std::string bytes;
-  check(vt_.export_policy(handle_, format.c_str(), append_bytes, &bytes), "export_policy");
+  check(vt_.export_policy(handle_, format.c_str(), string_writer(*plugin_), &bytes), "export_policy");
   return bytes;
 }
 

@@ -760,7 +760,7 @@ std::size_t count_documents(const std::string& text, const std::string& source_n
 }  // namespace
 
 ExperimentConfig parse_config(const std::string& text, const std::string& source_name,
-                              const std::vector<std::string>& overrides) {
+                              const std::vector<std::string>& overrides, const RunVariant& variant) {
   ExperimentConfig c;
   c.source_file = source_name;
   c.overrides = overrides;
@@ -786,18 +786,30 @@ ExperimentConfig parse_config(const std::string& text, const std::string& source
   Reader r(root, "", c, overridden);
   visit(r, c);
   r.finish();
+  std::string run_dir_suffix;
+  if (variant.seed >= 0) {
+    if (variant.seed > 4000000000L) throw ConfigError("--seed " + std::to_string(variant.seed) + ": expected 0 to 4e9");
+    c.learner.seed = static_cast<unsigned>(variant.seed);
+    run_dir_suffix += "_seed" + std::to_string(variant.seed);
+  }
+  if (!variant.controller.empty() && variant.controller != c.eval.controller) {
+    c.eval.controller = variant.controller;
+    run_dir_suffix += "_" + variant.controller;
+  }
   const std::filesystem::path base = std::filesystem::path(source_name).parent_path();
   check_semantics(c, base.string());
+  c.run_dir += run_dir_suffix;
   return c;
 }
 
-ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides,
+                             const RunVariant& variant) {
   if (std::filesystem::is_directory(path)) throw ConfigError(path + ": is a directory, not a config file (an experiment YAML)");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the config file");
   std::stringstream s;
   s << in.rdbuf();
-  return parse_config(s.str(), path, overrides);
+  return parse_config(s.str(), path, overrides, variant);
 }
 
 std::string config_schema() {

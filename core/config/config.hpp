@@ -303,9 +303,18 @@ struct ExperimentConfig {
 // `overrides` are key.path=value settings (the value is YAML: 8, true, [S0, S1], {kp: 2}) applied
 // over the file before it is read, so the schema checks them as it checks the file; an error in
 // the n-th names it "override n".
-ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+// What a command line asks of an experiment besides settings, resolved with it (the config is
+// never changed afterwards): --seed N sets learner.seed and puts the results in <run_dir>_seed<N>;
+// --controller C sets eval.controller and, where the file configures another, puts them in
+// <run_dir>_<C> (the configured controller's results stay where they are).
+struct RunVariant {
+  long seed = -1;          // -1: the file's learner.seed
+  std::string controller;  // '': the file's eval.controller
+};
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {},
+                             const RunVariant& variant = {});
 ExperimentConfig parse_config(const std::string& yaml_text, const std::string& source_name,
-                              const std::vector<std::string>& overrides = {});
+                              const std::vector<std::string>& overrides = {}, const RunVariant& variant = {});
 
 // Every key with its type, default and documentation, as YAML comments.
 std::string config_schema();

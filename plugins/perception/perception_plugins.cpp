@@ -161,8 +161,15 @@ dt_status sim_poll(dt_perception* p, double now, dt_pose_estimate* out) {
   });
 }
 
-const dt_perception_vtable kSimulatedVtable = {sizeof(dt_perception_vtable), DT_PERCEPTION_VTABLE_VERSION,
-                                               dt::sdk::last_error, sim_create, sim_destroy, sim_poll, sim_feed};
+const dt_perception_vtable kSimulatedVtable = [] {
+  auto v = dt::sdk::init_struct<dt_perception_vtable>(DT_PERCEPTION_VTABLE_VERSION);
+  v.last_error = dt::sdk::last_error;
+  v.create = dt::sdk::guarded<&sim_create>;
+  v.destroy = dt::sdk::guarded_void<&sim_destroy>;
+  v.poll = dt::sdk::guarded<&sim_poll>;
+  v.feed_truth = dt::sdk::guarded<&sim_feed>;
+  return v;
+}();
 const dt_plugin_descriptor kSimulated = dt::sdk::descriptor(
     DT_KIND_PERCEPTION, "dextrack.perception.simulated", "1.0.0",
     "the simulation's object pose with noise, latency, dropouts and outliers", DT_PERCEPTION_CAP_NEEDS_TRUTH,
@@ -258,8 +265,14 @@ dt_status udp_poll(dt_perception* p, double now, dt_pose_estimate* out) {
   });
 }
 
-const dt_perception_vtable kUdpVtable = {sizeof(dt_perception_vtable), DT_PERCEPTION_VTABLE_VERSION,
-                                         dt::sdk::last_error, udp_create, udp_destroy, udp_poll, nullptr};
+const dt_perception_vtable kUdpVtable = [] {
+  auto v = dt::sdk::init_struct<dt_perception_vtable>(DT_PERCEPTION_VTABLE_VERSION);
+  v.last_error = dt::sdk::last_error;
+  v.create = dt::sdk::guarded<&udp_create>;
+  v.destroy = dt::sdk::guarded_void<&udp_destroy>;
+  v.poll = dt::sdk::guarded<&udp_poll>;
+  return v;  // no feed_truth: it measures, it is not fed
+}();
 const dt_plugin_descriptor kUdp = dt::sdk::descriptor(DT_KIND_PERCEPTION, "dextrack.perception.udp", "1.0.0",
                                                       "object poses from UDP datagrams (an external estimator)", 0,
                                                       &kUdpVtable);

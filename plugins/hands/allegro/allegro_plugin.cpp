@@ -86,7 +86,12 @@ dt_status describe(const dt_hand_description** out) {
   });
 }
 
-const dt_hand_vtable kVtable = {sizeof(dt_hand_vtable), DT_HAND_VTABLE_VERSION, dt::sdk::last_error, describe};
+const dt_hand_vtable kVtable = [] {
+  auto v = dt::sdk::init_struct<dt_hand_vtable>(DT_HAND_VTABLE_VERSION);
+  v.last_error = dt::sdk::last_error;
+  v.describe = dt::sdk::guarded<&describe>;
+  return v;
+}();
 
 const dt_plugin_descriptor kDescriptor =
     dt::sdk::descriptor(DT_KIND_HAND, "dextrack.hand.allegro", "1.0.0",

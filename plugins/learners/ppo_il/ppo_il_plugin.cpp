@@ -40,7 +40,8 @@ dt_status create(const dt_learner_spec* spec_in, dt_learner** out) {
       group.rank = c.rank;
       group.ranks = c.ranks;
       group.sum = [c](double* values, std::size_t count) {
-        if (!c.sum(c.context, values, count)) throw std::runtime_error("the host's collective sum failed");
+        if (!dt::sdk::callback_ok(c.sum(c.context, values, count)))
+          throw std::runtime_error("the host's collective sum failed");
       };
     }
     try {

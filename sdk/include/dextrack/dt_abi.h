@@ -25,13 +25,14 @@ extern "C" {
 
 /* ABI version: major changes break compatibility, minor ones only append. */
 #define DT_ABI_VERSION_MAJOR 1u
-#define DT_ABI_VERSION_MINOR 8u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners, encoders;
+#define DT_ABI_VERSION_MINOR 9u /* 1.1: dt_hand_description v2 (palm axes, motors); 1.2: learners, encoders;
                                   1.3: perception sources, robots, generators;
                                   1.4: physics renderer, robot stand-in (dry runs);
                                   1.5: robot probe and report, learner export;
                                   1.6: render view v2 (markers and lines, the hand hidden);
                                   1.7: learner spec v2 (a collective: data-parallel training);
-                                  1.8: dt_geom v2 (the host's collision category and mask) */
+                                  1.8: dt_geom v2 (the host's collision category and mask);
+                                  1.9: host callbacks return a dt_status (DT_OK = go on) */
 #define DT_MAKE_VERSION(major, minor) ((((uint32_t)(major)) << 16) | ((uint32_t)(minor) & 0xffffu))
 #define DT_VERSION_MAJOR(v) (((uint32_t)(v)) >> 16)
 #define DT_VERSION_MINOR(v) (((uint32_t)(v)) & 0xffffu)
@@ -80,8 +81,13 @@ typedef struct dt_option {
   const char* value;
 } dt_option;
 
-/* Receives a plugin's saved state, possibly in several calls; returns 0 to stop with an error. */
+/* Receives a plugin's saved state, possibly in several calls. From ABI 1.9 it returns a dt_status,
+ * as every entry point does: DT_OK to go on, an error to stop. A host older than 1.9 (its
+ * host_abi_max below DT_ABI_STATUS_CALLBACKS) passes one that returns nonzero to go on and 0 to
+ * stop, and a 1.9 host passes that one to a plugin built for an older ABI: the convention is the
+ * negotiated one, never guessed from the value. dt::sdk::callback_ok reads both. */
 typedef int32_t (*dt_write_fn)(void* context, const void* data, uint64_t size);
+#define DT_ABI_STATUS_CALLBACKS DT_MAKE_VERSION(1, 9)
 
 /* Services the host offers every plugin. Valid from negotiation until the library is unloaded. */
 #define DT_HOST_SERVICES_VERSION 1u

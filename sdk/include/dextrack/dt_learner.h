@@ -28,7 +28,8 @@ typedef struct dt_collective {
   uint32_t ranks; /* at least 2 (alone, the host passes no collective) */
   void* context;
   /* Replaces values[0 .. count) by their element-wise sums over the ranks. Every rank makes the
-   * same calls, with the same counts, in the same order. Nonzero on success. */
+   * same calls, with the same counts, in the same order. Returns as dt_write_fn does: a dt_status
+   * (DT_OK on success) from ABI 1.9, nonzero on success before. */
   int32_t (*sum)(void* context, double* values, uint64_t count);
 } dt_collective;
 

@@ -113,9 +113,21 @@ void invalid_argument_as_status(F&& f) {
   }
 }
 
+// The newest ABI the host speaks, captured at negotiation (this plugin's own before it).
+inline uint32_t& host_abi() {
+  static uint32_t abi = DT_ABI_VERSION;
+  return abi;
+}
+
+// Whether a host callback (a dt_write_fn, a collective's sum) succeeded, by the negotiated
+// convention: a dt_status from ABI 1.9 (DT_OK), nonzero before.
+inline bool callback_ok(int32_t result) {
+  return host_abi() >= DT_ABI_STATUS_CALLBACKS ? result == DT_OK : result != 0;
+}
+
 // A vtable's save: hands the state to the host's writer; throws when there is none or it refuses.
 inline void write_state(dt_write_fn write, void* context, const std::string& bytes) {
-  if (write == nullptr || write(context, bytes.data(), bytes.size()) == 0)
+  if (write == nullptr || !callback_ok(write(context, bytes.data(), bytes.size())))
     throw Error(DT_ERROR_GENERIC, "the host's writer failed");
 }
 
@@ -201,6 +213,7 @@ inline dt_status negotiate(const dt_negotiate_request* request, dt_negotiate_res
   if (request->services != nullptr) {
     host_services() = read_struct(request->services);
   }
+  host_abi() = request->host_abi_max;
   response->descriptor_count = count;
   response->descriptors = descriptors;
   return DT_OK;

@@ -31,7 +31,7 @@ class ThreadRanks {
       c.sum = [](void* context, double* values, uint64_t count) -> int32_t {
         Member* m = static_cast<Member*>(context);
         m->group->sum(m->collective.rank, values, static_cast<std::size_t>(count));
-        return 1;
+        return DT_OK;  // ABI 1.9's convention; ThreadRanks serves plugins built with this SDK
       };
     }
   }
