@@ -192,28 +192,39 @@ class SceneConventions(unittest.TestCase):
         np.testing.assert_allclose(np.abs(q[:, 0]), 1.0, atol=1e-9)
 
     def test_up_axis_found_from_the_resting_object(self):
-        T = 40
-        hand = human_hand(T) + [0.0, -0.08, 0.05]  # z up: palm down over a box that rests, then lifts 20 cm
+        T, table, centre = 40, 0.95, np.array([1.2, -0.4, 0.0])
         lift = 0.2 * np.clip(np.linspace(-0.5, 1.5, T), 0, 1)
-        hand[:, :, 2] += lift[:, None]
-        table, centre = 0.95, np.array([1.2, -0.4, 0.0])
         y_up = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # ours -> a y-up capture's frame
-        capture = (hand + centre + [0, 0, table]) @ y_up.T
-        poses = np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], (T, 1))
-        poses[:, :3] = (np.array([0, 0, 0.03 + table]) + centre + lift[:, None] * [0, 0, 1]) @ y_up.T
-        poses[:, 3:] = human_refs.quat_wxyz(np.tile(y_up, (T, 1, 1)))
-        np.save(os.path.join(self.dir, "k.npy"), capture)
-        np.save(os.path.join(self.dir, "p.npy"), poses)
+        np.save(os.path.join(self.dir, "p.npy"), np.hstack([  # a box resting on the table, then lifted 20 cm
+            (np.array([0, 0, 0.03 + table]) + centre + lift[:, None] * [0, 0, 1]) @ y_up.T,
+            human_refs.quat_wxyz(np.tile(y_up, (T, 1, 1)))]))
         out = os.path.join(self.dir, "auto.h5")
-        p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "box:0.03,0.03,0.03",
-                "--object-pose", os.path.join(self.dir, "p.npy"), "--up", "auto", "--name", "s")
+
+        def capture(offset):  # z up: the hand palm down at `offset` from the box, lifted with it
+            hand = human_hand(T) + offset
+            hand[:, :, 2] += lift[:, None]
+            np.save(os.path.join(self.dir, "k.npy"), (hand + centre + [0, 0, table]) @ y_up.T)
+            return hand
+
+        def run_auto(obj="box:0.02,0.03,0.03"):
+            return run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", obj, "--object-pose",
+                       os.path.join(self.dir, "p.npy"), "--up", "auto", "--name", "s", ok=False)
+
+        # Over the box, the hand spread across it both ways: only the true up axis fits.
+        hand = capture([-0.05, -0.12, 0.0])
+        p = run_auto()
+        self.assertEqual(p.returncode, 0, p.stderr)
         self.assertIn("up axis: y", p.stdout)
         with h5py.File(out, "r") as f:
             k = f["sequences/s/mano_keypoints"][()]
         np.testing.assert_allclose(k, hand, atol=1e-9)
-        # An object that never moves, held from above by a hand spread wider than it: the sideways
-        # axes fit as badly as the right one fits well, but without a lift nothing tells the
-        # resting start from the rest; a hand-only capture has no table to find at all.
+        # Off to one side of it, the hand is as consistent with a wall as with a table: refused, naming
+        # both axes, not guessed; a hand-only capture has no table to find at all.
+        capture([0.0, -0.08, 0.05])
+        p = run_auto()
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("y and", p.stderr + p.stdout)
+        self.assertIn("give --up", p.stderr)
         p = run("import_keypoints.py", os.path.join(self.dir, "k.npy"), out, "--object", "none", "--up", "auto", ok=False)
         self.assertEqual(p.returncode, 2, p.stderr)
         self.assertIn("give --up", p.stderr)

@@ -394,35 +394,34 @@ def add_arguments(ap, input_fps=None, units=False):
     ap.add_argument("--append", action="store_true", help="add the sequence to an existing file")
 
 
-def up_axis_fits(keypoints, object_pos, object_quat, shape):
-    """Per candidate up axis: (misfit, lift). misfit: the share of hand keypoints more than 1 cm under
-    the table (the object's lowest point over the sequence) plus how far (in 2 cm) the object starts
-    above it; 0 fits a capture whose object starts resting on a table the hand stays above. lift:
-    how far the object's lowest point leaves the table (m): a lift along up, nothing along a wall."""
-    fits = {}
+def up_axis_misfits(keypoints, object_pos, object_quat, shape):
+    """Per candidate up axis, how badly a capture whose object starts resting on a table the hand stays
+    above fits it: the share of hand keypoints more than 1 cm under the table (the object's lowest
+    point over the sequence), plus how far beyond 5 mm the object starts above it (in 2 cm)."""
+    misfits = {}
     for name, A in UP_AXES.items():
         k, p, R = keypoints @ A.T, object_pos @ A.T, A[None] @ quat_matrix(object_quat)
         low = np.array([shape.lowest(R[t], p[t]) for t in range(len(p))])
         table = float(low.min())
-        fits[name] = (float(np.mean(k[:, :, 2] < table - 0.01)) + float(low[0] - table) / 0.02, float(low.max() - table))
-    return fits
+        misfits[name] = float(np.mean(k[:, :, 2] < table - 0.01)) + max(0.0, float(low[0] - table) - 0.005) / 0.02
+    return misfits
 
 
 def detect_up(tool, keypoints, object_pos, object_quat, shape):
-    """--up auto: of the axes that fit (misfit below 0.05), the one the object is lifted along, by at
-    least 5 cm and twice as far as along any other that fits. Geometry alone cannot tell a table from
-    a wall the object slides on; the lift can. Refused, with the figures, otherwise."""
+    """--up auto: the one axis that fits (misfit below 0.05). The true up always fits; a sideways axis
+    fits too when the hand stays on one side of the object along it (a side grasp, or a carry that
+    starts at one end), and then nothing in the kinematics tells them apart: refused, with the
+    figures, rather than guessed."""
     if shape.none():
         fail(tool, "--up auto finds the table from the object, and this capture has none: give --up")
-    fits = up_axis_fits(keypoints, object_pos, object_quat, shape)
-    candidates = sorted((name for name, (misfit, _) in fits.items() if misfit < 0.05), key=lambda n: -fits[n][1])
-    listed = ", ".join(f"{n} misfit {m:.2f} lift {100 * l:.0f} cm" for n, (m, l) in sorted(fits.items(), key=lambda x: x[1][0]))
-    best = candidates[0] if candidates else None
-    if best is None or fits[best][1] < 0.05 or any(fits[n][1] * 2 > fits[best][1] for n in candidates[1:]):
-        fail(tool, f"--up auto: no single axis on which the object starts on a table the hand stays above and is "
-                   f"lifted from it ({listed}); give --up")
-    note(tool, f"up axis: {best} ({listed})")
-    return best
+    misfits = up_axis_misfits(keypoints, object_pos, object_quat, shape)
+    fits = [name for name, misfit in misfits.items() if misfit < 0.05]
+    listed = ", ".join(f"{n} {m:.2f}" for n, m in sorted(misfits.items(), key=lambda x: x[1]))
+    if len(fits) != 1:
+        fail(tool, f"--up auto: {'no axis fits' if not fits else ' and '.join(fits) + ' fit'} a capture whose "
+                   f"object starts on a table the hand stays above (misfit per axis: {listed}); give --up")
+    note(tool, f"up axis: {fits[0]} (misfit per axis: {listed})")
+    return fits[0]
 
 
 def to_scene(tool, args, keypoints, object_pos, object_quat, shape):
