@@ -153,3 +153,10 @@ TEST_CASE("the host's callbacks follow the ABI the plugin was built for (1.9: a 
   CHECK(dt::string_writer(new_plugin)(&bytes, "cd", 2) == DT_OK);
   CHECK(bytes == "abcd");
 }
+
+TEST_CASE("an adapter refuses a plugin of another kind by name", "[host]") {
+  const auto mujoco = dt::test::host().get("dextrack.physics.mujoco", DT_KIND_PHYSICS);
+  CHECK_THROWS_WITH(dt::describe_hand(mujoco), Catch::Contains("plugin 'dextrack.physics.mujoco' is a physics plugin, not "
+                                                               "a hand plugin"));
+  CHECK_THROWS_WITH(dt::describe_hand(nullptr), Catch::Contains("no hand plugin given"));
+}

@@ -3,15 +3,14 @@
 #include <cstring>
 
 #include "core/adapters/host_callbacks.hpp"
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
 Encoder::Encoder(std::shared_ptr<const Plugin> plugin, std::size_t points, std::size_t latent, uint64_t seed,
                  const LearnerOptions& options)
     : plugin_(std::move(plugin)), points_(points), latent_(latent) {
-  if (plugin_->kind != DT_KIND_ENCODER) throw ConfigError("plugin '" + plugin_->name + "' is not an encoder plugin");
-  std::memcpy(&vt_, plugin_->vtable,
-              std::min<std::size_t>(sizeof(vt_), static_cast<const dt_encoder_vtable*>(plugin_->vtable)->struct_size));
+  vt_ = plugin_vtable<dt_encoder_vtable>(plugin_.get(), DT_KIND_ENCODER);
   std::vector<dt_option> list;
   for (const auto& [k, v] : options) list.push_back({k.c_str(), v.c_str()});
   dt_encoder_spec spec{};

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "core/adapters/host_callbacks.hpp"
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
@@ -11,9 +12,7 @@ namespace dt {
 Generator::Generator(std::shared_ptr<const Plugin> plugin, std::size_t dim, std::size_t condition_dim, uint64_t seed,
                      const std::map<std::string, std::string>& options)
     : plugin_(std::move(plugin)), dim_(dim), condition_dim_(condition_dim) {
-  if (plugin_->kind != DT_KIND_GENERATOR) throw ConfigError(plugin_->name + " is not a generator plugin");
-  const auto* vt = static_cast<const dt_generator_vtable*>(plugin_->vtable);
-  std::memcpy(&vt_, vt, std::min<std::size_t>(sizeof(vt_), vt->struct_size));
+  vt_ = plugin_vtable<dt_generator_vtable>(plugin_.get(), DT_KIND_GENERATOR);
   std::vector<dt_option> opts;
   for (const auto& [k, v] : options) opts.push_back({k.c_str(), v.c_str()});
   dt_generator_spec spec{};

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
@@ -68,8 +69,7 @@ LinkPoint point(const dt_link_point& p, const std::string& plugin, const std::st
 }  // namespace
 
 HandDescription describe_hand(const std::shared_ptr<const Plugin>& plugin) {
-  if (plugin == nullptr || plugin->kind != DT_KIND_HAND) throw Error("describe_hand needs a hand plugin");
-  const auto vt = sdk::read_struct(static_cast<const dt_hand_vtable*>(plugin->vtable));
+  const auto vt = plugin_vtable<dt_hand_vtable>(plugin.get(), DT_KIND_HAND);
   const dt_hand_description* raw = nullptr;
   int32_t status = DT_ERROR_GENERIC;
   try {

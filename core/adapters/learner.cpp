@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "core/adapters/host_callbacks.hpp"
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
@@ -10,8 +11,7 @@ namespace dt {
 Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim,
                  uint64_t seed, const LearnerOptions& options, const Collective* group)
     : plugin_(std::move(plugin)), observation_dim_(observation_dim), action_dim_(action_dim), options_(options) {
-  if (plugin_->kind != DT_KIND_LEARNER) throw ConfigError("plugin '" + plugin_->name + "' is not a learner plugin");
-  std::memcpy(&vt_, plugin_->vtable, std::min<std::size_t>(sizeof(vt_), static_cast<const dt_learner_vtable*>(plugin_->vtable)->struct_size));
+  vt_ = plugin_vtable<dt_learner_vtable>(plugin_.get(), DT_KIND_LEARNER);
   std::vector<dt_option> list;
   for (const auto& [k, v] : options_) list.push_back({k.c_str(), v.c_str()});
   dt_learner_spec spec{};

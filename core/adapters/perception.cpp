@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
@@ -13,9 +14,7 @@ namespace dt {
 Perception::Perception(std::shared_ptr<const Plugin> plugin, const std::map<std::string, std::string>& options,
                        uint64_t seed)
     : plugin_(std::move(plugin)) {
-  if (plugin_->kind != DT_KIND_PERCEPTION) throw ConfigError(plugin_->name + " is not a perception plugin");
-  const auto* vt = static_cast<const dt_perception_vtable*>(plugin_->vtable);
-  std::memcpy(&vt_, vt, std::min<std::size_t>(vt->struct_size, sizeof(vt_)));
+  vt_ = plugin_vtable<dt_perception_vtable>(plugin_.get(), DT_KIND_PERCEPTION);
   std::vector<dt_option> opts;
   for (const auto& [k, v] : options) opts.push_back({k.c_str(), v.c_str()});
   dt_perception_spec spec{};

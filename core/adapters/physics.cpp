@@ -4,14 +4,13 @@
 
 #include <filesystem>
 
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
 
 std::shared_ptr<PhysicsModel> PhysicsModel::compile(std::shared_ptr<const Plugin> plugin, const Scene& scene) {
-  if (plugin == nullptr || plugin->kind != DT_KIND_PHYSICS)
-    throw Error("PhysicsModel::compile needs a physics plugin");
-  const auto vtable = sdk::read_struct(static_cast<const dt_physics_vtable*>(plugin->vtable));
+  const auto vtable = plugin_vtable<dt_physics_vtable>(plugin.get(), DT_KIND_PHYSICS);
   std::shared_ptr<PhysicsModel> model(new PhysicsModel(std::move(plugin), vtable));
   const SceneView view(scene);
   model->check(model->vt_.model_create(view.get(), &model->handle_), "model_create");

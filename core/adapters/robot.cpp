@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
 
@@ -59,11 +60,9 @@ bool CommandLimiter::limit(const double* wanted, double* out) {
 Robot::Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand,
              const std::map<std::string, std::string>& options, bool stand_in)
     : plugin_(std::move(plugin)), stand_in_(stand_in) {
-  if (plugin_->kind != DT_KIND_ROBOT) throw ConfigError(plugin_->name + " is not a robot plugin");
+  vt_ = plugin_vtable<dt_robot_vtable>(plugin_.get(), DT_KIND_ROBOT);
   if (stand_in && !plugin_->has(DT_ROBOT_CAP_STAND_IN))
     throw ConfigError(plugin_->name + " cannot stand in for its hardware in a dry run (capability stand_in)");
-  const auto* vt = static_cast<const dt_robot_vtable*>(plugin_->vtable);
-  std::memcpy(&vt_, vt, std::min<std::size_t>(vt->struct_size, sizeof(vt_)));
   std::vector<dt_option> opts;
   for (const auto& [k, v] : options) opts.push_back({k.c_str(), v.c_str()});
   dt_robot_spec spec{};
