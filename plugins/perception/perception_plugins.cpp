@@ -86,79 +86,73 @@ struct Simulated {
   uint64_t sequence = 0;
 };
 
-dt_status sim_create(const dt_perception_spec* spec_in, dt_perception** out) {
-  return dt::sdk::guard([&] {
-    const dt_perception_spec spec = dt::sdk::read_struct(dt::sdk::require_ptr(spec_in, "spec"));
-    dt::sdk::require_ptr(out, "out");
-    auto s = std::make_unique<Simulated>();
-    s->rng.seed(spec.seed);
-    for (uint32_t i = 0; i < spec.option_count; ++i) {
-      const std::string key = spec.options[i].key, value = spec.options[i].value;
-      if (key == "position_noise") s->position_noise = parse_double(key, value, 0, 10);
-      else if (key == "rotation_noise") s->rotation_noise = parse_double(key, value, 0, 10);
-      else if (key == "latency") s->latency = parse_double(key, value, 0, 10);
-      else if (key == "dropout") s->dropout = parse_double(key, value, 0, 1);
-      else if (key == "outliers") s->outliers = parse_double(key, value, 0, 1);
-      else if (key == "outlier_distance") s->outlier_distance = parse_double(key, value, 0, 10);
-      else if (key == "blackout_after") s->blackout_after = parse_double(key, value, -1, 1e9);
-      else
-        throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key +
-                                                   "' (known: position_noise, rotation_noise, latency, dropout, "
-                                                   "outliers, outlier_distance, blackout_after)");
-    }
-    *out = reinterpret_cast<dt_perception*>(s.release());
-  });
+void sim_create(const dt_perception_spec* spec_in, dt_perception** out) {
+  const dt_perception_spec spec = dt::sdk::read_struct(dt::sdk::require_ptr(spec_in, "spec"));
+  dt::sdk::require_ptr(out, "out");
+  auto s = std::make_unique<Simulated>();
+  s->rng.seed(spec.seed);
+  for (uint32_t i = 0; i < spec.option_count; ++i) {
+    const std::string key = spec.options[i].key, value = spec.options[i].value;
+    if (key == "position_noise") s->position_noise = parse_double(key, value, 0, 10);
+    else if (key == "rotation_noise") s->rotation_noise = parse_double(key, value, 0, 10);
+    else if (key == "latency") s->latency = parse_double(key, value, 0, 10);
+    else if (key == "dropout") s->dropout = parse_double(key, value, 0, 1);
+    else if (key == "outliers") s->outliers = parse_double(key, value, 0, 1);
+    else if (key == "outlier_distance") s->outlier_distance = parse_double(key, value, 0, 10);
+    else if (key == "blackout_after") s->blackout_after = parse_double(key, value, -1, 1e9);
+    else
+      throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key +
+                                                 "' (known: position_noise, rotation_noise, latency, dropout, "
+                                                 "outliers, outlier_distance, blackout_after)");
+  }
+  *out = reinterpret_cast<dt_perception*>(s.release());
 }
 
 Simulated& sim(dt_perception* p) { return *reinterpret_cast<Simulated*>(dt::sdk::require_ptr(p, "source")); }
 void sim_destroy(dt_perception* p) { delete reinterpret_cast<Simulated*>(p); }
 
-dt_status sim_feed(dt_perception* p, double now, const double* pose7) {
-  return dt::sdk::guard([&] {
-    Simulated& s = sim(p);
-    dt::sdk::require_ptr(pose7, "pose");
-    Simulated::Sample sample{now, {}};
-    std::copy(pose7, pose7 + 7, sample.pose);
-    s.truth.push_back(sample);
-    // Keep one sample older than the latency window: that is the one the next poll can return.
-    while (s.truth.size() > 2 && s.truth[1].time <= now - s.latency) s.truth.pop_front();
-  });
+void sim_feed(dt_perception* p, double now, const double* pose7) {
+  Simulated& s = sim(p);
+  dt::sdk::require_ptr(pose7, "pose");
+  Simulated::Sample sample{now, {}};
+  std::copy(pose7, pose7 + 7, sample.pose);
+  s.truth.push_back(sample);
+  // Keep one sample older than the latency window: that is the one the next poll can return.
+  while (s.truth.size() > 2 && s.truth[1].time <= now - s.latency) s.truth.pop_front();
 }
 
-dt_status sim_poll(dt_perception* p, double now, dt_pose_estimate* out) {
-  return dt::sdk::guard([&] {
-    Simulated& s = sim(p);
-    dt::sdk::require_ptr(out, "out");
-    *out = empty_estimate();
-    std::uniform_real_distribution<double> uniform(0, 1);
-    std::normal_distribution<double> normal(0, 1);
-    // Draw the same numbers every cycle whatever happens, so a level changes only what it changes.
-    const double u_drop = uniform(s.rng), u_out = uniform(s.rng);
-    double n[6], dir[3];
-    for (double& v : n) v = normal(s.rng);
-    for (double& v : dir) v = normal(s.rng);
-    if (s.blackout_after >= 0 && now >= s.blackout_after) return;
-    if (u_drop < s.dropout) return;
-    const Simulated::Sample* seen = nullptr;  // the newest sample at least `latency` old
-    for (const auto& sample : s.truth)
-      if (sample.time <= now - s.latency + 1e-9) seen = &sample;
-    if (seen == nullptr || seen->time <= s.last_stamp) return;
-    s.last_stamp = seen->time;
-    out->valid = 1;
-    out->sequence = ++s.sequence;
-    out->stamp_s = seen->time;
-    std::copy(seen->pose, seen->pose + 7, out->pose);
-    for (int k = 0; k < 3; ++k) out->pose[k] += s.position_noise * n[k];
-    const double v[3] = {s.rotation_noise * n[3], s.rotation_noise * n[4], s.rotation_noise * n[5]};
-    rotate(out->pose + 3, v);
-    if (u_out < s.outliers) {
-      const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
-      for (int k = 0; k < 3; ++k) out->pose[k] += s.outlier_distance * dir[k] / len;
-    }
-    out->confidence = 1;
-    out->position_std = s.position_noise;
-    out->rotation_std = s.rotation_noise;
-  });
+void sim_poll(dt_perception* p, double now, dt_pose_estimate* out) {
+  Simulated& s = sim(p);
+  dt::sdk::require_ptr(out, "out");
+  *out = empty_estimate();
+  std::uniform_real_distribution<double> uniform(0, 1);
+  std::normal_distribution<double> normal(0, 1);
+  // Draw the same numbers every cycle whatever happens, so a level changes only what it changes.
+  const double u_drop = uniform(s.rng), u_out = uniform(s.rng);
+  double n[6], dir[3];
+  for (double& v : n) v = normal(s.rng);
+  for (double& v : dir) v = normal(s.rng);
+  if (s.blackout_after >= 0 && now >= s.blackout_after) return;
+  if (u_drop < s.dropout) return;
+  const Simulated::Sample* seen = nullptr;  // the newest sample at least `latency` old
+  for (const auto& sample : s.truth)
+    if (sample.time <= now - s.latency + 1e-9) seen = &sample;
+  if (seen == nullptr || seen->time <= s.last_stamp) return;
+  s.last_stamp = seen->time;
+  out->valid = 1;
+  out->sequence = ++s.sequence;
+  out->stamp_s = seen->time;
+  std::copy(seen->pose, seen->pose + 7, out->pose);
+  for (int k = 0; k < 3; ++k) out->pose[k] += s.position_noise * n[k];
+  const double v[3] = {s.rotation_noise * n[3], s.rotation_noise * n[4], s.rotation_noise * n[5]};
+  rotate(out->pose + 3, v);
+  if (u_out < s.outliers) {
+    const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    for (int k = 0; k < 3; ++k) out->pose[k] += s.outlier_distance * dir[k] / len;
+  }
+  out->confidence = 1;
+  out->position_std = s.position_noise;
+  out->rotation_std = s.rotation_noise;
 }
 
 const dt_perception_vtable kSimulatedVtable = [] {
@@ -195,74 +189,70 @@ T load_le(const unsigned char* p) {
   return v;
 }
 
-dt_status udp_create(const dt_perception_spec* spec_in, dt_perception** out) {
-  return dt::sdk::guard([&] {
-    const dt_perception_spec spec = dt::sdk::read_struct(dt::sdk::require_ptr(spec_in, "spec"));
-    dt::sdk::require_ptr(out, "out");
-    std::string bind_address = "127.0.0.1";
-    int port = -1;
-    for (uint32_t i = 0; i < spec.option_count; ++i) {
-      const std::string key = spec.options[i].key, value = spec.options[i].value;
-      if (key == "port") port = static_cast<int>(parse_double(key, value, 1, 65535));
-      else if (key == "bind") bind_address = value;
-      else throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key + "' (known: port, bind)");
-    }
-    if (port < 0) throw Error(DT_ERROR_INVALID_ARGUMENT, "option port is required");
-    auto u = std::make_unique<Udp>();
-    u->fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
-    if (u->fd < 0) throw Error(DT_ERROR_GENERIC, std::string("socket: ") + std::strerror(errno));
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    if (::inet_pton(AF_INET, bind_address.c_str(), &a.sin_addr) != 1)
-      throw Error(DT_ERROR_INVALID_ARGUMENT, "option bind: '" + bind_address + "' is not an IPv4 address");
-    if (::bind(u->fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0)
-      throw Error(DT_ERROR_GENERIC, "bind " + bind_address + ":" + std::to_string(port) + ": " + std::strerror(errno));
-    *out = reinterpret_cast<dt_perception*>(u.release());
-  });
+void udp_create(const dt_perception_spec* spec_in, dt_perception** out) {
+  const dt_perception_spec spec = dt::sdk::read_struct(dt::sdk::require_ptr(spec_in, "spec"));
+  dt::sdk::require_ptr(out, "out");
+  std::string bind_address = "127.0.0.1";
+  int port = -1;
+  for (uint32_t i = 0; i < spec.option_count; ++i) {
+    const std::string key = spec.options[i].key, value = spec.options[i].value;
+    if (key == "port") port = static_cast<int>(parse_double(key, value, 1, 65535));
+    else if (key == "bind") bind_address = value;
+    else throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key + "' (known: port, bind)");
+  }
+  if (port < 0) throw Error(DT_ERROR_INVALID_ARGUMENT, "option port is required");
+  auto u = std::make_unique<Udp>();
+  u->fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+  if (u->fd < 0) throw Error(DT_ERROR_GENERIC, std::string("socket: ") + std::strerror(errno));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  if (::inet_pton(AF_INET, bind_address.c_str(), &a.sin_addr) != 1)
+    throw Error(DT_ERROR_INVALID_ARGUMENT, "option bind: '" + bind_address + "' is not an IPv4 address");
+  if (::bind(u->fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0)
+    throw Error(DT_ERROR_GENERIC, "bind " + bind_address + ":" + std::to_string(port) + ": " + std::strerror(errno));
+  *out = reinterpret_cast<dt_perception*>(u.release());
 }
 
 void udp_destroy(dt_perception* p) { delete reinterpret_cast<Udp*>(p); }
 
-dt_status udp_poll(dt_perception* p, double now, dt_pose_estimate* out) {
-  return dt::sdk::guard([&] {
-    Udp& u = *reinterpret_cast<Udp*>(dt::sdk::require_ptr(p, "source"));
-    dt::sdk::require_ptr(out, "out");
-    *out = empty_estimate();
-    unsigned char buffer[kDatagramSize + 1];
-    for (;;) {  // drain the socket; the newest estimate wins
-      const ssize_t n = ::recv(u.fd, buffer, sizeof(buffer), 0);
-      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
-      if (n < 0) throw Error(DT_ERROR_GENERIC, std::string("udp receive: ") + std::strerror(errno));
-      bool ok = static_cast<std::size_t>(n) == kDatagramSize && std::memcmp(buffer, "DTPO", 4) == 0 &&
-                load_le<uint16_t>(buffer + 4) == 1;
-      double values[9];
-      for (int k = 0; ok && k < 9; ++k) {
-        values[k] = load_le<double>(buffer + 16 + 8 * k);
-        ok = std::isfinite(values[k]);
-      }
-      const double qn = ok ? std::sqrt(values[4] * values[4] + values[5] * values[5] + values[6] * values[6] +
-                                       values[7] * values[7])
-                           : 0;
-      const double confidence = ok ? load_le<double>(buffer + 80) : 0;
-      ok = ok && qn > 1e-6 && std::isfinite(confidence) && values[0] >= 0;
-      if (!ok) {
-        if (u.rejected++ == 0) dt::sdk::log(DT_LOG_WARNING, "dextrack.perception.udp", "dropped a malformed datagram");
-        continue;
-      }
-      const uint64_t sequence = load_le<uint64_t>(buffer + 8);
-      if (sequence <= u.last_sequence) continue;  // late or repeated
-      u.last_sequence = sequence;
-      const uint16_t flags = load_le<uint16_t>(buffer + 6);
-      dt_pose_estimate e = empty_estimate();
-      e.valid = (flags & 1u) ? 1 : 0;
-      e.sequence = sequence;
-      e.stamp_s = now - values[0];
-      for (int k = 0; k < 7; ++k) e.pose[k] = values[1 + k] / (k >= 3 ? qn : 1.0);
-      e.confidence = std::min(1.0, std::max(0.0, confidence));
-      *out = e;
+void udp_poll(dt_perception* p, double now, dt_pose_estimate* out) {
+  Udp& u = *reinterpret_cast<Udp*>(dt::sdk::require_ptr(p, "source"));
+  dt::sdk::require_ptr(out, "out");
+  *out = empty_estimate();
+  unsigned char buffer[kDatagramSize + 1];
+  for (;;) {  // drain the socket; the newest estimate wins
+    const ssize_t n = ::recv(u.fd, buffer, sizeof(buffer), 0);
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+    if (n < 0) throw Error(DT_ERROR_GENERIC, std::string("udp receive: ") + std::strerror(errno));
+    bool ok = static_cast<std::size_t>(n) == kDatagramSize && std::memcmp(buffer, "DTPO", 4) == 0 &&
+              load_le<uint16_t>(buffer + 4) == 1;
+    double values[9];
+    for (int k = 0; ok && k < 9; ++k) {
+      values[k] = load_le<double>(buffer + 16 + 8 * k);
+      ok = std::isfinite(values[k]);
     }
-  });
+    const double qn = ok ? std::sqrt(values[4] * values[4] + values[5] * values[5] + values[6] * values[6] +
+                                     values[7] * values[7])
+                         : 0;
+    const double confidence = ok ? load_le<double>(buffer + 80) : 0;
+    ok = ok && qn > 1e-6 && std::isfinite(confidence) && values[0] >= 0;
+    if (!ok) {
+      if (u.rejected++ == 0) dt::sdk::log(DT_LOG_WARNING, "dextrack.perception.udp", "dropped a malformed datagram");
+      continue;
+    }
+    const uint64_t sequence = load_le<uint64_t>(buffer + 8);
+    if (sequence <= u.last_sequence) continue;  // late or repeated
+    u.last_sequence = sequence;
+    const uint16_t flags = load_le<uint16_t>(buffer + 6);
+    dt_pose_estimate e = empty_estimate();
+    e.valid = (flags & 1u) ? 1 : 0;
+    e.sequence = sequence;
+    e.stamp_s = now - values[0];
+    for (int k = 0; k < 7; ++k) e.pose[k] = values[1 + k] / (k >= 3 ? qn : 1.0);
+    e.confidence = std::min(1.0, std::max(0.0, confidence));
+    *out = e;
+  }
 }
 
 const dt_perception_vtable kUdpVtable = [] {

@@ -79,11 +79,9 @@ struct AllegroDescription {
   }
 };
 
-dt_status describe(const dt_hand_description** out) {
-  return dt::sdk::guard([&] {
-    static const AllegroDescription description;
-    *dt::sdk::require_ptr(out, "out") = &description.d;
-  });
+void describe(const dt_hand_description** out) {
+  static const AllegroDescription description;
+  *dt::sdk::require_ptr(out, "out") = &description.d;
 }
 
 const dt_hand_vtable kVtable = [] {

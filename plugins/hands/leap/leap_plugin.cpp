@@ -76,11 +76,9 @@ struct LeapDescription {
   }
 };
 
-dt_status describe(const dt_hand_description** out) {
-  return dt::sdk::guard([&] {
-    static const LeapDescription description;
-    *dt::sdk::require_ptr(out, "out") = &description.d;
-  });
+void describe(const dt_hand_description** out) {
+  static const LeapDescription description;
+  *dt::sdk::require_ptr(out, "out") = &description.d;
 }
 
 const dt_hand_vtable kVtable = [] {
