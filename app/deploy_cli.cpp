@@ -150,7 +150,7 @@ int hold_command(const Experiment& e, const PluginHost& host, bool dry_run, doub
 
 int deploy_command(const Experiment& e, Controller& controller, const PluginHost& host, bool dry_run) {
   const ReferenceSet refs = load_experiment_references(e);
-  const std::vector<const Reference*> sequences = select_deploy_sequences(refs, e.config);
+  const std::vector<const Reference*> sequences = select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source);
   const fs::path run_dir = e.config.run_dir + "_deploy";
   fs::create_directories(run_dir);
   const DeployConfig& c = e.config.deploy;

@@ -103,7 +103,7 @@ struct Overrides {
 // Loads the plugins a config asks for (its search path and --plugin-path), then the experiment.
 void load_plugins(const dt::ExperimentConfig& config, dt::PluginHost& host, const std::vector<std::string>& extra_paths) {
   std::vector<fs::path> path(extra_paths.begin(), extra_paths.end());
-  for (const auto& p : dt::plugin_search_path(config)) path.push_back(p);
+  for (const auto& p : dt::plugin_search_path(config.plugins, config.source)) path.push_back(p);
   host.search(path);  // each plugin's library is loaded when the experiment asks for it
 }
 
@@ -165,7 +165,7 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
             << std::setprecision(0) << frames / seconds << " frames/s on one core)\n"
             << "wrote " << e.config.references.path << ": " << robot.sequences.size() << " robot references; "
             << "per-frame residuals in " << csv_path << "\n";
-  for (const std::string& w : dt::joint_limit_warnings(e, reports)) dt::log::write(dt::log::Level::warning, "retarget", w);
+  for (const std::string& w : dt::joint_limit_warnings(e.scene, e.hand, reports)) dt::log::write(dt::log::Level::warning, "retarget", w);
 }
 
 // The eval stage's controller: replay, or a trained policy from its checkpoint.
@@ -402,14 +402,14 @@ int run_validate(const Args& a, const Overrides& overrides, dt::PluginHost& host
     throw dt::ConfigError(c.where("run_dir") + ": " + c.run_dir + " is a file, not a run directory");
   std::vector<std::string> notes;
   if (e.learner) (void)dt::make_learner(e, dt::observation_size(e.scene.dof_count(), e.hand.fingertips.size()), e.scene.dof_count());
-  const bool features_ready = !c.env.object_features || fs::exists(dt::features_path(c));
-  if (!features_ready) notes.push_back("object features " + dt::features_path(c) + ": not there yet (`dextrack features CONFIG`)");
+  const bool features_ready = !c.env.object_features || fs::exists(dt::features_path(c.features, c.references));
+  if (!features_ready) notes.push_back("object features " + dt::features_path(c.features, c.references) + ": not there yet (`dextrack features CONFIG`)");
   if (fs::exists(c.references.path)) {
     const dt::ReferenceSet refs = dt::load_experiment_references(e);  // hand, joint order, checksums, values
-    const std::size_t evaluated = dt::select_splits(refs, c).size();
-    const auto named = [&](const char* key) { return c.locations.count(key) > 0; };
-    if (named("train.split") || named("train.sequences")) (void)dt::training_references(e, refs);
-    if (named("train.validation_split")) (void)dt::validation_references(e, refs);
+    const std::size_t evaluated = dt::select_splits(refs, c.eval, c.source).size();
+    const auto named = [&](const char* key) { return c.source.locations.count(key) > 0; };
+    if (named("train.split") || named("train.sequences")) (void)dt::training_references(e.config.train, e.config.source, refs);
+    if (named("train.validation_split")) (void)dt::validation_references(e.config.train, e.config.source, refs);
     notes.push_back("references " + c.references.path + ": " + std::to_string(refs.sequences.size()) + " sequences; eval takes " +
                     std::to_string(evaluated));
   } else {
@@ -473,7 +473,7 @@ int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host
   dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);
   if (human) {
     std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()
-              << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e)
+              << " m; " << e.hand.plugin_name << "'s is " << dt::robot_hand_length(e.scene, e.hand)
               << " m (retarget.scale 0 uses their ratio)\n";
     retarget_and_write(e, set);  // the robot references every later stage reads
   }
@@ -485,7 +485,7 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
   const dt::ReferenceSet refs = dt::load_experiment_references(e);
-  const auto sequences = dt::select_splits(refs, e.config);
+  const auto sequences = dt::select_splits(refs, e.config.eval, e.config.source);
   const std::unique_ptr<dt::Controller> chosen_controller = make_controller(e);
   dt::Controller& replay = *chosen_controller;
   const fs::path run_dir(e.config.run_dir);
@@ -499,7 +499,7 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
     for (double level : e.config.eval.levels) {
       const dt::ReferenceSet noisy = dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
                                                  e.scene, e.hand.palm_normal);
-      const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config), replay);
+      const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config.eval, e.config.source), replay);
       const dt::SplitMetrics s = dt::summarise_every("all", r.sequences);
       table << std::setprecision(4) << std::setw(10) << level << std::setw(8) << s.sequences << std::setprecision(2)
             << std::setw(11) << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.rotation_error
@@ -565,7 +565,7 @@ int run_sim2sim(const Args& a, const Overrides& overrides, dt::PluginHost& host,
 
 // Under mpirun: the worlds split evenly, and the learner can learn across ranks.
 void check_ranks(const dt::Experiment& e, const dt::cli::Ranks& ranks) {
-  (void)dt::worlds_per_rank(e, &ranks);
+  (void)dt::worlds_per_rank(e.config.env, e.config.source, &ranks);
   if (ranks.ranks() > 1 && !dt::require_learner(e).has(DT_LEARNER_CAP_COLLECTIVE))
     throw dt::ConfigError(e.config.where("learner.plugin") + ": " + e.learner->name + " cannot learn across " +
                           std::to_string(ranks.ranks()) + " ranks (it lacks capability collective)");
@@ -578,8 +578,8 @@ int run_train(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
   const dt::ReferenceSet refs = dt::load_experiment_references(e);
   dt::TrainRun run;
-  run.references = dt::training_references(e, refs);
-  run.validation = dt::validation_references(e, refs);
+  run.references = dt::training_references(e.config.train, e.config.source, refs);
+  run.validation = dt::validation_references(e.config.train, e.config.source, refs);
   run.run_dir = e.config.run_dir;
   run.resume = resume;
   run.group = &ranks;
@@ -644,7 +644,7 @@ int run_flywheel(const Args& a, const Overrides& overrides, dt::PluginHost& host
   // The last stage's rollouts, for the viewer and the report.
   const dt::FlywheelStage& last = stages.back();
   dt::RunOutputs out(last.dir);
-  dt::write_run_recording(out, last.eval, refs, dt::select_splits(refs, e.config));
+  dt::write_run_recording(out, last.eval, refs, dt::select_splits(refs, e.config.eval, e.config.source));
   dt::write_viewer(e, out);
   dt::write_report(out);
   out.commit();
@@ -798,7 +798,7 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
   const dt::ReferenceSet refs = dt::load_experiment_references(e);
-  const std::vector<const dt::Reference*> chosen = dt::select_track_references(e, refs);
+  const std::vector<const dt::Reference*> chosen = dt::select_track_references(e.config.track, e.config.source, refs);
   const dt::TrackConfig& tc = e.config.track;
   dt::ReplayController replay;
   const dt::EvalResult before = dt::evaluate(e, refs, chosen, replay);

@@ -37,7 +37,7 @@ std::vector<Demonstration> mine_all(const Experiment& e, const ReferenceSet& ref
 
 int mine_command(const Experiment& e, const Ranks& ranks) {
   const ReferenceSet refs = load_experiment_references(e);
-  const std::vector<const Reference*> tasks = select_track_references(e, refs);
+  const std::vector<const Reference*> tasks = select_track_references(e.config.track, e.config.source, refs);
   const std::string tracker = e.config.track.tracker;
   if (tracker == "both")
     throw ConfigError(e.config.where("track.tracker") + ": a mining stage uses one tracker: sampling or rl");
@@ -96,7 +96,7 @@ int mine_command(const Experiment& e, const Ranks& ranks) {
 
 int homotopy_command(const Experiment& e, const PluginHost& host, const Ranks& ranks) {
   const ReferenceSet refs = load_experiment_references(e);
-  const std::vector<const Reference*> tasks = select_track_references(e, refs);
+  const std::vector<const Reference*> tasks = select_track_references(e.config.track, e.config.source, refs);
   const auto started = std::chrono::steady_clock::now();
   const fs::path run_dir(e.config.run_dir);
   // Under mpirun the tracking is split over the ranks, the results exchanged (and a killed search

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   config.generate.frames_min = config.generate.frames_max = 240;
   config.env.worlds = worlds;
   dt::PluginHost host;
-  host.load_from(dt::plugin_search_path(config));
+  host.load_from(dt::plugin_search_path(config.plugins, config.source));
   const dt::Experiment base = dt::prepare_experiment(config, host);
   const dt::ReferenceSet refs = dt::generate_benchmark(base);
   const dt::Reference& ref = refs.sequences.front();

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   dt::ExperimentConfig config = dt::load_config(config_path);
   config.simulate.export_native.clear();
   dt::PluginHost host;
-  host.load_from(dt::plugin_search_path(config));
+  host.load_from(dt::plugin_search_path(config.plugins, config.source));
   const dt::Experiment e = dt::prepare_experiment(config, host);
   const dt::Scene& scene = e.scene;
   const unsigned substeps = scene.substeps;

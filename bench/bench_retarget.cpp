@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   const std::string config_path = argc > 1 ? argv[1] : "configs/quickstart_human.yaml";
   const unsigned sequences = argc > 2 ? static_cast<unsigned>(std::stoi(argv[2])) : 8;
   dt::PluginHost host;
-  host.load_from(dt::plugin_search_path(dt::load_config(config_path)));
+  const dt::ExperimentConfig base = dt::load_config(config_path);
+  host.load_from(dt::plugin_search_path(base.plugins, base.source));
   static const char* const fingers[] = {"thumb", "index", "middle", "ring", "pinky"};
   std::printf("%-24s %6s %6s", "hand", "frames", "scale");
   for (const char* f : fingers) std::printf(" %7s", f);

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   config.train.iterations = iterations;
   config.env.object_features = false;  // the generated objects have no features file
   dt::PluginHost host;
-  host.load_from(dt::plugin_search_path(config));
+  host.load_from(dt::plugin_search_path(config.plugins, config.source));
   const dt::Experiment e = dt::prepare_experiment(config, host);
   const dt::ReferenceSet refs = dt::generate_benchmark(e);
 

@@ -30,7 +30,7 @@ int run_engine_bench(const char* engine, int argc, char** argv) {
   dt::ExperimentConfig config = dt::load_config(config_path);
   config.plugins.physics = engine;
   dt::PluginHost host;
-  host.load_from(dt::plugin_search_path(config));
+  host.load_from(dt::plugin_search_path(config.plugins, config.source));
   const dt::Experiment e = dt::prepare_experiment(config, host);
   const dt::Scene& scene = e.scene;
   const unsigned substeps = scene.substeps;

@@ -269,6 +269,10 @@ msg=$("$dextrack" flywheel learn.yaml track.samples=8 2>&1); status=$?
 set -e
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "flywheel would resume a run made with other settings:" &&
   echo "$msg" | grep -q "track.samples: 4 -> 8" || fail "flywheel rerun under other settings: $msg"
+# A one-stage flywheel's rerun may train longer (nothing is built on its controller): training
+# continues from last.ckpt, the mining is kept.
+"$dextrack" flywheel learn.yaml train.iterations=4 > fw.log 2>&1 || fail "flywheel trained longer: $(cat fw.log)"
+grep -q "trained 4 iterations, 32 transitions (1 iterations in this run)" fw.log || fail "flywheel trained longer: $(cat fw.log)"
 # New objects for the trained policy: encoded by the trained encoder, no training; then evaluated.
 sed -e 's#runs/tiny/refs.h5#runs/novel/refs.h5#' -e 's/seed: 2,/seed: 9,/' tiny.yaml > novel.yaml
 "$dextrack" generate novel.yaml > ng.log 2>&1 || fail "generate new objects: $(cat ng.log)"

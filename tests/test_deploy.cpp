@@ -426,7 +426,7 @@ TEST_CASE("deploy dry run: bus commands stay within joint and rate limits, even 
   std::vector<std::vector<double>> sent;  // the goals on the wire before each cycle of the sequence
   o.before_cycle = [&](std::size_t, dt::Robot& robot) { sent.push_back(goals(robot)); };
   const dt::DeployResult r =
-      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), wild, dt::test::host(), temp("deploy_wild"), o);
+      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source), wild, dt::test::host(), temp("deploy_wild"), o);
   REQUIRE(r.sequences.size() == 1);
   const dt::DeployedSequence& s = r.sequences[0];
   CHECK(s.stopped.empty());
@@ -468,7 +468,7 @@ TEST_CASE("deploy dry run: a bus fault mid-sequence stops commanding within the 
       }
     };
     const dt::DeployResult r =
-        dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), replay, dt::test::host(), temp("deploy_fault"), o);
+        dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source), replay, dt::test::host(), temp("deploy_fault"), o);
     REQUIRE(r.sequences.size() == 1);
     CHECK(r.sequences[0].fault_cycle == 20);
     CHECK_THAT(r.sequences[0].stopped, Contains("safe state"));
@@ -480,7 +480,7 @@ TEST_CASE("deploy dry run: a bus fault mid-sequence stops commanding within the 
   dt::DeployOptions o;
   o.dry_run = true;
   o.show_progress = false;
-  const dt::DeployResult r = dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), nan_from_10,
+  const dt::DeployResult r = dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source), nan_from_10,
                                         dt::test::host(), temp("deploy_nan"), o);
   CHECK(r.sequences[0].fault_cycle == 10);
   CHECK_THAT(r.robot_fault, Contains("the controller"));
@@ -502,7 +502,7 @@ TEST_CASE("deploy dry run: a cycle longer than the watchdog sends the robot to i
   o.dry_run = true;
   o.show_progress = false;
   const dt::DeployResult r =
-      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), stalling, dt::test::host(), temp("deploy_dog"), o);
+      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source), stalling, dt::test::host(), temp("deploy_dog"), o);
   CHECK(r.sequences.at(0).fault_cycle == 14);
   CHECK_THAT(r.robot_fault, Contains("watchdog: a cycle took"));
   CHECK(r.sequences.at(0).cycles == 15);  // no cycle after the one that overran
@@ -517,7 +517,7 @@ TEST_CASE("deploy dry run: losing perception holds the hand, then gives the sequ
   o.show_progress = false;
   o.perception_options = {{"blackout_after", "0.5"}};  // seconds of the loop's clock, approach included
   const dt::DeployResult r =
-      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config), replay, dt::test::host(), temp("deploy_lost"), o);
+      dt::deploy(e, refs, dt::select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source), replay, dt::test::host(), temp("deploy_lost"), o);
   const dt::DeployedSequence& s = r.sequences.at(0);
   CHECK_THAT(s.stopped, Contains("no object pose for"));
   CHECK(r.robot_fault.empty());  // holding is not a fault
@@ -543,7 +543,7 @@ TEST_CASE("deploy dry run: clean perception reproduces eval; the log replays to 
   dt::DeployOptions o;
   o.dry_run = true;
   o.show_progress = false;
-  const auto sequences = dt::select_deploy_sequences(refs, e.config);
+  const auto sequences = dt::select_deploy_sequences(refs, e.config.deploy, e.config.eval, e.config.source);
   const dt::DeployResult r = dt::deploy(e, refs, sequences, replay, dt::test::host(), temp("deploy_clean"), o);
   const dt::EvalResult ev = dt::evaluate(e, refs, sequences, replay, false, false);
   const dt::DeployedSequence& s = r.sequences.at(0);

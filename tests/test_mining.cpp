@@ -97,7 +97,7 @@ TEST_CASE("the sampling tracker on a baseline: the reference as baseline changes
 
 TEST_CASE("a mining stage keeps one file per task, resumes, and merges in task order", "[mining]") {
   const dt::Experiment e = mining_experiment();
-  const auto tasks = dt::select_track_references(e, references());
+  const auto tasks = dt::select_track_references(e.config.track, e.config.source, references());
   REQUIRE(tasks.size() == 3);
   const std::string dir = temp("mining_stage");
   fs::remove_all(dir);
@@ -137,7 +137,7 @@ TEST_CASE("homotopy: neighbours by geometry and trajectory, on hand-made tasks",
   CHECK(d.neighbours(0, 10).size() == 3);
   // Real tasks: features of the generated set are finite and a task's nearest neighbour is not itself.
   const dt::Experiment e = mining_experiment();
-  const auto tasks = dt::select_track_references(e, references());
+  const auto tasks = dt::select_track_references(e.config.track, e.config.source, references());
   const auto features = dt::task_features(e, references(), tasks);
   REQUIRE(features.size() == 3);
   CHECK(features[0].geometry.size() == 3);  // no features file: the radii of gyration

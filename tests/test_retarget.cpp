@@ -196,7 +196,7 @@ TEST_CASE("a wrist that leaves the hand's reach is reported by joint, limit and 
   options.scale = 0;
   std::vector<dt::RetargetReport> reports;
   dt::retarget_references(e, human, options, &reports);
-  const std::vector<std::string> warnings = dt::joint_limit_warnings(e, reports);
+  const std::vector<std::string> warnings = dt::joint_limit_warnings(e.scene, e.hand, reports);
   REQUIRE(!warnings.empty());
   CHECK_THAT(warnings.front(), Catch::Contains("'wrist_tz'") && Catch::Contains("upper limit (1.000 m)") &&
                                    Catch::Contains("100 %") && Catch::Contains("--table-height"));

@@ -681,11 +681,11 @@ TEST_CASE("eval.sequences picks sequences by name instead of the splits; an unkn
   c.eval.splits = {"S0"};
   const std::string name = set.split("S1").front()->name;
   c.eval.sequences = {name};
-  const auto chosen = dt::select_splits(set, c);
+  const auto chosen = dt::select_splits(set, c.eval, c.source);
   REQUIRE(chosen.size() == 1);
   CHECK(chosen[0]->name == name);
   c.eval.sequences = {"no_such_sequence"};
-  CHECK_THROWS_WITH(dt::select_splits(set, c), Contains("eval.sequences") && Contains("no_such_sequence"));
+  CHECK_THROWS_WITH(dt::select_splits(set, c.eval, c.source), Contains("eval.sequences") && Contains("no_such_sequence"));
 }
 
 TEST_CASE("eval with replay writes per-split metrics", "[env]") {
@@ -1073,8 +1073,8 @@ TEST_CASE("training writes its log and checkpoints, imitates demonstrations and 
   const std::string dir = temp("dextrack_train_test");
   std::filesystem::remove_all(dir);
   dt::TrainRun run;
-  run.references = dt::training_references(e, set);
-  run.validation = dt::validation_references(e, set);
+  run.references = dt::training_references(e.config.train, e.config.source, set);
+  run.validation = dt::validation_references(e.config.train, e.config.source, set);
   run.demonstrations = &demos;
   run.run_dir = dir;
   run.show_progress = false;

@@ -1,18 +1,11 @@
 #include "core/adapters/encoder.hpp"
 
-#include <cstring>
-
-#include "core/adapters/host_callbacks.hpp"
-#include "core/adapters/plugin_vtable.hpp"
-#include "core/common/error.hpp"
-
 namespace dt {
+
 Encoder::Encoder(std::shared_ptr<const Plugin> plugin, std::size_t points, std::size_t latent, uint64_t seed,
                  const LearnerOptions& options)
-    : plugin_(std::move(plugin)), points_(points), latent_(latent) {
-  vt_ = plugin_vtable<dt_encoder_vtable>(plugin_.get(), DT_KIND_ENCODER);
-  std::vector<dt_option> list;
-  for (const auto& [k, v] : options) list.push_back({k.c_str(), v.c_str()});
+    : instance_(std::move(plugin), DT_KIND_ENCODER), points_(points), latent_(latent) {
+  const std::vector<dt_option> list = option_pairs(options);
   dt_encoder_spec spec{};
   spec.struct_size = sizeof(spec);
   spec.struct_version = DT_ENCODER_SPEC_VERSION;
@@ -21,40 +14,29 @@ Encoder::Encoder(std::shared_ptr<const Plugin> plugin, std::size_t points, std::
   spec.seed = seed;
   spec.option_count = static_cast<uint32_t>(list.size());
   spec.options = list.data();
-  check(vt_.create(&spec, &handle_), "create");
-}
-
-Encoder::~Encoder() {
-  if (handle_) vt_.destroy(handle_);
+  instance_.create(spec);
 }
 
 double Encoder::train(const std::vector<double>& clouds, std::size_t steps) {
   double loss = 0;
-  check(vt_.train(handle_, clouds.data(), static_cast<uint32_t>(clouds.size() / (3 * points_)), static_cast<uint32_t>(steps), &loss),
-        "train");
+  instance_.call("train", &dt_encoder_vtable::train, clouds.data(), cloud_count(clouds), static_cast<uint32_t>(steps), &loss);
   return loss;
 }
 
 std::vector<double> Encoder::encode(const std::vector<double>& clouds) {
-  const std::size_t count = clouds.size() / (3 * points_);
-  std::vector<double> out(count * latent_);
-  check(vt_.encode(handle_, clouds.data(), static_cast<uint32_t>(count), out.data()), "encode");
+  std::vector<double> out(cloud_count(clouds) * latent_);
+  instance_.call("encode", &dt_encoder_vtable::encode, clouds.data(), cloud_count(clouds), out.data());
   return out;
 }
 
 std::vector<double> Encoder::reconstruct(const std::vector<double>& clouds) {
   std::vector<double> out(clouds.size());
-  check(vt_.reconstruct(handle_, clouds.data(), static_cast<uint32_t>(clouds.size() / (3 * points_)), out.data()),
-        "reconstruct");
+  instance_.call("reconstruct", &dt_encoder_vtable::reconstruct, clouds.data(), cloud_count(clouds), out.data());
   return out;
 }
 
-std::string Encoder::save() const {
-  std::string bytes;
-  check(vt_.save(handle_, string_writer(*plugin_), &bytes), "save");
-  return bytes;
+uint32_t Encoder::cloud_count(const std::vector<double>& clouds) const {
+  return static_cast<uint32_t>(clouds.size() / (3 * points_));
 }
-
-void Encoder::load(const std::string& bytes) { check(vt_.load(handle_, bytes.data(), bytes.size()), "load"); }
 
 }  // namespace dt

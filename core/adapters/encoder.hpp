@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/adapters/learner.hpp"
+#include "core/adapters/plugin_instance.hpp"
 
 namespace dt {
 
@@ -17,23 +18,19 @@ class Encoder {
  public:
   Encoder(std::shared_ptr<const Plugin> plugin, std::size_t points, std::size_t latent, uint64_t seed,
           const LearnerOptions& options);
-  ~Encoder();
-  Encoder(const Encoder&) = delete;
-  Encoder& operator=(const Encoder&) = delete;
 
   std::size_t points() const { return points_; }
   std::size_t latent_dim() const { return latent_; }
   double train(const std::vector<double>& clouds, std::size_t steps);  // returns the last loss
   std::vector<double> encode(const std::vector<double>& clouds);
   std::vector<double> reconstruct(const std::vector<double>& clouds);
-  std::string save() const;
-  void load(const std::string& bytes);
+  std::string save() const { return instance_.save(); }
+  void load(const std::string& bytes) { instance_.load(bytes); }
 
  private:
-  void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }
-  std::shared_ptr<const Plugin> plugin_;
-  dt_encoder_vtable vt_{};
-  dt_encoder* handle_ = nullptr;
+  uint32_t cloud_count(const std::vector<double>& clouds) const;
+
+  PluginInstance<dt_encoder_vtable, dt_encoder> instance_;
   std::size_t points_, latent_;
 };
 

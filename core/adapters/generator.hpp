@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/host/plugin_host.hpp"
+#include "core/adapters/plugin_instance.hpp"
 
 namespace dt {
 
@@ -16,24 +16,17 @@ class Generator {
  public:
   Generator(std::shared_ptr<const Plugin> plugin, std::size_t dim, std::size_t condition_dim, uint64_t seed,
             const std::map<std::string, std::string>& options);
-  ~Generator();
-  Generator(const Generator&) = delete;
-  Generator& operator=(const Generator&) = delete;
 
   std::size_t dim() const { return dim_; }
   std::size_t condition_dim() const { return condition_dim_; }
   // conditions empty: unconditional. Returns the plugin's training loss.
   double train(const std::vector<double>& examples, const std::vector<double>& conditions, std::size_t steps);
   std::vector<double> sample(const std::vector<double>& conditions, std::size_t count);  // count x dim
-  std::string save() const;
-  void load(const std::string& bytes);
+  std::string save() const { return instance_.save(); }
+  void load(const std::string& bytes) { instance_.load(bytes); }
 
  private:
-  void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }
-
-  std::shared_ptr<const Plugin> plugin_;
-  dt_generator_vtable vt_{};
-  dt_generator* handle_ = nullptr;
+  PluginInstance<dt_generator_vtable, dt_generator> instance_;
   std::size_t dim_, condition_dim_;
 };
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/adapters/plugin_vtable.hpp"
+#include "core/adapters/plugin_instance.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {

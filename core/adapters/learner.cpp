@@ -3,17 +3,18 @@
 #include <vector>
 
 #include "core/adapters/host_callbacks.hpp"
-#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
 
 Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim,
                  uint64_t seed, const LearnerOptions& options, const Collective* group)
-    : plugin_(std::move(plugin)), observation_dim_(observation_dim), action_dim_(action_dim), options_(options) {
-  vt_ = plugin_vtable<dt_learner_vtable>(plugin_.get(), DT_KIND_LEARNER);
-  std::vector<dt_option> list;
-  for (const auto& [k, v] : options_) list.push_back({k.c_str(), v.c_str()});
+    : instance_(std::move(plugin), DT_KIND_LEARNER),
+      observation_dim_(observation_dim),
+      action_dim_(action_dim),
+      options_(options) {
+  const Plugin& learner_plugin = instance_.plugin();
+  const std::vector<dt_option> list = option_pairs(options_);
   dt_learner_spec spec{};
   spec.struct_size = sizeof(spec);
   spec.struct_version = DT_LEARNER_SPEC_VERSION;
@@ -23,29 +24,24 @@ Learner::Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_d
   spec.option_count = static_cast<uint32_t>(list.size());
   spec.options = list.data();
   if (group && group->ranks() > 1) {
-    if (!plugin_->has(DT_LEARNER_CAP_COLLECTIVE))
-      throw ConfigError("learner " + plugin_->name + " cannot learn across " + std::to_string(group->ranks()) +
+    if (!learner_plugin.has(DT_LEARNER_CAP_COLLECTIVE))
+      throw ConfigError("learner " + learner_plugin.name + " cannot learn across " + std::to_string(group->ranks()) +
                         " ranks (it lacks capability collective); run it without mpirun");
     collective_.struct_size = sizeof(collective_);
     collective_.struct_version = DT_COLLECTIVE_VERSION;
     collective_.rank = group->rank();
     collective_.ranks = group->ranks();
     collective_.context = const_cast<Collective*>(group);
-    collective_.sum = collective_sum(*plugin_);
+    collective_.sum = collective_sum(learner_plugin);
     spec.collective = &collective_;
   }
-  check(vt_.create(&spec, &handle_), "create");
-}
-
-Learner::~Learner() {
-  if (handle_) vt_.destroy(handle_);
+  instance_.create(spec);
 }
 
 void Learner::act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means,
                   double* log_probs, double* values) {
-  check(vt_.act(handle_, observations, static_cast<uint32_t>(count), deterministic ? 1 : 0, actions, means, log_probs,
-                values),
-        "act");
+  instance_.call("act", &dt_learner_vtable::act, observations, static_cast<uint32_t>(count), deterministic ? 1 : 0, actions,
+                 means, log_probs, values);
 }
 
 dt_learner_stats Learner::update(const RolloutBatch& b) {
@@ -66,23 +62,16 @@ dt_learner_stats Learner::update(const RolloutBatch& b) {
   dt_learner_stats stats{};
   stats.struct_size = sizeof(stats);
   stats.struct_version = DT_LEARNER_STATS_VERSION;
-  check(vt_.update(handle_, &batch, &stats), "update");
+  instance_.call("update", &dt_learner_vtable::update, &batch, &stats);
   return stats;
 }
 
-std::string Learner::save() const {
-  std::string bytes;
-  check(vt_.save(handle_, string_writer(*plugin_), &bytes), "save");
-  return bytes;
-}
-
-void Learner::load(const std::string& bytes) { check(vt_.load(handle_, bytes.data(), bytes.size()), "load"); }
-
 std::string Learner::export_policy(const std::string& format) const {
-  if (!plugin_->has(DT_LEARNER_CAP_EXPORT) || vt_.export_policy == nullptr)
-    throw PluginError(DT_ERROR_UNSUPPORTED, plugin_->name + " cannot export its policy (capability export)");
+  const Plugin& plugin = instance_.plugin();
+  if (!plugin.has(DT_LEARNER_CAP_EXPORT) || instance_.vt().export_policy == nullptr)
+    throw PluginError(DT_ERROR_UNSUPPORTED, plugin.name + " cannot export its policy (capability export)");
   std::string bytes;
-  check(vt_.export_policy(handle_, format.c_str(), string_writer(*plugin_), &bytes), "export_policy");
+  instance_.call("export_policy", &dt_learner_vtable::export_policy, format.c_str(), string_writer(plugin), &bytes);
   return bytes;
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/adapters/plugin_instance.hpp"
 #include "core/common/collective.hpp"
 #include "core/data/checkpoint.hpp"
 #include "core/host/plugin_host.hpp"
@@ -31,32 +32,25 @@ class Learner {
   // ConfigError for a learner without it). The group outlives the learner.
   Learner(std::shared_ptr<const Plugin> plugin, std::size_t observation_dim, std::size_t action_dim, uint64_t seed,
           const LearnerOptions& options, const Collective* group = nullptr);
-  ~Learner();
-  Learner(const Learner&) = delete;
-  Learner& operator=(const Learner&) = delete;
 
   std::size_t observation_dim() const { return observation_dim_; }
   std::size_t action_dim() const { return action_dim_; }
-  const Plugin& plugin() const { return *plugin_; }
+  const Plugin& plugin() const { return instance_.plugin(); }
   const LearnerOptions& options() const { return options_; }
 
   // Null outputs are not computed.
   void act(const double* observations, std::size_t count, bool deterministic, double* actions, double* means = nullptr,
            double* log_probs = nullptr, double* values = nullptr);
   dt_learner_stats update(const RolloutBatch& batch);
-  std::string save() const;
-  void load(const std::string& bytes);
+  std::string save() const { return instance_.save(); }
+  void load(const std::string& bytes) { instance_.load(bytes); }
   // The deterministic policy as a file of `format` (capability export; dt_learner.h says what
   // each format holds). PluginError when the plugin has no such format.
   std::string export_policy(const std::string& format) const;
 
  private:
-  void check(int32_t status, const char* what) const { check_status(status, *plugin_, what, vt_.last_error); }
-
-  std::shared_ptr<const Plugin> plugin_;
-  dt_learner_vtable vt_{};
-  dt_collective collective_{};
-  dt_learner* handle_ = nullptr;
+  dt_collective collective_{};  // the plugin keeps a pointer to it: declared first, destroyed after the instance
+  PluginInstance<dt_learner_vtable, dt_learner> instance_;
   std::size_t observation_dim_, action_dim_;
   LearnerOptions options_;
 };

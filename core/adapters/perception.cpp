@@ -6,39 +6,32 @@
 #include <cstring>
 #include <vector>
 
-#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {
 
 Perception::Perception(std::shared_ptr<const Plugin> plugin, const std::map<std::string, std::string>& options,
                        uint64_t seed)
-    : plugin_(std::move(plugin)) {
-  vt_ = plugin_vtable<dt_perception_vtable>(plugin_.get(), DT_KIND_PERCEPTION);
-  std::vector<dt_option> opts;
-  for (const auto& [k, v] : options) opts.push_back({k.c_str(), v.c_str()});
+    : instance_(std::move(plugin), DT_KIND_PERCEPTION) {
+  const std::vector<dt_option> opts = option_pairs(options);
   dt_perception_spec spec{};
   spec.struct_size = sizeof(spec);
   spec.struct_version = DT_PERCEPTION_SPEC_VERSION;
   spec.seed = seed;
   spec.option_count = static_cast<uint32_t>(opts.size());
   spec.options = opts.data();
-  check_status(vt_.create(&spec, &handle_), *plugin_, "create", vt_.last_error);
-}
-
-Perception::~Perception() {
-  if (handle_) vt_.destroy(handle_);
+  instance_.create(spec);
 }
 
 void Perception::feed_truth(double now_s, const double* pose7) {
-  if (vt_.feed_truth) check_status(vt_.feed_truth(handle_, now_s, pose7), *plugin_, "feed_truth", vt_.last_error);
+  if (instance_.vt().feed_truth) instance_.call("feed_truth", &dt_perception_vtable::feed_truth, now_s, pose7);
 }
 
 dt_pose_estimate Perception::poll(double now_s) {
   dt_pose_estimate e{};
   e.struct_size = sizeof(e);
   e.struct_version = DT_POSE_ESTIMATE_VERSION;
-  check_status(vt_.poll(handle_, now_s, &e), *plugin_, "poll", vt_.last_error);
+  instance_.call("poll", &dt_perception_vtable::poll, now_s, &e);
   return e;
 }
 

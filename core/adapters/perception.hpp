@@ -9,26 +9,21 @@
 #include <memory>
 #include <string>
 
-#include "core/host/plugin_host.hpp"
+#include "core/adapters/plugin_instance.hpp"
 
 namespace dt {
 
 class Perception {
  public:
   Perception(std::shared_ptr<const Plugin> plugin, const std::map<std::string, std::string>& options, uint64_t seed);
-  ~Perception();
-  Perception(const Perception&) = delete;
-  Perception& operator=(const Perception&) = delete;
 
-  const std::string& name() const { return plugin_->name; }
-  bool needs_truth() const { return plugin_->has(DT_PERCEPTION_CAP_NEEDS_TRUTH); }
+  const std::string& name() const { return instance_.plugin().name; }
+  bool needs_truth() const { return instance_.plugin().has(DT_PERCEPTION_CAP_NEEDS_TRUTH); }
   void feed_truth(double now_s, const double* pose7);
   dt_pose_estimate poll(double now_s);  // throws PluginError when the source fails
 
  private:
-  std::shared_ptr<const Plugin> plugin_;
-  dt_perception_vtable vt_{};
-  dt_perception* handle_ = nullptr;
+  PluginInstance<dt_perception_vtable, dt_perception> instance_;
 };
 
 class ObjectTracker {

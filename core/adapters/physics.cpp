@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "core/adapters/plugin_vtable.hpp"
+#include "core/adapters/plugin_instance.hpp"
 #include "core/common/error.hpp"
 
 namespace dt {

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/adapters/plugin_vtable.hpp"
 #include "core/common/error.hpp"
 #include "core/common/log.hpp"
 
@@ -59,12 +58,10 @@ bool CommandLimiter::limit(const double* wanted, double* out) {
 
 Robot::Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand,
              const std::map<std::string, std::string>& options, bool stand_in)
-    : plugin_(std::move(plugin)), stand_in_(stand_in) {
-  vt_ = plugin_vtable<dt_robot_vtable>(plugin_.get(), DT_KIND_ROBOT);
-  if (stand_in && !plugin_->has(DT_ROBOT_CAP_STAND_IN))
-    throw ConfigError(plugin_->name + " cannot stand in for its hardware in a dry run (capability stand_in)");
-  std::vector<dt_option> opts;
-  for (const auto& [k, v] : options) opts.push_back({k.c_str(), v.c_str()});
+    : instance_(std::move(plugin), DT_KIND_ROBOT), stand_in_(stand_in) {
+  if (stand_in && !instance_.plugin().has(DT_ROBOT_CAP_STAND_IN))
+    throw ConfigError(name() + " cannot stand in for its hardware in a dry run (capability stand_in)");
+  const std::vector<dt_option> opts = option_pairs(options);
   dt_robot_spec spec{};
   spec.struct_size = sizeof(spec);
   spec.struct_version = DT_ROBOT_SPEC_VERSION;
@@ -74,32 +71,30 @@ Robot::Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand,
   spec.motor_angle_offset_rad = hand.motor_angle_offset_rad;
   spec.option_count = static_cast<uint32_t>(opts.size());
   spec.options = opts.data();
-  check_status(vt_.create(&spec, &handle_), *plugin_, "create", vt_.last_error);
+  instance_.create(spec);
   info_.struct_size = sizeof(info_);
   info_.struct_version = DT_ROBOT_INFO_VERSION;
-  check_status(vt_.info(handle_, &info_), *plugin_, "info", vt_.last_error);
+  instance_.call("info", &dt_robot_vtable::info, &info_);
   if (info_.wrist_dof != 0 && info_.wrist_dof != 6)
-    throw PluginError(DT_ERROR_GENERIC, plugin_->name + ": wrist_dof must be 0 or 6, not " + std::to_string(info_.wrist_dof));
+    throw PluginError(DT_ERROR_GENERIC, name() + ": wrist_dof must be 0 or 6, not " + std::to_string(info_.wrist_dof));
   if (info_.joint_count != 0 && info_.joint_count != hand.finger_joints.size())
-    throw PluginError(DT_ERROR_GENERIC, plugin_->name + ": drives " + std::to_string(info_.joint_count) + " finger joints, the hand " +
+    throw PluginError(DT_ERROR_GENERIC, name() + ": drives " + std::to_string(info_.joint_count) + " finger joints, the hand " +
                       hand.plugin_name + " has " + std::to_string(hand.finger_joints.size()));
 }
 
 Robot::~Robot() {
-  if (handle_ == nullptr) return;
-  if (state_ == RobotState::active) vt_.safe_stop(handle_);
-  vt_.destroy(handle_);
+  if (state_ == RobotState::active) instance_.vt().safe_stop(instance_.handle());
 }
 
 std::string Robot::last_error() const {
-  const char* e = vt_.last_error ? vt_.last_error() : nullptr;
+  const char* e = instance_.vt().last_error ? instance_.vt().last_error() : nullptr;
   return e && *e ? e : "(no message)";
 }
 
 void Robot::transition(dt_status (*const* fn)(dt_robot*), const char* what, RobotState from, RobotState to) {
   if (state_ != from)
     throw Error(name() + ": cannot " + what + " when " + robot_state_name(state_) + " (needs " + robot_state_name(from) + ")");
-  if ((*fn)(handle_) != DT_OK) {
+  if ((*fn)(instance_.handle()) != DT_OK) {
     const std::string message = last_error();
     safe_stop(std::string(what) + " failed: " + message);
     throw PluginError(DT_ERROR_GENERIC, name() + ": " + what + ": " + message);
@@ -107,23 +102,23 @@ void Robot::transition(dt_status (*const* fn)(dt_robot*), const char* what, Robo
   state_ = to;
 }
 
-void Robot::configure() { transition(&vt_.configure, "configure", RobotState::unconfigured, RobotState::inactive); }
-void Robot::activate() { transition(&vt_.activate, "activate", RobotState::inactive, RobotState::active); }
-void Robot::deactivate() { transition(&vt_.deactivate, "deactivate", RobotState::active, RobotState::inactive); }
+void Robot::configure() { transition(&instance_.vt().configure, "configure", RobotState::unconfigured, RobotState::inactive); }
+void Robot::activate() { transition(&instance_.vt().activate, "activate", RobotState::inactive, RobotState::active); }
+void Robot::deactivate() { transition(&instance_.vt().deactivate, "deactivate", RobotState::active, RobotState::inactive); }
 void Robot::cleanup() {
   if (state_ == RobotState::fault) state_ = RobotState::inactive;  // fault -> cleanup -> unconfigured
-  transition(&vt_.cleanup, "cleanup", RobotState::inactive, RobotState::unconfigured);
+  transition(&instance_.vt().cleanup, "cleanup", RobotState::inactive, RobotState::unconfigured);
   fault_.clear();
 }
 void Robot::shutdown() {
-  if (state_ == RobotState::active) vt_.safe_stop(handle_);
+  if (state_ == RobotState::active) instance_.vt().safe_stop(instance_.handle());
   state_ = RobotState::finalized;
 }
 
 void Robot::safe_stop(const std::string& why) {
   if (state_ == RobotState::finalized) return;
   if (fault_.empty()) fault_ = why;
-  if (vt_.safe_stop(handle_) != DT_OK) log::write(log::Level::warning, name(), "safe stop: " + last_error());
+  if (instance_.vt().safe_stop(instance_.handle()) != DT_OK) log::write(log::Level::warning, name(), "safe stop: " + last_error());
   state_ = RobotState::fault;
 }
 
@@ -131,17 +126,17 @@ void Robot::probe() {
   if (!can_probe()) throw ConfigError(name() + " cannot probe its device (capability probe)");
   if (state_ != RobotState::unconfigured)
     throw Error(name() + ": cannot probe when " + robot_state_name(state_) + " (needs unconfigured)");
-  check_status(vt_.probe(handle_), *plugin_, "probe", vt_.last_error);
+  instance_.call("probe", &dt_robot_vtable::probe);
 }
 
 std::string Robot::report() const {
-  const char* text = vt_.report ? vt_.report(handle_) : nullptr;
+  const char* text = instance_.vt().report ? instance_.vt().report(instance_.handle()) : nullptr;
   return text ? text : "";
 }
 
 bool Robot::read(double* positions) {
   if (state_ != RobotState::inactive && state_ != RobotState::active) return false;
-  if (vt_.read(handle_, positions, static_cast<uint32_t>(size())) == DT_OK) return true;
+  if (instance_.vt().read(instance_.handle(), positions, static_cast<uint32_t>(size())) == DT_OK) return true;
   safe_stop("read failed: " + last_error());
   return false;
 }
@@ -150,7 +145,7 @@ bool Robot::write(const double* targets) {
   if (state_ != RobotState::active)
     throw Error(name() + ": write when " + robot_state_name(state_) + ": commands are only sent to an active robot");
   ++writes_;
-  if (vt_.write(handle_, targets, static_cast<uint32_t>(size())) == DT_OK) return true;
+  if (instance_.vt().write(instance_.handle(), targets, static_cast<uint32_t>(size())) == DT_OK) return true;
   safe_stop("write failed: " + last_error());
   return false;
 }
@@ -161,23 +156,22 @@ void Robot::require_stand_in(const char* what) const {
 
 void Robot::stand_in_follow(bool follow) {
   require_stand_in("stand_in_follow");
-  check_status(vt_.stand_in_follow(handle_, follow ? 1 : 0), *plugin_, "stand_in_follow", vt_.last_error);
+  instance_.call("stand_in_follow", &dt_robot_vtable::stand_in_follow, follow ? 1 : 0);
 }
 
 void Robot::stand_in_set_present(const double* positions) {
   require_stand_in("stand_in_set_present");
-  check_status(vt_.stand_in_set_present(handle_, positions, static_cast<uint32_t>(size())), *plugin_, "stand_in_set_present",
-               vt_.last_error);
+  instance_.call("stand_in_set_present", &dt_robot_vtable::stand_in_set_present, positions, static_cast<uint32_t>(size()));
 }
 
 void Robot::stand_in_goals(double* goals) {
   require_stand_in("stand_in_goals");
-  check_status(vt_.stand_in_goals(handle_, goals, static_cast<uint32_t>(size())), *plugin_, "stand_in_goals", vt_.last_error);
+  instance_.call("stand_in_goals", &dt_robot_vtable::stand_in_goals, goals, static_cast<uint32_t>(size()));
 }
 
 void Robot::stand_in_inject(const std::string& fault) {
   require_stand_in("stand_in_inject");
-  check_status(vt_.stand_in_inject(handle_, fault.c_str()), *plugin_, "stand_in_inject", vt_.last_error);
+  instance_.call("stand_in_inject", &dt_robot_vtable::stand_in_inject, fault.c_str());
 }
 
 }  // namespace dt

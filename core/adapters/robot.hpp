@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/host/plugin_host.hpp"
+#include "core/adapters/plugin_instance.hpp"
 #include "core/scene/hand_description.hpp"
 
 namespace dt {
@@ -50,11 +50,9 @@ class Robot {
   // stand-in (a dry run) simulates the plugin's own device: the plugin needs capability stand_in.
   Robot(std::shared_ptr<const Plugin> plugin, const HandDescription& hand, const std::map<std::string, std::string>& options,
         bool stand_in = false);
-  ~Robot();  // safe_stop when active, then destroy
-  Robot(const Robot&) = delete;
-  Robot& operator=(const Robot&) = delete;
+  ~Robot();  // safe_stop when active; the instance then destroys itself
 
-  const std::string& name() const { return plugin_->name; }
+  const std::string& name() const { return instance_.plugin().name; }
   std::size_t joint_count() const { return info_.joint_count; }
   std::size_t wrist_dof() const { return info_.wrist_dof; }
   std::size_t size() const { return info_.joint_count + info_.wrist_dof; }
@@ -72,7 +70,7 @@ class Robot {
   // A first contact with the device that writes and moves nothing (capability probe);
   // unconfigured only. Throws PluginError when the plugin finds a fault; report() says what it saw.
   void probe();
-  bool can_probe() const { return plugin_->has(DT_ROBOT_CAP_PROBE); }
+  bool can_probe() const { return instance_.plugin().has(DT_ROBOT_CAP_PROBE); }
   // What the plugin's last configure, activate or probe checked and measured ("" if it says nothing).
   std::string report() const;
 
@@ -99,9 +97,7 @@ class Robot {
   void transition(dt_status (*const* fn)(dt_robot*), const char* what, RobotState from, RobotState to);
   std::string last_error() const;
 
-  std::shared_ptr<const Plugin> plugin_;
-  dt_robot_vtable vt_{};
-  dt_robot* handle_ = nullptr;
+  PluginInstance<dt_robot_vtable, dt_robot> instance_;
   dt_robot_info info_{};
   RobotState state_ = RobotState::unconfigured;
   std::string fault_;

@@ -422,7 +422,7 @@ class Reader {
     const YAML::Node n = child(name);
     if (!n) return;
     const std::string path = full(name);
-    root_.locations[path] = mark(n, path);
+    root_.source.locations[path] = mark(n, path);
     decode(n, field, path);
     (check(n, field, checks, path), ...);
   }
@@ -433,7 +433,7 @@ class Reader {
     const YAML::Node n = child(name);
     if (!n) return;
     const std::string path = full(name);
-    root_.locations[path] = mark(n, path);
+    root_.source.locations[path] = mark(n, path);
     if (n.IsNull()) return;
     if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
     Reader r(n, path, root_, overridden_);
@@ -477,7 +477,7 @@ class Reader {
       p.resize(dot);
     }
     const YAML::Mark m = n.Mark();
-    return root_.source_file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+    return root_.source.file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
   }
   std::string shown(const YAML::Node& n) const {
     if (n.IsScalar()) return "'" + n.Scalar() + "'";
@@ -683,9 +683,9 @@ void check_semantics(ExperimentConfig& c, const std::string& base_dir) {
 
 }  // namespace
 
-std::string ExperimentConfig::where(const std::string& key) const {
+std::string ConfigSource::where(const std::string& key) const {
   const auto it = locations.find(key);
-  return (it != locations.end() ? it->second : source_file) + ": " + key;
+  return (it != locations.end() ? it->second : file) + ": " + key;
 }
 
 namespace {
@@ -762,7 +762,7 @@ std::size_t count_documents(const std::string& text, const std::string& source_n
 ExperimentConfig parse_config(const std::string& text, const std::string& source_name,
                               const std::vector<std::string>& overrides, const RunVariant& variant) {
   ExperimentConfig c;
-  c.source_file = source_name;
+  c.source.file = source_name;
   c.overrides = overrides;
   YAML::Node root;
   try {
@@ -823,7 +823,7 @@ std::string to_yaml(const ExperimentConfig& config) {
   ExperimentConfig copy = config;
   Printer p(false);
   visit(p, copy);
-  std::string header = "# resolved from " + config.source_file + "\n";
+  std::string header = "# resolved from " + config.source.file + "\n";
   for (std::size_t i = 0; i < config.overrides.size(); ++i) {
     std::string setting = config.overrides[i];
     std::replace(setting.begin(), setting.end(), '\n', ' ');

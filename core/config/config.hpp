@@ -273,6 +273,14 @@ struct DeployConfig {
   std::vector<double> sweep_position_noise, sweep_latency, sweep_dropout;  // robustness levels (dry run)
 };
 
+// Where each key of a resolved config was set, for error messages. A function that takes its
+// slice of the config (a TrainConfig, a TrackConfig) takes this beside it when it can refuse a value.
+struct ConfigSource {
+  std::string file;                               // the file it was read from
+  std::map<std::string, std::string> locations;   // key path -> "file:line:column" or "override N"
+  std::string where(const std::string& key) const;  // "file:line:col: key"
+};
+
 struct ExperimentConfig {
   std::string experiment = "experiment";
   std::string run_dir;  // default runs/<experiment>
@@ -293,10 +301,9 @@ struct ExperimentConfig {
   DeployConfig deploy;
   HomotopyConfig homotopy;
 
-  std::string source_file;                        // the file it was read from
-  std::vector<std::string> overrides;             // the command line's key.path=value settings, in order
-  std::map<std::string, std::string> locations;   // key path -> "file:line:column" or "override N"
-  std::string where(const std::string& key) const;  // "file:line:col: key" for error messages
+  ConfigSource source;
+  std::vector<std::string> overrides;  // the command line's key.path=value settings, in order
+  std::string where(const std::string& key) const { return source.where(key); }
 };
 
 // Reads and checks a YAML experiment; throws ConfigError naming file, line, key and expectation.

@@ -13,9 +13,9 @@ constexpr const char* kSchema = "dextrack.object_features";
 
 }  // namespace
 
-std::string features_path(const ExperimentConfig& c) {
-  if (!c.features.path.empty()) return c.features.path;
-  std::filesystem::path p(c.references.path);
+std::string features_path(const FeaturesConfig& features, const ReferencesConfig& references) {
+  if (!features.path.empty()) return features.path;
+  std::filesystem::path p(references.path);
   return (p.parent_path() / (p.stem().string() + ".features.h5")).string();
 }
 

@@ -17,7 +17,7 @@ struct ObjectFeatures {
 };
 
 // features.path, or <references.path without .h5>.features.h5 when empty.
-std::string features_path(const ExperimentConfig& config);
+std::string features_path(const FeaturesConfig& features, const ReferencesConfig& references);
 void write_object_features(const std::string& path, const ObjectFeatures& features);  // atomic
 ObjectFeatures read_object_features(const std::string& path);                          // InputError naming the file
 

@@ -36,6 +36,7 @@ struct Reference {
 inline constexpr const char* kHumanHand = "mano";
 
 struct ReferenceSet {
+  std::string path;                    // the file it was read from ("" for a set made in memory)
   std::string hand;                    // the hand plugin the joints belong to, or kHumanHand
   std::vector<std::string> dof_names;  // the hand's DoF order
   std::map<std::string, ObjectModel> objects;
@@ -45,6 +46,7 @@ struct ReferenceSet {
   std::vector<const Reference*> split(const std::string& name) const;
   std::vector<std::string> split_names() const;  // in first-seen order
   const Reference* find(const std::string& name) const;  // null if absent
+  std::string origin() const { return path.empty() ? "the references" : path; }  // for messages
 };
 
 // Limits the reader checks joint values against (from the hand's scene).

@@ -18,6 +18,7 @@
 #include "core/deploy/plant.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/scene/scene_builder.hpp"
+#include "core/setup/experiment_references.hpp"
 
 namespace dt {
 namespace fs = std::filesystem;
@@ -112,18 +113,12 @@ void write_cycle_log(const std::string& path, const std::vector<double>& rows, s
 
 }  // namespace
 
-std::vector<const Reference*> select_deploy_sequences(const ReferenceSet& refs, const ExperimentConfig& config) {
-  std::vector<const Reference*> out;
-  if (!config.deploy.sequences.empty()) {
-    for (const std::string& name : config.deploy.sequences) {
-      const Reference* found = refs.find(name);
-      if (!found) throw ConfigError(config.where("deploy.sequences") + ": no sequence '" + name + "' in " + config.references.path);
-      out.push_back(found);
-    }
-    return out;
-  }
-  for (const Reference* r : select_splits(refs, config)) {
-    if (out.size() >= config.deploy.count) break;
+std::vector<const Reference*> select_deploy_sequences(const ReferenceSet& refs, const DeployConfig& deploy,
+                                                      const EvalConfig& eval, const ConfigSource& source) {
+  std::vector<const Reference*> out = sequences_named(refs, deploy.sequences, source.where("deploy.sequences"));
+  if (!out.empty()) return out;
+  for (const Reference* r : select_splits(refs, eval, source)) {
+    if (out.size() >= deploy.count) break;
     out.push_back(r);
   }
   return out;

@@ -67,6 +67,7 @@ DeployResult deploy(const Experiment& experiment, const ReferenceSet& references
                     const std::string& run_dir, const DeployOptions& options);
 
 // deploy.sequences by name, or the first deploy.count of eval.splits' sequences.
-std::vector<const Reference*> select_deploy_sequences(const ReferenceSet& references, const ExperimentConfig& config);
+std::vector<const Reference*> select_deploy_sequences(const ReferenceSet& references, const DeployConfig& deploy,
+                                                      const EvalConfig& eval, const ConfigSource& source);
 
 }  // namespace dt

@@ -11,7 +11,7 @@ std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 
 
 std::size_t observation_dim(const Experiment& e) {
   const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size());
-  return e.config.env.object_features ? base + read_object_features(features_path(e.config)).latent_dim : base;
+  return e.config.env.object_features ? base + read_object_features(features_path(e.config.features, e.config.references)).latent_dim : base;
 }
 
 void write_observation(const ObservationInput& in, double* o) {

@@ -45,7 +45,7 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
       control_step_(action_rule_, points_, config_.reward, substeps_) {
   const Scene& scene = experiment.scene;
   if (config_.object_features) {
-    const std::string path = features_path(experiment.config);
+    const std::string path = features_path(experiment.config.features, experiment.config.references);
     for (auto& [id, v] : read_object_features(path).by_object) features_[id] = std::move(v);
     feature_dim_ = features_.empty() ? 0 : features_.begin()->second.size();
     obs_dim_ += feature_dim_;

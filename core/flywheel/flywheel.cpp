@@ -174,14 +174,14 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
   const bool lead = rank == 0;  // searches paths, writes the union, evaluates
   const fs::path run_dir(e.config.run_dir);
   fs::create_directories(run_dir);
-  check_resumable(run_dir.string(), e.config, kFreeOnResume, "flywheel");
+  check_resumable(run_dir.string(), e.config, f.stages == 1 ? kFreeOnOneStageFlywheelResume : kFreeOnResume, "flywheel");
   if (lead) {  // before the stages: a rerun resumes them under it
     RunOutputs out(run_dir);
     write_run_config(out, e.config);
     out.commit();
   }
   Pool pool;
-  pool.references = training_references(e, refs);
+  pool.references = training_references(e.config.train, e.config.source, refs);
   for (std::size_t i = 0; i < pool.references.size(); ++i) pool.index[pool.references[i]->name] = i;
   if (f.homotopy && f.stages > 1)
     pool.reps = task_representations(task_features(e, refs, pool.references), 8, &pool.rep_dim);
@@ -255,7 +255,7 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     if (!lead) demos = set.by_reference;  // rank 0's union, with its paths
     TrainRun run;
     run.references = pool.references;
-    run.validation = validation_references(e, refs);
+    run.validation = validation_references(e.config.train, e.config.source, refs);
     run.demonstrations = &set;
     run.run_dir = dir.string();
     run.resume = fs::exists(dir / "last.ckpt");
@@ -265,7 +265,7 @@ std::vector<FlywheelStage> run_flywheel(const Experiment& e, const ReferenceSet&
     // 6. Evaluate its best checkpoint on eval.splits (the last stage's rollouts recorded).
     previous = std::make_unique<LoadedPolicy>(e, stage.trained.best_checkpoint, "flywheel stage " + std::to_string(k));
     if (lead) {
-      stage.eval = evaluate(e, refs, select_splits(refs, e.config), *previous, /*record=*/k == f.stages, true);
+      stage.eval = evaluate(e, refs, select_splits(refs, e.config.eval, e.config.source), *previous, /*record=*/k == f.stages, true);
       RunOutputs out(dir);
       write_run_metrics(out, stage.eval, e);
       out.commit();

@@ -303,6 +303,45 @@ fs::path library_key(const fs::path& path) {
   const fs::path canonical = fs::canonical(path, ec);
   return ec ? path : canonical;
 }
+
+// A descriptor's texts, as far as they could be read (name "" until it is known to be sound).
+struct DescriptorText {
+  std::string name, version = "?", description;
+};
+
+// Why descriptor i cannot be admitted, or "" when it can: its size, texts, name, ABI, kind, vtable
+// and the functions its kind and capabilities require. Copies it into `d` (at the size it declares).
+std::string descriptor_refusal(const dt_plugin_descriptor* raw, uint32_t i, const std::string& host_range,
+                               dt_plugin_descriptor& d, DescriptorText& text) {
+  if (raw == nullptr || raw->struct_size < offsetof(dt_plugin_descriptor, vtable) + sizeof(void*))
+    return "descriptor " + std::to_string(i) + " is null or too small";
+  std::memcpy(&d, raw, std::min<size_t>(raw->struct_size, sizeof(d)));
+  std::string name;
+  if (!bounded_text(d.name, kMaxNameLength, name))
+    return "descriptor " + std::to_string(i) + ": a name longer than " + std::to_string(kMaxNameLength) + " characters";
+  text.name = name;
+  if (!bounded_text(d.version, kMaxVersionLength, text.version) ||
+      !bounded_text(d.description, kMaxDescriptionLength, text.description))
+    return "a version or description longer than " + std::to_string(kMaxVersionLength) + " / " +
+           std::to_string(kMaxDescriptionLength) + " characters";
+  if (!std::regex_match(name, dotted_name()))
+    return "plugin name '" + name + "' is not a dotted lower-case name like 'vendor.kind.name'";
+  if (DT_VERSION_MAJOR(d.abi_version) != DT_ABI_VERSION_MAJOR)
+    return "built for ABI " + abi_text(d.abi_version) + ", this host speaks ABI " + host_range;
+  if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER && d.kind != DT_KIND_ENCODER &&
+      d.kind != DT_KIND_PERCEPTION && d.kind != DT_KIND_ROBOT && d.kind != DT_KIND_GENERATOR)
+    return "unknown plugin kind " + std::to_string(d.kind);
+  if (d.vtable == nullptr) return "no vtable";
+  std::string missing;
+  for (const RequiredFunction& f : required_functions(d.kind))
+    if (!vtable_has(d.vtable, f.offset)) missing += (missing.empty() ? "" : ", ") + std::string(f.name);
+  if (!missing.empty()) return std::string("the ") + kind_name(d.kind) + " vtable lacks required function(s): " + missing;
+  for (const CapabilityFunction& f : capability_functions(d.kind))
+    if ((d.capabilities & f.capability) && !vtable_has(d.vtable, f.offset))
+      missing += (missing.empty() ? "" : ", ") + std::string(f.name);
+  if (!missing.empty()) return "declares capabilities it does not implement (missing: " + missing + ")";
+  return "";
+}
 }  // namespace
 
 bool PluginHost::is_loaded(const fs::path& path) const {
@@ -365,65 +404,22 @@ void PluginHost::load(const fs::path& path) const {
   }
 
   for (uint32_t i = 0; i < response.descriptor_count; ++i) {
-    const dt_plugin_descriptor* raw = response.descriptors[i];
-    if (raw == nullptr || raw->struct_size < offsetof(dt_plugin_descriptor, vtable) + sizeof(void*)) {
-      refuse(path, "", "descriptor " + std::to_string(i) + " is null or too small");
-      continue;
-    }
     dt_plugin_descriptor d{};
-    std::memcpy(&d, raw, std::min<size_t>(raw->struct_size, sizeof(d)));
-    std::string name, version = "?", description;
-    if (!bounded_text(d.name, kMaxNameLength, name)) {
-      refuse(path, "", "descriptor " + std::to_string(i) + ": a name longer than " + std::to_string(kMaxNameLength) +
-                           " characters");
+    DescriptorText text;
+    const std::string refusal = descriptor_refusal(response.descriptors[i], i, host_range, d, text);
+    if (!refusal.empty()) {
+      refuse(path, text.name, refusal);
       continue;
     }
-    if (!bounded_text(d.version, kMaxVersionLength, version) ||
-        !bounded_text(d.description, kMaxDescriptionLength, description)) {
-      refuse(path, name, "a version or description longer than " + std::to_string(kMaxVersionLength) + " / " +
-                             std::to_string(kMaxDescriptionLength) + " characters");
-      continue;
-    }
-    if (!std::regex_match(name, dotted_name())) {
-      refuse(path, name, "plugin name '" + name + "' is not a dotted lower-case name like 'vendor.kind.name'");
-      continue;
-    }
-    if (DT_VERSION_MAJOR(d.abi_version) != DT_ABI_VERSION_MAJOR) {
-      refuse(path, name, "built for ABI " + abi_text(d.abi_version) + ", this host speaks ABI " + host_range);
-      continue;
-    }
-    if (d.kind != DT_KIND_PHYSICS && d.kind != DT_KIND_HAND && d.kind != DT_KIND_LEARNER &&
-        d.kind != DT_KIND_ENCODER && d.kind != DT_KIND_PERCEPTION && d.kind != DT_KIND_ROBOT &&
-        d.kind != DT_KIND_GENERATOR) {
-      refuse(path, name, "unknown plugin kind " + std::to_string(d.kind));
-      continue;
-    }
-    if (d.vtable == nullptr) {
-      refuse(path, name, "no vtable");
-      continue;
-    }
-    std::string missing;
-    for (const RequiredFunction& f : required_functions(d.kind))
-      if (!vtable_has(d.vtable, f.offset)) missing += (missing.empty() ? "" : ", ") + std::string(f.name);
-    if (!missing.empty()) {
-      refuse(path, name, std::string("the ") + kind_name(d.kind) + " vtable lacks required function(s): " + missing);
-      continue;
-    }
-    for (const CapabilityFunction& f : capability_functions(d.kind))
-      if ((d.capabilities & f.capability) && !vtable_has(d.vtable, f.offset))
-        missing += (missing.empty() ? "" : ", ") + std::string(f.name);
-    if (!missing.empty()) {
-      refuse(path, name, "declares capabilities it does not implement (missing: " + missing + ")");
-      continue;
-    }
+    const std::string& name = text.name;
     if (const auto existing = loaded(name)) {
       refuse(path, name, "duplicate plugin name '" + name + "' (already loaded from " + existing->path.string() + ")");
       continue;
     }
     auto plugin = std::make_shared<Plugin>();
     plugin->name = name;
-    plugin->version = version.empty() ? "?" : version;
-    plugin->description = description;
+    plugin->version = text.version.empty() ? "?" : text.version;
+    plugin->description = text.description;
     plugin->kind = d.kind;
     plugin->abi_version = d.abi_version;
     plugin->capabilities = d.capabilities;

@@ -63,7 +63,7 @@ ExportedPolicy export_policy(const Experiment& e, const ReferenceSet& refs, cons
   const std::size_t D = e.scene.dof_count();
 
   // The check: the policy acting on the evaluation sequences, observations and actions recorded.
-  const std::vector<const Reference*> sequences = select_splits(refs, e.config);
+  const std::vector<const Reference*> sequences = select_splits(refs, e.config.eval, e.config.source);
   if (sequences.empty()) throw ConfigError(e.config.where("eval.splits") + ": no sequence to record the check on");
   TrackingEnv env(e, refs, 1);
   const std::size_t O = env.observation_dim();

@@ -67,7 +67,7 @@ FeaturesReport finish(const Experiment& e, const ReferenceSet& refs, Encoder& en
                                           latents.begin() + static_cast<long>((i + 1) * latent));
     ++i;
   }
-  report.path = features_path(e.config);
+  report.path = features_path(e.config.features, e.config.references);
   write_object_features(report.path, f);
   return report;
 }

@@ -18,6 +18,7 @@
 #include "core/common/statistics.hpp"
 #include "core/data/tensorboard.hpp"
 #include "core/env/tracking_env.hpp"
+#include "core/setup/experiment_references.hpp"
 #include "core/setup/provenance.hpp"
 
 namespace dt {
@@ -160,34 +161,29 @@ std::unique_ptr<Learner> make_learner(const Experiment& e, std::size_t observati
   }
 }
 
-std::size_t worlds_per_rank(const Experiment& e, const Collective* group) {
-  const std::size_t worlds = e.config.env.worlds, ranks = ranks_of(group);
+std::size_t worlds_per_rank(const EnvConfig& env, const ConfigSource& source, const Collective* group) {
+  const std::size_t worlds = env.worlds, ranks = ranks_of(group);
   if (worlds % ranks != 0)
-    throw ConfigError(e.config.where("env.worlds") + ": " + std::to_string(worlds) + " worlds do not split over " +
+    throw ConfigError(source.where("env.worlds") + ": " + std::to_string(worlds) + " worlds do not split over " +
                       std::to_string(ranks) + " ranks (each rank steps env.worlds / ranks of them); use a multiple of " +
                       std::to_string(ranks));
   return worlds / ranks;
 }
 
-std::vector<const Reference*> training_references(const Experiment& e, const ReferenceSet& refs) {
-  const TrainConfig& c = e.config.train;
-  std::vector<const Reference*> out;
-  for (const std::string& name : c.sequences) {
-    const Reference* r = refs.find(name);
-    if (!r) throw ConfigError(e.config.where("train.sequences") + ": no sequence '" + name + "' in " + e.config.references.path);
-    out.push_back(r);
-  }
+std::vector<const Reference*> training_references(const TrainConfig& c, const ConfigSource& source,
+                                                  const ReferenceSet& refs) {
+  std::vector<const Reference*> out = sequences_named(refs, c.sequences, source.where("train.sequences"));
   if (out.empty()) out = refs.split(c.split);
-  if (out.empty()) throw ConfigError(e.config.where("train.split") + ": no sequence in split '" + c.split + "' of " + e.config.references.path);
+  if (out.empty()) throw ConfigError(source.where("train.split") + ": no sequence in split '" + c.split + "' of " + refs.origin());
   if (c.mode == "tracker") out.resize(1);
   return out;
 }
 
-std::vector<const Reference*> validation_references(const Experiment& e, const ReferenceSet& refs) {
-  const TrainConfig& c = e.config.train;
+std::vector<const Reference*> validation_references(const TrainConfig& c, const ConfigSource& source,
+                                                    const ReferenceSet& refs) {
   std::vector<const Reference*> out = refs.split(c.validation_split);
   if (out.empty())
-    throw ConfigError(e.config.where("train.validation_split") + ": no sequence in split '" + c.validation_split + "'");
+    throw ConfigError(source.where("train.validation_split") + ": no sequence in split '" + c.validation_split + "'");
   if (out.size() > c.validation_count) out.resize(c.validation_count);
   return out;
 }
@@ -196,14 +192,14 @@ namespace {
 
 // Which training references a demonstration supervises: those whose demonstration passes
 // train.demonstration_threshold and fits the hand.
-std::map<const Reference*, const Demonstration*> supervised_references(const Experiment& e, const TrainRun& run,
+std::map<const Reference*, const Demonstration*> supervised_references(const TrainConfig& train, const TrainRun& run,
                                                                        std::size_t dofs) {
   std::map<const Reference*, const Demonstration*> supervised;
   if (!run.demonstrations) return supervised;
   for (const Reference* r : run.references) {
     auto it = run.demonstrations->by_reference.find(r->name);
     if (it != run.demonstrations->by_reference.end() &&
-        it->second.episode_reward >= e.config.train.demonstration_threshold && it->second.dofs == dofs)
+        it->second.episode_reward >= train.demonstration_threshold && it->second.dofs == dofs)
       supervised[r] = &it->second;
   }
   return supervised;
@@ -353,6 +349,53 @@ class RolloutCollector {
   std::vector<uint8_t> done_;
 };
 
+// The group's rollout: every rank's totals summed (one rank: as collected).
+RolloutCollector::Totals group_totals(RolloutCollector::Totals t, const Collective* group) {
+  if (ranks_of(group) <= 1) return t;
+  double sums[4] = {t.reward, t.episode_reward, static_cast<double>(t.episodes), static_cast<double>(t.successes)};
+  sum_over(group, sums, 4);
+  t.reward = sums[0];
+  t.episode_reward = sums[1];
+  t.episodes = static_cast<int>(sums[2]);
+  t.successes = static_cast<int>(sums[3]);
+  return t;
+}
+
+// What one iteration measured: a row of train.csv (kCsvHeader's columns) and the progress note.
+struct IterationRecord {
+  unsigned iteration = 0;
+  long transitions = 0;
+  std::size_t rows = 0;  // transitions in this iteration, over the group
+  double wall_s = 0, env_s = 0, learner_s = 0;  // this iteration's wall time; the run's totals so far
+  RolloutCollector::Totals rollout;
+  dt_learner_stats stats{};
+  Validation validation{std::nan(""), std::nan(""), std::nan("")};  // NaN: not validated this iteration
+};
+
+std::string csv_row(const IterationRecord& r, const std::string& provenance_cells) {
+  const RolloutCollector::Totals& t = r.rollout;
+  const double rows = static_cast<double>(r.rows);
+  std::ostringstream row;
+  row << std::setprecision(6) << r.iteration << ',' << r.transitions << ',' << r.wall_s << ',' << rows / r.wall_s << ','
+      << r.env_s << ',' << r.learner_s << ',' << t.reward / rows << ',' << t.episodes << ','
+      << (t.episodes ? t.episode_reward / t.episodes : std::nan("")) << ','
+      << (t.episodes ? 100.0 * t.successes / t.episodes : std::nan("")) << ',' << r.stats.policy_loss << ','
+      << r.stats.value_loss << ',' << r.stats.imitation_loss << ',' << r.stats.kl << ',' << r.stats.learning_rate << ','
+      << r.stats.sigma << ',' << r.validation.success << ',' << 100.0 * r.validation.translation << ','
+      << r.validation.reward << ',' << std::setprecision(15) << unix_now() << ',' << provenance_cells;
+  return row.str();
+}
+
+std::string progress_note(const IterationRecord& r, double best_success) {
+  const RolloutCollector::Totals& t = r.rollout;
+  std::ostringstream note;
+  note << std::fixed << std::setprecision(0) << static_cast<double>(r.rows) / r.wall_s << " trans/s  r/step "
+       << std::setprecision(3) << t.reward / static_cast<double>(r.rows);
+  if (t.episodes) note << "  succ " << std::setprecision(0) << 100.0 * t.successes / t.episodes << "%";
+  if (best_success >= 0) note << "  best val " << std::setprecision(0) << best_success << "%";
+  return note.str();
+}
+
 }  // namespace
 
 TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const TrainRun& run) {
@@ -365,7 +408,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
                     csv_path = run.run_dir + "/train.csv", events_path = run.run_dir + "/events.out.tfevents.dextrack";
   const std::string provenance_cells = std::to_string(e.config.learner.seed) + "," + build_version() + "," +
                                        build_commit() + "," + plugin_versions(e);
-  TrackingEnv env(e, refs, worlds_per_rank(e, group));
+  TrackingEnv env(e, refs, worlds_per_rank(e.config.env, e.config.source, group));
   const std::size_t D = env.dofs(), O = env.observation_dim();
   const unsigned iterations = run.iterations ? run.iterations : c.iterations;
 
@@ -398,7 +441,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     return m;
   };
 
-  auto supervised = supervised_references(e, run, D);
+  auto supervised = supervised_references(c, run, D);
   result.supervised_references = supervised.size();
   RolloutCollector rollouts(e, run, env, std::move(supervised), start);
   const std::size_t rows = rollouts.rows() * ranks_of(group);  // the group's
@@ -417,47 +460,33 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   double env_s = 0, learner_s = 0;
   for (unsigned it = start; it < iterations; ++it) {
     const auto it_start = Clock::now();
-    RolloutCollector::Totals t = rollouts.collect(*learner);
-    if (ranks_of(group) > 1) {  // the group's rollout
-      double sums[4] = {t.reward, t.episode_reward, static_cast<double>(t.episodes), static_cast<double>(t.successes)};
-      sum_over(group, sums, 4);
-      t.reward = sums[0];
-      t.episode_reward = sums[1];
-      t.episodes = static_cast<int>(sums[2]);
-      t.successes = static_cast<int>(sums[3]);
-    }
+    IterationRecord record;
+    record.rollout = group_totals(rollouts.collect(*learner), group);
     const auto t0 = Clock::now();
-    const dt_learner_stats s = learner->update(rollouts.batch());
-    env_s += t.env_s;
-    learner_s += t.learner_s + seconds_since(t0);
+    record.stats = learner->update(rollouts.batch());
+    env_s += record.rollout.env_s;
+    learner_s += record.rollout.learner_s + seconds_since(t0);
     result.transitions += static_cast<long>(rows);
 
     const unsigned done_iterations = it + 1;
     const bool final_iteration = done_iterations == iterations;
-    double val_success = std::nan(""), val_t_err = std::nan(""), val_reward = std::nan("");
     if (!run.validation.empty() && (done_iterations % c.eval_every == 0 || final_iteration)) {
       const Validation v = validate(e, refs, run.validation, *learner, run.baselines, group);
-      val_success = v.success;
-      val_t_err = v.translation;
-      val_reward = v.reward;
+      record.validation = v;
       result.validation_reward = v.reward;
-      if (better(val_success, val_t_err, result.best_success, result.best_translation_error)) {
-        result.best_success = val_success;
-        result.best_translation_error = val_t_err;
+      if (better(v.success, v.translation, result.best_success, result.best_translation_error)) {
+        result.best_success = v.success;
+        result.best_translation_error = v.translation;
         if (lead) write_checkpoint(best_path, *learner, meta_now(done_iterations));
       }
     }
-    const double wall = seconds_since(it_start);
-    std::ostringstream row;
-    row << std::setprecision(6) << done_iterations << ',' << result.transitions << ',' << wall << ','
-        << static_cast<double>(rows) / wall << ',' << env_s << ',' << learner_s << ','
-        << t.reward / static_cast<double>(rows) << ',' << t.episodes << ','
-        << (t.episodes ? t.episode_reward / t.episodes : std::nan("")) << ','
-        << (t.episodes ? 100.0 * t.successes / t.episodes : std::nan("")) << ',' << s.policy_loss << ','
-        << s.value_loss << ',' << s.imitation_loss << ',' << s.kl << ',' << s.learning_rate << ',' << s.sigma << ','
-        << val_success << ',' << 100.0 * val_t_err << ',' << val_reward << ',' << std::setprecision(15)
-        << unix_now() << ',' << provenance_cells;
-    csv_rows.push_back(row.str());
+    record.iteration = done_iterations;
+    record.transitions = result.transitions;
+    record.rows = rows;
+    record.wall_s = seconds_since(it_start);
+    record.env_s = env_s;
+    record.learner_s = learner_s;
+    csv_rows.push_back(csv_row(record, provenance_cells));
     if (lead && (done_iterations % c.checkpoint_every == 0 || final_iteration)) {
       // The log first: a run killed between the two resumes from the older checkpoint and drops the
       // log's rows past it, while a checkpoint newer than the log would leave a gap in it.
@@ -466,12 +495,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
       write_checkpoint(last_path, *learner, meta_now(done_iterations));
     }
     if (lead && run.show_progress) {
-      std::ostringstream note;
-      note << std::fixed << std::setprecision(0) << static_cast<double>(rows) / wall << " trans/s  r/step "
-           << std::setprecision(3) << t.reward / static_cast<double>(rows);
-      if (t.episodes) note << "  succ " << std::setprecision(0) << 100.0 * t.successes / t.episodes << "%";
-      if (result.best_success >= 0) note << "  best val " << std::setprecision(0) << result.best_success << "%";
-      progress.note(note.str());
+      progress.note(progress_note(record, result.best_success));
       progress.update(done_iterations);
     }
     result.iterations = done_iterations;

@@ -65,9 +65,12 @@ TrainResult train_policy(const Experiment& experiment, const ReferenceSet& refer
 // train.csv's columns that hold text, not numbers (the provenance: version, commit, plugins).
 bool train_csv_text_column(const std::string& name);
 
-// train.split / train.sequences, resolved (throws ConfigError naming the key).
-std::vector<const Reference*> training_references(const Experiment& experiment, const ReferenceSet& references);
-std::vector<const Reference*> validation_references(const Experiment& experiment, const ReferenceSet& references);
+// train.sequences, else train.split (one reference in mode tracker); train.validation_split's
+// first validation_count. ConfigError naming the key when they hold nothing.
+std::vector<const Reference*> training_references(const TrainConfig& train, const ConfigSource& source,
+                                                  const ReferenceSet& references);
+std::vector<const Reference*> validation_references(const TrainConfig& train, const ConfigSource& source,
+                                                    const ReferenceSet& references);
 
 // A new learner for the experiment's environment (learner.*), learning with `group` when given.
 std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t observation_dim, std::size_t dofs,
@@ -75,6 +78,6 @@ std::unique_ptr<Learner> make_learner(const Experiment& experiment, std::size_t 
 
 // The worlds one rank of `group` steps: env.worlds / ranks (ConfigError naming env.worlds when the
 // ranks do not divide it).
-std::size_t worlds_per_rank(const Experiment& experiment, const Collective* group);
+std::size_t worlds_per_rank(const EnvConfig& env, const ConfigSource& source, const Collective* group);
 
 }  // namespace dt

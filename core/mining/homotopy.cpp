@@ -44,7 +44,7 @@ std::vector<double> gyration_radii(const ObjectModel& object) {
 std::vector<TaskFeature> task_features(const Experiment& e, const ReferenceSet& refs,
                                        const std::vector<const Reference*>& tasks) {
   std::map<std::string, std::vector<double>> latent;
-  if (e.config.env.object_features) latent = read_object_features(features_path(e.config)).by_object;
+  if (e.config.env.object_features) latent = read_object_features(features_path(e.config.features, e.config.references)).by_object;
   std::vector<TaskFeature> out;
   for (const Reference* r : tasks) {
     TaskFeature f;

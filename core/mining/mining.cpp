@@ -8,24 +8,20 @@
 #include "core/env/rollout.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/learning/train.hpp"
+#include "core/setup/experiment_references.hpp"
 #include "core/trackers/rl_tracker.hpp"
 #include "core/trackers/sampling_tracker.hpp"
 
 namespace dt {
 namespace fs = std::filesystem;
 
-std::vector<const Reference*> select_track_references(const Experiment& e, const ReferenceSet& refs) {
-  const TrackConfig& tc = e.config.track;
-  std::vector<const Reference*> chosen;
-  for (const std::string& name : tc.sequences) {
-    const Reference* r = refs.find(name);
-    if (!r) throw ConfigError(e.config.where("track.sequences") + ": no sequence '" + name + "' in " + e.config.references.path);
-    chosen.push_back(r);
-  }
+std::vector<const Reference*> select_track_references(const TrackConfig& tc, const ConfigSource& source,
+                                                      const ReferenceSet& refs) {
+  std::vector<const Reference*> chosen = sequences_named(refs, tc.sequences, source.where("track.sequences"));
   if (chosen.empty())
     for (const Reference* r : refs.split(tc.split))
       if (chosen.size() < tc.count) chosen.push_back(r);
-  if (chosen.empty()) throw ConfigError(e.config.where("track.split") + ": no sequence in split '" + tc.split + "'");
+  if (chosen.empty()) throw ConfigError(source.where("track.split") + ": no sequence in split '" + tc.split + "'");
   return chosen;
 }
 

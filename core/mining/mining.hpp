@@ -18,7 +18,8 @@
 namespace dt {
 
 // track.sequences by name, or the first track.count of track.split (ConfigError naming the key).
-std::vector<const Reference*> select_track_references(const Experiment& experiment, const ReferenceSet& references);
+std::vector<const Reference*> select_track_references(const TrackConfig& track, const ConfigSource& source,
+                                                      const ReferenceSet& references);
 
 // The tracking prior: `prior`'s deterministic rollout of `reference`; frames x dofs PD targets,
 // frame 0 = the reference's first frame. An episode that ended early keeps its last offset from the

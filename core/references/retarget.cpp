@@ -372,6 +372,142 @@ void Retargeter::align_wrist(const double* frame_keypoints, std::vector<double>&
   }
 }
 
+namespace {
+
+// One sequence's frame-by-frame fit: the frame being fitted (targets, object pose, clearance), the
+// spheres placed within reach of the table or the object, and the Ceres problem of a solve.
+class SequenceFit {
+ public:
+  SequenceFit(const Retargeter::Chain& chain, const RetargetOptions& options, const RetargetObject& object,
+              RetargetResult& result)
+      : chain_(chain),
+        options_(options),
+        object_(object),
+        result_(result),
+        penetration_(object.sdf && options.penetration > 0),
+        table_(chain.table && options.penetration > 0),
+        points_(3 * chain.points.size()),
+        centres_(3 * chain.spheres.size()) {
+    frame.target.resize(3 * chain.points.size());
+    frame.near.assign(chain.spheres.size(), 1);
+    later_.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    later_.max_num_iterations = options.max_iterations;
+    later_.logging_type = ceres::SILENT;
+    later_.num_threads = 1;
+    // The first frame picks the basin every later frame stays in: solve it tightly. Later frames
+    // start next to their optimum; a relative cost change of 1e-4 there is far below a millimetre.
+    first_ = later_;
+    first_.function_tolerance = 1e-10;
+    first_.max_num_iterations = 4 * options.max_iterations;
+    later_.function_tolerance = 1e-4;
+  }
+
+  Frame frame;
+
+  bool geometry() const { return penetration_ || table_; }
+
+  // Frame t's targets (the keypoints k, 21 x 3, scaled about the wrist), smoothness, object pose
+  // and clearance.
+  void set_frame(const double* k, std::size_t t) {
+    const Eigen::Vector3d wrist_keypoint(k[0], k[1], k[2]);
+    for (std::size_t j = 0; j < chain_.points.size(); ++j) {
+      const double* kp = k + 3 * chain_.points[j].keypoint;
+      const Eigen::Vector3d scaled = wrist_keypoint + options_.scale * (Eigen::Vector3d(kp[0], kp[1], kp[2]) - wrist_keypoint);
+      for (int c = 0; c < 3; ++c) frame.target[3 * j + static_cast<std::size_t>(c)] = scaled[c];
+    }
+    frame.smoothness = t > 0 ? std::sqrt(options_.smoothness) : 0.0;
+    if (!object_.sdf) return;
+    const double* o = object_.quaternion + 4 * t;
+    frame.world_to_object = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
+    frame.object_position = Eigen::Vector3d(object_.position[3 * t], object_.position[3 * t + 1], object_.position[3 * t + 2]);
+    // Where the human hand is clear of the object, the robot's keeps (up to approach_clearance)
+    // the human's own gap: a tracking error on the approach then does not push the object.
+    double gap = 1e9;
+    for (int j = 0; j < 21; ++j) {
+      const Eigen::Vector3d p(k[3 * j], k[3 * j + 1], k[3 * j + 2]);
+      gap = std::min(gap, (*object_.sdf)(Eigen::Vector3d(frame.world_to_object * (p - frame.object_position))));
+    }
+    frame.clearance = options_.clearance + std::clamp(gap - kHumanDigitRadius, 0.0, options_.approach_clearance);
+  }
+
+  // The spheres that get rows, from where the hand is at (q, wrist): those within reach of the
+  // table or the object this frame; every one when `all` (the first frame may start anywhere).
+  void place(const double* q, const double* wrist, bool all) {
+    frame.table_spheres.clear();
+    frame.object_spheres.clear();
+    if (!geometry()) return;
+    if (!all) chain_.points_at(q, points_.data(), centres_.data(), wrist);
+    for (std::size_t j = 0; j < chain_.spheres.size(); ++j) {
+      const Eigen::Vector3d c(centres_[3 * j], centres_[3 * j + 1], centres_[3 * j + 2]);
+      const double reach = chain_.spheres[j].radius + kNear;
+      if (table_ && (all || c.z() - chain_.table_top < reach)) frame.table_spheres.push_back(j);
+      if (penetration_ && (all || (*object_.sdf)(Eigen::Vector3d(frame.world_to_object * (c - frame.object_position))) <
+                                      reach + frame.clearance))
+        frame.object_spheres.push_back(j);
+    }
+    std::fill(frame.near.begin(), frame.near.end(), 0);
+    for (const std::size_t j : frame.table_spheres) frame.near[j] = 1;
+    for (const std::size_t j : frame.object_spheres) frame.near[j] = 1;
+  }
+
+  // A problem per solve, with rows for the placed spheres only (none without `with_geometry`):
+  // most of a hand's spheres are far from everything in most frames, and zero rows still cost
+  // (J^T J).
+  void solve(bool first_frame, bool with_geometry, std::vector<double>& q, double* wrist) {
+    const std::size_t M = chain_.points.size();
+    const std::size_t rows = with_geometry ? frame.table_spheres.size() + frame.object_spheres.size() : 0;
+    ceres::Problem problem;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs, 4>(
+                                 new HandCost{&chain_, &frame, penetration_ ? object_.sdf : nullptr,
+                                              std::sqrt(options_.penetration), with_geometry},
+                                 static_cast<int>(3 * M + rows)),
+                             nullptr, q.data(), wrist);
+    if (options_.smoothness > 0)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothnessCost, kDofs, kDofs, 4>(new SmoothnessCost{&frame}),
+                               nullptr, q.data(), wrist);
+    problem.SetManifold(q.data(), new ceres::SubsetManifold(kDofs, {3, 4, 5}));
+    problem.SetManifold(wrist, new ceres::QuaternionManifold);
+    for (int d = 0; d < kDofs; ++d) {
+      if (d >= 3 && d < 6) continue;
+      problem.SetParameterLowerBound(q.data(), d, chain_.lower[static_cast<std::size_t>(d)]);
+      problem.SetParameterUpperBound(q.data(), d, chain_.upper[static_cast<std::size_t>(d)]);
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(first_frame ? first_ : later_, &problem, &summary);
+    result_.iterations += summary.iterations.size();
+    result_.evaluations += static_cast<std::size_t>(summary.num_residual_evaluations + summary.num_jacobian_evaluations);
+  }
+
+  // The weighted keypoint term at (q, wrist).
+  double keypoint_cost(const double* q, const double* wrist) {
+    residual_.resize(frame.target.size());
+    HandCost{&chain_, &frame, nullptr, 0.0, false}(q, wrist, residual_.data());
+    double sum = 0;
+    for (const double v : residual_) sum += v * v;
+    return sum;
+  }
+
+  // Whether every sphere at (q, wrist) keeps its clearance from the object and the table.
+  bool clear(const double* q, const double* wrist) {
+    place(q, wrist, false);
+    residual_.resize(frame.target.size() + frame.table_spheres.size() + frame.object_spheres.size());
+    HandCost{&chain_, &frame, penetration_ ? object_.sdf : nullptr, 1.0, true}(q, wrist, residual_.data());
+    return std::all_of(residual_.begin() + static_cast<long>(frame.target.size()), residual_.end(),
+                       [](double v) { return v == 0; });
+  }
+
+ private:
+  const Retargeter::Chain& chain_;
+  const RetargetOptions& options_;
+  const RetargetObject& object_;
+  RetargetResult& result_;
+  const bool penetration_, table_;
+  ceres::Solver::Options first_, later_;
+  std::vector<double> points_, centres_, residual_;
+};
+
+}  // namespace
+
 RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std::vector<double>& initial,
                                  const RetargetObject& object) const {
   const auto start = std::chrono::steady_clock::now();
@@ -385,116 +521,22 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
   r.frames_at_upper.assign(kDofs, 0);
   std::vector<double> q = initial.empty() ? chain_->initial : initial;
   if (q.size() != kDofs) throw Error("retarget: the initial guess needs 22 values");
-  const std::size_t S = chain_->spheres.size();
-  Frame frame;
-  frame.target.resize(3 * M);
+  SequenceFit fit(*chain_, options_, object, r);
+  Frame& frame = fit.frame;
   frame.previous = q;
-  frame.near.assign(S, 1);
-  std::vector<double> points(3 * M), centres(3 * S);
   // The solver turns the palm by a unit quaternion (no lock, no bound); q[3..5] are held and set
   // from it after each frame, unwrapped next to the previous frame's angles.
   const Eigen::Quaterniond initial_wrist = quat_from_wrist_euler(q[3], q[4], q[5]);
   double wrist[4] = {initial_wrist.w(), initial_wrist.x(), initial_wrist.y(), initial_wrist.z()};
   std::copy(wrist, wrist + 4, frame.previous_wrist);
-  const bool penetration = object.sdf && options_.penetration > 0, table = chain_->table && options_.penetration > 0;
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  options.max_num_iterations = options_.max_iterations;
-  options.logging_type = ceres::SILENT;
-  options.num_threads = 1;
-  // The first frame picks the basin every later frame stays in: solve it tightly. Later frames
-  // start next to their optimum; a relative cost change of 1e-4 there is far below a millimetre.
-  ceres::Solver::Options first = options;
-  first.function_tolerance = 1e-10;
-  first.max_num_iterations = 4 * options_.max_iterations;
-  options.function_tolerance = 1e-4;
-  // The spheres that get rows, from where the hand is at (qq, ww): those within reach of the table
-  // or the object this frame; every one when `all` (the first frame may start anywhere).
-  const auto place = [&](const double* qq, const double* ww, bool all) {
-    frame.table_spheres.clear();
-    frame.object_spheres.clear();
-    if (!penetration && !table) return;
-    if (!all) chain_->points_at(qq, points.data(), centres.data(), ww);
-    for (std::size_t j = 0; j < S; ++j) {
-      const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
-      const double reach = chain_->spheres[j].radius + kNear;
-      if (table && (all || c.z() - chain_->table_top < reach)) frame.table_spheres.push_back(j);
-      if (penetration && (all || (*object.sdf)(Eigen::Vector3d(frame.world_to_object * (c - frame.object_position))) <
-                                     reach + frame.clearance))
-        frame.object_spheres.push_back(j);
-    }
-    std::fill(frame.near.begin(), frame.near.end(), 0);
-    for (const std::size_t j : frame.table_spheres) frame.near[j] = 1;
-    for (const std::size_t j : frame.object_spheres) frame.near[j] = 1;
-  };
-  // A problem per solve, with rows for the placed spheres only (none without `geometry`): most of
-  // a hand's spheres are far from everything in most frames, and zero rows still cost (J^T J).
-  const auto solve_frame = [&](const ceres::Solver::Options& o, bool geometry, std::vector<double>& qq, double* ww) {
-    const std::size_t rows = geometry ? frame.table_spheres.size() + frame.object_spheres.size() : 0;
-    ceres::Problem problem;
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs, 4>(
-                                 new HandCost{chain_.get(), &frame, penetration ? object.sdf : nullptr,
-                                              std::sqrt(options_.penetration), geometry},
-                                 static_cast<int>(3 * M + rows)),
-                             nullptr, qq.data(), ww);
-    if (options_.smoothness > 0)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothnessCost, kDofs, kDofs, 4>(new SmoothnessCost{&frame}),
-                               nullptr, qq.data(), ww);
-    problem.SetManifold(qq.data(), new ceres::SubsetManifold(kDofs, {3, 4, 5}));
-    problem.SetManifold(ww, new ceres::QuaternionManifold);
-    for (int d = 0; d < kDofs; ++d) {
-      if (d >= 3 && d < 6) continue;
-      problem.SetParameterLowerBound(qq.data(), d, chain_->lower[static_cast<std::size_t>(d)]);
-      problem.SetParameterUpperBound(qq.data(), d, chain_->upper[static_cast<std::size_t>(d)]);
-    }
-    ceres::Solver::Summary summary;
-    ceres::Solve(o, &problem, &summary);
-    r.iterations += summary.iterations.size();
-    r.evaluations += static_cast<std::size_t>(summary.num_residual_evaluations + summary.num_jacobian_evaluations);
-  };
-  // The weighted keypoint term at (qq, ww); whether every sphere there keeps its clearance.
-  std::vector<double> residual;
-  const auto keypoint_cost = [&](const double* qq, const double* ww) {
-    residual.resize(3 * M);
-    HandCost{chain_.get(), &frame, nullptr, 0.0, false}(qq, ww, residual.data());
-    double sum = 0;
-    for (const double v : residual) sum += v * v;
-    return sum;
-  };
-  const auto clear = [&](const double* qq, const double* ww) {
-    place(qq, ww, false);
-    residual.resize(3 * M + frame.table_spheres.size() + frame.object_spheres.size());
-    HandCost{chain_.get(), &frame, penetration ? object.sdf : nullptr, 1.0, true}(qq, ww, residual.data());
-    return std::all_of(residual.begin() + static_cast<long>(3 * M), residual.end(), [](double v) { return v == 0; });
-  };
-  const bool geometry = penetration || table;
+  const bool geometry = fit.geometry();
   std::vector<double> free_q = q;  // the shadow solution, without the geometry
   double free_wrist[4];
   std::copy(wrist, wrist + 4, free_wrist);
   bool on_shadow = false;  // the hand took the shadow's solution last frame
   Eigen::Vector3d euler(q[3], q[4], q[5]);
   for (std::size_t t = 0; t < frames; ++t) {
-    const double* k = keypoints.data() + 63 * t;
-    const Eigen::Vector3d wrist_keypoint(k[0], k[1], k[2]);
-    for (std::size_t j = 0; j < M; ++j) {
-      const double* kp = k + 3 * chain_->points[j].keypoint;
-      const Eigen::Vector3d scaled = wrist_keypoint + options_.scale * (Eigen::Vector3d(kp[0], kp[1], kp[2]) - wrist_keypoint);
-      for (int c = 0; c < 3; ++c) frame.target[3 * j + static_cast<std::size_t>(c)] = scaled[c];
-    }
-    frame.smoothness = t > 0 ? std::sqrt(options_.smoothness) : 0.0;
-    if (object.sdf) {
-      const double* o = object.quaternion + 4 * t;
-      frame.world_to_object = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
-      frame.object_position = Eigen::Vector3d(object.position[3 * t], object.position[3 * t + 1], object.position[3 * t + 2]);
-      // Where the human hand is clear of the object, the robot's keeps (up to approach_clearance)
-      // the human's own gap: a tracking error on the approach then does not push the object.
-      double gap = 1e9;
-      for (int j = 0; j < 21; ++j) {
-        const Eigen::Vector3d p(k[3 * j], k[3 * j + 1], k[3 * j + 2]);
-        gap = std::min(gap, (*object.sdf)(Eigen::Vector3d(frame.world_to_object * (p - frame.object_position))));
-      }
-      frame.clearance = options_.clearance + std::clamp(gap - kHumanDigitRadius, 0.0, options_.approach_clearance);
-    }
+    fit.set_frame(keypoints.data() + 63 * t, t);
     for (std::size_t d = 0; d < kDofs; ++d)
       if (d < 3 || d >= 6) q[d] = std::clamp(q[d], chain_->lower[d], chain_->upper[d]);
     // Warm starts keep a digit in the basin the geometry pushed it into (a finger held over the
@@ -509,22 +551,22 @@ RetargetResult Retargeter::solve(const std::vector<double>& keypoints, const std
       std::vector<double> shadow = frame.previous;
       double shadow_wrist[4];
       std::copy(frame.previous_wrist, frame.previous_wrist + 4, shadow_wrist);
-      solve_frame(t == 0 ? first : options, false, shadow, shadow_wrist);
+      fit.solve(t == 0, false, shadow, shadow_wrist);
       std::swap(frame.previous, free_q);
       for (int c = 0; c < 4; ++c) std::swap(frame.previous_wrist[c], free_wrist[c]);
       free_q = shadow;
       std::copy(shadow_wrist, shadow_wrist + 4, free_wrist);
-      on = on_shadow && clear(free_q.data(), free_wrist);
+      on = on_shadow && fit.clear(free_q.data(), free_wrist);
     }
     if (!on) {
-      place(q.data(), wrist, t == 0);
-      solve_frame(t == 0 ? first : options, geometry, q, wrist);
+      fit.place(q.data(), wrist, t == 0);
+      fit.solve(t == 0, geometry, q, wrist);
       if (geometry) {
         double apart = 0;
         for (std::size_t d = 0; d < kDofs; ++d) apart = std::max(apart, d >= 3 && d < 6 ? 0.0 : std::abs(q[d] - free_q[d]));
         for (int c = 0; c < 4; ++c) apart = std::max(apart, std::abs(wrist[c] - free_wrist[c]));
-        const double gain = keypoint_cost(q.data(), wrist) - keypoint_cost(free_q.data(), free_wrist);
-        on = (gain > kShadowGain || apart < kSameSolution) && clear(free_q.data(), free_wrist);
+        const double gain = fit.keypoint_cost(q.data(), wrist) - fit.keypoint_cost(free_q.data(), free_wrist);
+        on = (gain > kShadowGain || apart < kSameSolution) && fit.clear(free_q.data(), free_wrist);
       }
     }
     if (on) {
@@ -566,9 +608,9 @@ RetargetOptions retarget_options(const RetargetConfig& c) {
   return o;
 }
 
-double robot_hand_length(const Experiment& e) {
-  const Retargeter fk(e.scene, e.hand);
-  const std::vector<double> p = fk.robot_keypoints(e.scene.hand_initial_qpos.data());
+double robot_hand_length(const Scene& scene, const HandDescription& hand) {
+  const Retargeter fk(scene, hand);
+  const std::vector<double> p = fk.robot_keypoints(scene.hand_initial_qpos.data());
   Eigen::Vector3d wrist = Eigen::Vector3d::Zero(), tip = Eigen::Vector3d::Zero();
   bool has_wrist = false, has_tip = false;
   for (std::size_t j = 0; j < fk.correspondences(); ++j) {
@@ -596,7 +638,7 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
   out.hand = e.hand.plugin_name;
   out.dof_names = dof_names(e.hand);
   out.objects = human.objects;
-  const double robot_length = robot_hand_length(e);
+  const double robot_length = robot_hand_length(e.scene, e.hand);
   const std::size_t n = human.sequences.size();
   out.sequences.resize(n);
   std::vector<RetargetReport> made(reports ? n : 0);
@@ -662,9 +704,10 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
   return out;
 }
 
-std::vector<std::string> joint_limit_warnings(const Experiment& e, const std::vector<RetargetReport>& reports) {
-  const std::vector<std::string> names = dof_names(e.hand);
-  const std::vector<double> lower = e.scene.dof_lower(), upper = e.scene.dof_upper();
+std::vector<std::string> joint_limit_warnings(const Scene& scene, const HandDescription& hand,
+                                              const std::vector<RetargetReport>& reports) {
+  const std::vector<std::string> names = dof_names(hand);
+  const std::vector<double> lower = scene.dof_lower(), upper = scene.dof_upper();
   std::vector<std::string> out;
   std::ostringstream fingers;  // a finger on its limit is often a fully open or closed finger: one line
   for (std::size_t d = 0; d < names.size(); ++d)

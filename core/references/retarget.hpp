@@ -94,7 +94,7 @@ struct RetargetReport {
 
 // Wrist (keypoint 0) to middle fingertip (keypoint 12) of the robot hand at its initial
 // configuration, by its MANO keypoint links (m; 0 if it declares either not).
-double robot_hand_length(const Experiment& experiment);
+double robot_hand_length(const Scene& scene, const HandDescription& hand);
 // The human hand's wrist-to-middle-fingertip length along its bones (pose-invariant), at frame 0.
 double human_middle_finger_length(const Reference& human);
 
@@ -111,6 +111,7 @@ RetargetOptions retarget_options(const RetargetConfig& config);
 // One line per wrist DoF whose solutions sit on a joint limit in any frame (the joint, the limit,
 // the share of frames, the worst sequence), and one line for the finger joints (joint and share).
 // A silent clamp reads as a bad capture otherwise.
-std::vector<std::string> joint_limit_warnings(const Experiment& experiment, const std::vector<RetargetReport>& reports);
+std::vector<std::string> joint_limit_warnings(const Scene& scene, const HandDescription& hand,
+                                              const std::vector<RetargetReport>& reports);
 
 }  // namespace dt

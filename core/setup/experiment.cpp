@@ -7,10 +7,10 @@
 
 namespace dt {
 
-std::vector<std::filesystem::path> plugin_search_path(const ExperimentConfig& config) {
+std::vector<std::filesystem::path> plugin_search_path(const PluginsConfig& plugins, const ConfigSource& source) {
   std::vector<std::filesystem::path> out;
-  const std::filesystem::path base = std::filesystem::path(config.source_file).parent_path();
-  for (const std::string& p : config.plugins.search_path) {
+  const std::filesystem::path base = std::filesystem::path(source.file).parent_path();
+  for (const std::string& p : plugins.search_path) {
     const std::filesystem::path path(p);
     out.push_back(path.is_relative() ? base / path : path);
   }
@@ -66,7 +66,7 @@ Experiment prepare_experiment(const ExperimentConfig& config, const PluginHost& 
   try {
     e.scene = build_scene(e.hand, config.scene);
   } catch (const ConfigError& err) {
-    throw ConfigError(config.source_file + ": " + err.what());
+    throw ConfigError(config.source.file + ": " + err.what());
   }
   return e;
 }

@@ -24,7 +24,7 @@ struct Experiment {
 };
 
 // The config's plugins.search_path (relative to the config file), then the default path.
-std::vector<std::filesystem::path> plugin_search_path(const ExperimentConfig& config);
+std::vector<std::filesystem::path> plugin_search_path(const PluginsConfig& plugins, const ConfigSource& source);
 
 // Throws ConfigError (unknown plugin, missing capability: named with the key that asked for it)
 // or InputError (bad URDF or mesh).

@@ -23,24 +23,31 @@ ReferenceSet load_experiment_references(const Experiment& e) {
   return refs;
 }
 
-std::vector<const Reference*> select_splits(const ReferenceSet& refs, const ExperimentConfig& config) {
+std::vector<const Reference*> sequences_named(const ReferenceSet& refs, const std::vector<std::string>& names,
+                                              const std::string& where) {
   std::vector<const Reference*> out;
-  for (const std::string& name : config.eval.sequences) {
+  for (const std::string& name : names) {
     const Reference* r = refs.find(name);
-    if (!r) throw ConfigError(config.where("eval.sequences") + ": no sequence '" + name + "' in " + config.references.path);
+    if (!r)
+      throw ConfigError(where + ": no sequence '" + name + "' in " + refs.origin());
     out.push_back(r);
   }
+  return out;
+}
+
+std::vector<const Reference*> select_splits(const ReferenceSet& refs, const EvalConfig& eval, const ConfigSource& source) {
+  std::vector<const Reference*> out = sequences_named(refs, eval.sequences, source.where("eval.sequences"));
   if (!out.empty()) return out;
-  if (config.eval.splits.empty()) {
+  if (eval.splits.empty()) {
     for (const Reference& r : refs.sequences) out.push_back(&r);
     return out;
   }
   const std::vector<std::string> known = refs.split_names();
-  for (const std::string& split : config.eval.splits) {
+  for (const std::string& split : eval.splits) {
     if (std::find(known.begin(), known.end(), split) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ConfigError(config.where("eval.splits") + ": no split '" + split + "' in " + config.references.path +
+      throw ConfigError(source.where("eval.splits") + ": no split '" + split + "' in " + refs.origin() +
                         " (it has: " + list + ")");
     }
     for (const Reference* r : refs.split(split)) out.push_back(r);

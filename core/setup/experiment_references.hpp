@@ -12,8 +12,14 @@ namespace dt {
 
 ReferenceSet load_experiment_references(const Experiment& experiment);
 
+// The sequences of `names`, in that order; ConfigError at `where` (the key that lists them, e.g.
+// source.where("train.sequences")) naming one the set lacks.
+std::vector<const Reference*> sequences_named(const ReferenceSet& references, const std::vector<std::string>& names,
+                                              const std::string& where);
+
 // eval.sequences by name, else the sequences of eval.splits (all when empty); throws naming an
 // unknown sequence or split.
-std::vector<const Reference*> select_splits(const ReferenceSet& references, const ExperimentConfig& config);
+std::vector<const Reference*> select_splits(const ReferenceSet& references, const EvalConfig& eval,
+                                            const ConfigSource& source);
 
 }  // namespace dt

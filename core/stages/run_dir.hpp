@@ -24,6 +24,14 @@ void check_resumable(const std::string& run_dir, const ExperimentConfig& config,
 // other commands read (evaluation, deployment, generating and retargeting references).
 inline const std::vector<std::string> kFreeOnResume = {"env.threads:", "plugins.search_path:", "eval.", "deploy.",
                                                        "simulate.", "generate.", "retarget."};
+// A one-stage flywheel's rerun may also train longer and validate at another cadence: no later
+// stage is built on its controller (in a flywheel of several stages it would change what they
+// were drawn and mined with).
+inline const std::vector<std::string> kFreeOnOneStageFlywheelResume = [] {
+  std::vector<std::string> free = kFreeOnResume;
+  free.insert(free.end(), {"train.iterations:", "train.eval_every:"});
+  return free;
+}();
 // train --resume may also train longer, validate at another cadence, and mine differently.
 inline const std::vector<std::string> kFreeOnTrainResume = [] {
   std::vector<std::string> free = kFreeOnResume;

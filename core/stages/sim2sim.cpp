@@ -42,12 +42,12 @@ Sim2SimResult run_sim2sim(const ExperimentConfig& base, const PluginHost& host) 
   for (const std::string& engine : base.sim2sim.engines) {
     ExperimentConfig c = base;
     c.plugins.physics = engine;
-    c.locations["plugins.physics"] = base.where("sim2sim.engines");
+    c.source.locations["plugins.physics"] = base.where("sim2sim.engines");
     const Experiment e = prepare_experiment(c, host);
     const ReferenceSet refs = load_experiment_references(e);
     ReplayController replay;
     r.engines.push_back(engine);
-    r.evals.push_back(evaluate(e, refs, select_splits(refs, c), replay, true));
+    r.evals.push_back(evaluate(e, refs, select_splits(refs, c.eval, c.source), replay, true));
     dofs = e.scene.dof_count();
   }
   for (std::size_t a = 0; a < r.engines.size(); ++a)
