@@ -95,6 +95,15 @@ set +e
 msg=$(/usr/bin/python3 "$tools/plot_run.py" runs/tbad 2>&1); status=$?
 set -e
 [ "$status" -eq 2 ] && echo "$msg" | grep -q "runs/tbad/train.csv:3: " || fail "broken train.csv: $msg"
+# Learning curves of methods over seeds (validation success and reward against transitions).
+/usr/bin/python3 "$tools/learning_curves.py" "a=runs/t,runs/t" "b=runs/t" --out curves.svg > lc.log 2>&1 || fail "learning_curves: $(cat lc.log)"
+grep -q "^| transitions | a: val success (%) | a: val reward/step | b: val success (%)" lc.log &&
+  grep -q "^| 24 | " lc.log && grep -q "^a: best mean validation success .* (2 seeds)" lc.log || fail "learning_curves table: $(cat lc.log)"
+grep -q "<svg" curves.svg || fail "curves.svg is not an SVG"
+set +e
+msg=$(/usr/bin/python3 "$tools/learning_curves.py" "a=runs/v" 2>&1); status=$?
+set -e
+[ "$status" -eq 2 ] && echo "$msg" | grep -q "runs/v/train.csv: missing" || fail "learning_curves without train.csv: $msg"
 # Two runs (methods: MuJoCo and ODE here) in one page, side by side.
 "$dextrack" view runs/v runs/vo --out both.html > vb.log 2>&1 || fail "view of two runs: $(cat vb.log)"
 title=$(run_page "$work/both.html")
