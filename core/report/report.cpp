@@ -74,6 +74,34 @@ nlohmann::json training_curves(const fs::path& path) {
 
 }  // namespace
 
+namespace {
+
+// Every sequence, sortable by any column (report.js), each linked to itself in the viewer.
+void sequences_table(std::ostream& body, const nlohmann::json& sequences, bool viewer) {
+  body << "<h2>Sequences</h2>\n<p>" << sequences.size()
+       << " sequences; click a column to sort" << (viewer ? ", a name to watch it in the viewer" : "")
+       << "; success at the first threshold</p>\n<table class=\"sortable\" id=\"sequences\"><tr><th>sequence</th>"
+          "<th>split</th><th>object</th><th>motion</th><th>frames</th><th>tracked</th><th>outcome</th>"
+          "<th>T_err (cm)</th><th>R_err (rad)</th><th>E_wrist</th><th>E_finger</th><th>success</th></tr>\n";
+  for (const nlohmann::json& q : sequences) {
+    const std::string name = q.value("name", std::string("?"));
+    const nlohmann::json success = q.value("success", nlohmann::json::array());
+    body << "<tr><td style=\"text-align:left\">"
+         << (viewer ? "<a href=\"viewer.html#sequence=" + escape(name) + "\">" + escape(name) + "</a>" : escape(name))
+         << "</td><td>" << escape(q.value("split", std::string())) << "</td><td>" << escape(q.value("object", std::string()))
+         << "</td><td>" << escape(q.value("motion", std::string())) << "</td><td>"
+         << number(q.value("frames", nlohmann::json()), 0) << "</td><td>" << number(q.value("tracked_frames", nlohmann::json()), 0)
+         << "</td><td>" << escape(q.value("outcome", std::string())) << "</td><td>"
+         << number(q.value("T_err_cm", nlohmann::json()), 2) << "</td><td>" << number(q.value("R_err_rad", nlohmann::json()), 4)
+         << "</td><td>" << number(q.value("E_wrist", nlohmann::json()), 4) << "</td><td>"
+         << number(q.value("E_finger", nlohmann::json()), 4) << "</td><td>"
+         << (!success.empty() && success[0].get<bool>() ? "yes" : "no") << "</td></tr>\n";
+  }
+  body << "</table>\n";
+}
+
+}  // namespace
+
 std::string write_report(RunOutputs& out) {
   const fs::path& dir = out.dir();
   const std::string script = bundled_script("report.js", "DEXTRACK_REPORT_JS");
@@ -143,31 +171,8 @@ std::string write_report(RunOutputs& out) {
                                                                   : nlohmann::json::array()}});
       }
     body << "</table>\n";
-    // Every sequence, sortable by any column (report.js), each linked to itself in the viewer.
     const nlohmann::json sequences = m.value("sequences", nlohmann::json::array());
-    if (!sequences.empty()) {
-      const bool viewer = out.exists("viewer.html");
-      body << "<h2>Sequences</h2>\n<p>" << sequences.size()
-           << " sequences; click a column to sort" << (viewer ? ", a name to watch it in the viewer" : "")
-           << "; success at the first threshold</p>\n<table class=\"sortable\" id=\"sequences\"><tr><th>sequence</th>"
-              "<th>split</th><th>object</th><th>motion</th><th>frames</th><th>tracked</th><th>outcome</th>"
-              "<th>T_err (cm)</th><th>R_err (rad)</th><th>E_wrist</th><th>E_finger</th><th>success</th></tr>\n";
-      for (const nlohmann::json& q : sequences) {
-        const std::string name = q.value("name", std::string("?"));
-        const nlohmann::json success = q.value("success", nlohmann::json::array());
-        body << "<tr><td style=\"text-align:left\">"
-             << (viewer ? "<a href=\"viewer.html#sequence=" + escape(name) + "\">" + escape(name) + "</a>" : escape(name))
-             << "</td><td>" << escape(q.value("split", std::string())) << "</td><td>" << escape(q.value("object", std::string()))
-             << "</td><td>" << escape(q.value("motion", std::string())) << "</td><td>"
-             << number(q.value("frames", nlohmann::json()), 0) << "</td><td>" << number(q.value("tracked_frames", nlohmann::json()), 0)
-             << "</td><td>" << escape(q.value("outcome", std::string())) << "</td><td>"
-             << number(q.value("T_err_cm", nlohmann::json()), 2) << "</td><td>" << number(q.value("R_err_rad", nlohmann::json()), 4)
-             << "</td><td>" << number(q.value("E_wrist", nlohmann::json()), 4) << "</td><td>"
-             << number(q.value("E_finger", nlohmann::json()), 4) << "</td><td>"
-             << (!success.empty() && success[0].get<bool>() ? "yes" : "no") << "</td></tr>\n";
-      }
-      body << "</table>\n";
-    }
+    if (!sequences.empty()) sequences_table(body, sequences, out.exists("viewer.html"));
   }
   if (out.exists("robustness.txt"))
     body << "<h2>Robustness</h2>\n<pre>" << escape(read_text(out.path("robustness.txt"))) << "</pre>\n";

@@ -395,6 +395,9 @@ struct Learner::Impl {
       static_cast<torch::optim::AdamOptions&>(param_group.options()).lr(lr);
   }
   Stats learn(const Batch& batch);
+  // The batch's advantages (normalised over the group) and value targets (normalised with the
+  // running return statistics when normalize_value), float32, in the learner's reward units.
+  std::pair<torch::Tensor, torch::Tensor> advantages_and_returns(const Batch& batch);
 
   // Every rank's minibatch gradient summed: each rank's loss is its rows' share of the group's.
   void sum_gradients() {
@@ -476,7 +479,7 @@ Stats Learner::update(const Batch& b) {
   return m.last_stats;
 }
 
-Stats Learner::Impl::learn(const Batch& b) {
+std::pair<torch::Tensor, torch::Tensor> Learner::Impl::advantages_and_returns(const Batch& b) {
   Impl& m = *this;
   const std::size_t rows = b.steps * b.envs;
   // Advantages and returns in the learner's units (scaled rewards; values as act() gave them).
@@ -502,7 +505,15 @@ Stats Learner::Impl::learn(const Batch& b) {
     rms_update(m.group, m.net->ret_mean, m.net->ret_var, m.net->ret_count, ret.unsqueeze(1));
     ret = (ret - m.net->ret_mean) * torch::rsqrt(m.net->ret_var + 1e-8);
   }
-  ret = ret.to(torch::kFloat32);
+  return {adv, ret.to(torch::kFloat32)};
+}
+
+Stats Learner::Impl::learn(const Batch& b) {
+  Impl& m = *this;
+  const std::size_t rows = b.steps * b.envs;
+  const auto n = static_cast<int64_t>(rows);
+  const auto group_rows = static_cast<int64_t>(rows * m.group.ranks);  // this rank's rows: local_rows
+  const auto [adv, ret] = advantages_and_returns(b);
   const auto raw_obs = torch::from_blob(const_cast<double*>(b.observations), {n, m.obs_dim}, torch::kFloat64);
   const auto obs = m.normalise(*m.net, raw_obs.to(torch::kFloat32));
   const auto act = from_doubles(b.actions, {n, m.act_dim});
