@@ -12,10 +12,12 @@ Progress::Progress(std::string label, long total, std::string unit)
 
 void Progress::update(long done) {
   const auto now = std::chrono::steady_clock::now();
-  // A terminal is redrawn 10 times a second; a log gets a line per 10 %, at most every 2 s.
+  // A terminal is redrawn 10 times a second; a log gets a line per 10 %, and one a minute between
+  // (a long run's log still shows it alive), at most every 2 s.
   const int decile = static_cast<int>(10 * done / total_);
-  if (tty_ ? now - last_print_ < std::chrono::milliseconds(100)
-           : decile == last_decile_ || now - last_print_ < std::chrono::seconds(2))
+  const auto since = now - last_print_;
+  if (tty_ ? since < std::chrono::milliseconds(100)
+           : since < std::chrono::seconds(2) || (decile == last_decile_ && since < std::chrono::minutes(1)))
     return;
   last_print_ = now;
   last_decile_ = decile;

@@ -1,4 +1,5 @@
-// A progress line with rate and ETA on stderr: redrawn in place on a terminal, every 10 % in a log.
+// A progress line with rate and ETA on stderr: redrawn in place on a terminal; in a log a line
+// every 10 % and once a minute between.
 #pragma once
 
 #include <chrono>
