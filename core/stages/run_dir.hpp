@@ -32,10 +32,10 @@ inline const std::vector<std::string> kFreeOnOneStageFlywheelResume = [] {
   free.insert(free.end(), {"train.iterations:", "train.eval_every:"});
   return free;
 }();
-// train --resume may also train longer, validate at another cadence, and mine differently.
+// train --resume may do that too, and mine differently (train reads no mining settings).
 inline const std::vector<std::string> kFreeOnTrainResume = [] {
-  std::vector<std::string> free = kFreeOnResume;
-  free.insert(free.end(), {"train.iterations:", "train.eval_every:", "track.", "homotopy.", "flywheel."});
+  std::vector<std::string> free = kFreeOnOneStageFlywheelResume;
+  free.insert(free.end(), {"track.", "homotopy.", "flywheel."});
   return free;
 }();
 // <run_dir>/metrics.json and metrics.txt (the table, a floor row under each split).
