@@ -121,7 +121,10 @@ std::string write_mjcf(const dt_scene& s) {
     // Implicit integration keeps the PD damping stable on light finger links at a 1/120 s step.
     << "<option timestep=\"" << s.timestep_s << "\" gravity=\"";
   x.vec(s.gravity, 3) << "\" integrator=\"implicit\" cone=\"elliptic\"/>\n"
-                      << "<size njmax=\"1000\" nconmax=\"200\"/>\n";
+                      // Measured at most 19 contacts and 76 constraint rows (LEAP, replay; Allegro
+                      // under an untrained policy: 12 and 48). MuJoCo sizes each world's stack by
+                      // ~5 njmax^2: 1000/200 made every world 50 MB and its creation 25-60 ms.
+                      << "<size njmax=\"500\" nconmax=\"100\"/>\n";
   x << "<asset>\n";
   for (size_t g = 0; g < geoms.size(); ++g) {
     if (geoms[g].type != DT_GEOM_CONVEX_MESH) continue;

@@ -167,7 +167,10 @@ void check_warnings(dt_physics_world& w) {
       throw Error(DT_ERROR_NUMERIC, "simulation diverged (MuJoCo warning " + std::to_string(i) + " at t=" +
                                         std::to_string(d->time) + " s); the world was reset to its initial state");
     }
-    dt::sdk::log(DT_LOG_WARNING, kName, "MuJoCo warning " + std::to_string(i) + " at t=" + std::to_string(d->time));
+    std::string what = "MuJoCo warning " + std::to_string(i);
+    if (i == mjWARN_CONTACTFULL) what = "contact buffer full (nconmax " + std::to_string(w.model->m->nconmax) + "): contacts dropped";
+    if (i == mjWARN_CNSTRFULL) what = "constraint buffer full (njmax " + std::to_string(w.model->m->njmax) + "): constraints dropped";
+    dt::sdk::log(DT_LOG_WARNING, kName, what + " at t=" + std::to_string(d->time));
   }
 }
 
