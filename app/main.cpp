@@ -825,9 +825,15 @@ int run_track(const Args& a, const Overrides& overrides, dt::PluginHost& host, c
   for (const Variant& v : variants)
     std::cout << std::setw(24) << (v.label + " T/R err") << std::setw(5) << "ok" << std::setw(9) << "wall s";
   std::cout << "\n" << std::fixed;
+  // evaluate() lists sequences by name; chosen keeps track.sequences' order.
+  const auto metrics_of = [](const dt::EvalResult& r, const std::string& name) -> const dt::SequenceMetrics& {
+    const auto it = std::find_if(r.sequences.begin(), r.sequences.end(), [&](const auto& m) { return m.name == name; });
+    if (it == r.sequences.end()) throw std::logic_error("no metrics for sequence '" + name + "'");
+    return *it;
+  };
   for (std::size_t i = 0; i < chosen.size(); ++i) {
-    const dt::SequenceMetrics& b = before.sequences[i];
-    const dt::SequenceMetrics& f = floor.sequences[i];
+    const dt::SequenceMetrics& b = metrics_of(before, chosen[i]->name);
+    const dt::SequenceMetrics& f = metrics_of(floor, chosen[i]->name);
     std::cout << std::left << std::setw(34) << chosen[i]->name << std::right << std::setw(18) << errors_text(f)
               << std::setw(5) << (f.success[0] ? "yes" : "no") << std::setw(18) << errors_text(b) << std::setw(5)
               << (b.success[0] ? "yes" : "no");

@@ -226,6 +226,14 @@ printf 'experiment: tiny\nreferences: {path: runs/tiny/refs.h5}\ntrack: {split: 
 "$dextrack" track track.yaml > track.log 2>&1 || fail "track: $(cat track.log)"
 grep -q "demonstrations in runs/tiny/demonstrations.h5" track.log || fail "track output: $(cat track.log)"
 [ -s runs/tiny/demonstrations.h5 ] || fail "no demonstration file"
+# Each row keeps its own sequence's floor and replay columns whatever the order of track.sequences
+# (eval lists sequences by name).
+read -r first second <<<"$(/usr/bin/python3 -c "import h5py; print(*sorted(h5py.File('runs/tiny/refs.h5', 'r')['sequences'])[:2])")"
+"$dextrack" track track.yaml "track.sequences=[$second]" run_dir=runs/track_one > t1.log 2>&1 || fail "track one: $(cat t1.log)"
+"$dextrack" track track.yaml "track.sequences=[$second, $first]" run_dir=runs/track_two > t2.log 2>&1 || fail "track two: $(cat t2.log)"
+row() { grep "^$2 " "$1" | awk '{print $2, $3, $4, $5, $6, $7}'; }
+[ -n "$(row t1.log "$second")" ] && [ "$(row t1.log "$second")" = "$(row t2.log "$second")" ] ||
+  fail "track: $second's floor and replay columns moved with the order: $(row t1.log "$second") / $(row t2.log "$second")"
 # Learning, tiny: object features, train (+ resume), eval of the checkpoint, the flywheel, the RL
 # tracker beside the sampling one; a bad learner option and a damaged checkpoint are refused.
 cat > learn.yaml <<YAML
