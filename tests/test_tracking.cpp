@@ -772,6 +772,34 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
   CHECK(dt::track_sampling(e, set, ref).demonstration.actions == d.actions);
 }
 
+TEST_CASE("the sampling tracker's restarts keep the best try and stop at a success", "[track]") {
+  dt::Experiment e = experiment("track: {samples: 4, horizon: 4, noise: 0.3, threads: 2}\n");
+  e.config.env.reward.object_rotation_weight = 1.0;
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("S1").front();
+  const dt::TrackResult once = dt::track_sampling(e, set, ref);
+  e.config.track.restarts = 3;
+  const dt::TrackResult tries = dt::track_sampling(e, set, ref);
+  INFO("one try: reward " << once.demonstration.episode_reward << (once.demonstration.success ? " (success)" : "")
+                          << "; three: " << tries.demonstration.episode_reward);
+  if (once.demonstration.success) {  // the first try is kept, and no other is made
+    CHECK(tries.demonstration.actions == once.demonstration.actions);
+    CHECK(tries.physics_steps == once.physics_steps);
+  } else {
+    CHECK_FALSE(dt::better_demonstration(once.demonstration, tries.demonstration));
+    CHECK(tries.physics_steps > once.physics_steps);  // the other tries were made and count
+    CHECK(tries.demonstration.wall_s >= once.demonstration.wall_s);
+  }
+  // The first try is the single one: restarts do not change a run that succeeds at once.
+  e.config.track.samples = 16;
+  e.config.track.horizon = 8;
+  const dt::Reference& easy = *set.split("S0").back();  // tracked at once (the test above)
+  const dt::Demonstration first = dt::track_sampling(e, set, easy).demonstration;
+  e.config.track.restarts = 1;
+  REQUIRE(dt::track_sampling(e, set, easy).demonstration.success);
+  CHECK(dt::track_sampling(e, set, easy).demonstration.actions == first.actions);
+}
+
 TEST_CASE("action roughness: white noise is sqrt(2), a constant 0, a ramp small", "[track]") {
   dt::Demonstration d;
   d.dofs = 2;

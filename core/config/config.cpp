@@ -249,6 +249,10 @@ void visit(V& v, TrackConfig& c) {
         "control cost per step in a candidate's return: action_cost x mean over DoF of a^2 (the cumulative residual "
         "integrates every action: without it, noise that buys nothing drifts the fingers off the grasp)",
         Range{0, 1e3});
+  v.key("restarts", c.restarts,
+        "sampling: independent tries per reference (try 0 draws from `seed`, try k from (seed, k)); the best is kept, "
+        "success first, then the episode reward, and a success ends the tries",
+        Range{1, 1000});
   v.key("seed", c.seed, "the same seed gives the same demonstrations", Range{0, 4e9});
   v.key("threads", c.threads, "threads rolling out candidates", Range{1, 256});
   v.key("demonstrations", c.demonstrations, "demonstration file, inside run_dir");

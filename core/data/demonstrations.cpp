@@ -84,6 +84,10 @@ DemonstrationSet read_demonstrations(const std::string& path) {
   return set;
 }
 
+bool better_demonstration(const Demonstration& a, const Demonstration& b) {
+  return a.success != b.success ? a.success : a.episode_reward > b.episode_reward;
+}
+
 double action_roughness(const Demonstration& d) {
   const std::size_t T = d.dofs ? d.actions.size() / d.dofs : 0;
   if (T < 2) return 0.0;

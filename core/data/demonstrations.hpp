@@ -28,6 +28,9 @@ struct Demonstration {
   std::size_t frames() const { return rewards.size(); }
 };
 
+// The better of two demonstrations of one reference: success first, then the episode reward.
+bool better_demonstration(const Demonstration& a, const Demonstration& b);
+
 // How rough the residual actions are in time: the RMS of their frame-to-frame change over their
 // RMS (sqrt(2) for white noise, 0 for constant actions; 0 when all are zero). Labels a policy can
 // learn from a state are smooth in time where the state is.

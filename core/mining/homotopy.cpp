@@ -122,10 +122,6 @@ std::vector<std::size_t> backtrace(const std::vector<long>& parent, std::size_t 
 }
 
 
-bool better_demonstration(const Demonstration& a, const Demonstration& b) {
-  return a.success != b.success ? a.success : a.episode_reward > b.episode_reward;
-}
-
 JobRunner::JobRunner(const Experiment& e, const Collective* group, std::string dir)
     : e_(e), group_(group), dir_(std::move(dir)), shared_(ranks_of(group) > 1) {
   if (shared_ && dir_.empty()) throw Error("tracking jobs across ranks need a directory to exchange results in");

@@ -58,9 +58,6 @@ std::vector<double> transfer_result(const Demonstration& parent_result, const Re
 // Follows parent links from `task` back to a root (-1): the path, task first. Stops at a cycle.
 std::vector<std::size_t> backtrace(const std::vector<long>& parent, std::size_t task);
 
-// Success first, then the episode reward.
-bool better_demonstration(const Demonstration& a, const Demonstration& b);
-
 // Tracking jobs split over the ranks of `group` (job i on rank i mod R), each result passing
 // through one file under <dir>/<round>/ (atomic; kept, so a rerun skips it), which every rank then
 // reads in job order: all ranks get the same results. Alone, the jobs run here, nothing written.

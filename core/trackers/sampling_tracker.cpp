@@ -62,9 +62,9 @@ void draw_noise(std::vector<double>& noise, std::size_t N, std::size_t H, std::s
   }
 }
 
-}  // namespace
-
-TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline) {
+// One try of the tracker, its noise drawn from rng.
+TrackResult track_once(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline,
+                       std::mt19937_64& rng) {
   const auto start = std::chrono::steady_clock::now();
   if (baseline == nullptr) baseline = ref.hand_qpos.data();
   const TrackConfig& c = e.config.track;
@@ -87,7 +87,6 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
   pose_to7(ref.object_pose(0), object0.data());
   main.world->reset(q0, object0.data());
 
-  std::mt19937_64 rng(c.seed);
   std::vector<double> plan(H * D, 0.0), noise(N * H * D, 0.0), returns(N, 0.0), weights(N, 0.0), saved;
   oneapi::tbb::task_arena arena(static_cast<int>(std::max(1u, c.threads)));
 
@@ -176,6 +175,32 @@ TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const 
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   demo.wall_s = result.wall_s;
   return result;
+}
+
+}  // namespace
+
+TrackResult track_sampling(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline) {
+  const TrackConfig& c = e.config.track;
+  TrackResult best;
+  double wall_s = 0;
+  long physics_steps = 0;
+  // The tracker's success on a reference is largely luck (seeds succeed on different references:
+  // README, "Restarts"), so independent tries find far more than one.
+  for (unsigned k = 0; k < std::max(1u, c.restarts); ++k) {
+    std::mt19937_64 rng(c.seed);  // try 0: the single try's draws
+    if (k > 0) {
+      std::seed_seq seq{c.seed, k};
+      rng.seed(seq);
+    }
+    TrackResult r = track_once(e, refs, ref, baseline, rng);
+    wall_s += r.wall_s;
+    physics_steps += r.physics_steps;
+    if (k == 0 || better_demonstration(r.demonstration, best.demonstration)) best = std::move(r);
+    if (best.demonstration.success) break;
+  }
+  best.wall_s = best.demonstration.wall_s = wall_s;  // what finding it took, every try
+  best.physics_steps = physics_steps;
+  return best;
 }
 
 

@@ -28,7 +28,9 @@ struct TrackResult {
 // Tracks `reference` with the experiment's track.* settings: the residual actions are optimised on
 // top of `baseline` (frames x dofs PD targets: a tracking prior's rollout, a homotopy parent's
 // transferred result; null = the reference's own hand trajectory). The reward is always the
-// reference's. Deterministic for a seed.
+// reference's. With track.restarts > 1, up to that many independent tries (the first draws from
+// track.seed as a single try does), stopping at a success; the best is kept (better_demonstration)
+// and its wall time is every try's. Deterministic for a seed.
 TrackResult track_sampling(const Experiment& experiment, const ReferenceSet& references, const Reference& reference,
                            const double* baseline = nullptr);
 
