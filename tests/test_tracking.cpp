@@ -796,8 +796,9 @@ TEST_CASE("the sampling tracker's restarts keep the best try and stop at a succe
   const dt::Reference& easy = *set.split("S0").back();  // tracked at once (the test above)
   const dt::Demonstration first = dt::track_sampling(e, set, easy).demonstration;
   e.config.track.restarts = 1;
-  REQUIRE(dt::track_sampling(e, set, easy).demonstration.success);
-  CHECK(dt::track_sampling(e, set, easy).demonstration.actions == first.actions);
+  const dt::Demonstration single = dt::track_sampling(e, set, easy).demonstration;
+  REQUIRE(single.success);
+  CHECK(single.actions == first.actions);
 }
 
 TEST_CASE("action roughness: white noise is sqrt(2), a constant 0, a ramp small", "[track]") {
