@@ -17,6 +17,7 @@
 #include "core/common/log.hpp"
 #include "core/common/spelling.hpp"
 #include "core/common/progress.hpp"
+#include "core/common/blas_kernels.hpp"
 #include "core/common/build_info.hpp"
 #include "core/config/config.hpp"
 #include "core/flywheel/flywheel.hpp"
@@ -257,7 +258,9 @@ struct Commands {
 // "dextrack 0.1.0 (commit 1a2b3c4d5e6f)", the commit where built from a git checkout.
 std::string version_text() {
   const std::string commit = dt::build_commit();
-  return std::string("dextrack ") + dt::build_version() + (commit.empty() ? "" : " (commit " + commit + ")");
+  const std::string kernels = dt::blas_kernels();
+  return std::string("dextrack ") + dt::build_version() + (commit.empty() ? "" : " (commit " + commit + ")") +
+         (kernels.empty() ? "" : "\nOpenBLAS kernels: " + kernels);
 }
 
 // The first word of the command line that is not an option, when it names no subcommand: what to

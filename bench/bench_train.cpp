@@ -6,10 +6,15 @@
 // training, the faster counts), the environment alone collecting the same transitions (replay).
 //
 //   bench_train [config.yaml] [iterations]
+//
+// The learner runs on OpenBLAS: `env -u OPENBLAS_CORETYPE bench_train` measures the kernels it
+// picks for this CPU, where an environment pins others (the last line says which ran).
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 
+#include "core/common/blas_kernels.hpp"
 #include "core/config/config.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/learning/train.hpp"
@@ -89,5 +94,9 @@ int main(int argc, char** argv) {
               static_cast<double>(transitions) / env_before, static_cast<double>(transitions) / env_after);
   std::printf("training on-policy %.0f transitions/s, ratio %.3f; overlapped %.0f transitions/s, ratio %.3f\n", on_policy,
               on_policy / env_rate, overlap, overlap / env_rate);
+  // The learner's speed depends on them (core/common/blas_kernels.hpp).
+  const char* pinned = std::getenv("OPENBLAS_CORETYPE");
+  std::printf("OpenBLAS kernels: %s (%s)\n", dt::blas_kernels(),
+              pinned ? ("OPENBLAS_CORETYPE=" + std::string(pinned)).c_str() : "OpenBLAS's own choice for this CPU");
   return 0;
 }

@@ -1,5 +1,6 @@
 #include "core/setup/provenance.hpp"
 
+#include "core/common/blas_kernels.hpp"
 #include "core/common/build_info.hpp"
 
 namespace dt {
@@ -16,7 +17,9 @@ void each_plugin(const Experiment& e, F&& f) {
 nlohmann::json provenance(const Experiment& e) {
   nlohmann::json plugins = nlohmann::json::object();
   each_plugin(e, [&](const Plugin& p) { plugins[p.name] = p.version; });
-  return {{"dextrack", build_version()}, {"commit", build_commit()}, {"seed", e.config.learner.seed}, {"plugins", plugins}};
+  // The BLAS kernels change a learner's float sums in their last bits, and so a run's numbers.
+  return {{"dextrack", build_version()}, {"commit", build_commit()}, {"seed", e.config.learner.seed},
+          {"plugins", plugins}, {"blas_kernels", blas_kernels()}};
 }
 
 std::string plugin_versions(const Experiment& e) {
