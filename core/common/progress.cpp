@@ -6,8 +6,8 @@
 
 namespace dt {
 
-Progress::Progress(std::string label, long total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total > 0 ? total : 1), tty_(isatty(2) != 0),
+Progress::Progress(std::string label, long total, std::string unit, long first)
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total > 0 ? total : 1), first_(first), tty_(isatty(2) != 0),
       start_(std::chrono::steady_clock::now()), last_print_(start_) {}
 
 void Progress::update(long done) {
@@ -28,7 +28,7 @@ void Progress::finish() { print(total_, true); }
 
 void Progress::print(long done, bool final_line) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+  const double rate = elapsed > 0 ? static_cast<double>(done - first_) / elapsed : 0.0;
   const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0.0;
   const int width = 30;
   const int filled = static_cast<int>(width * done / total_);

@@ -467,7 +467,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     result.start_validation_reward = v.reward;
     if (lead) write_checkpoint(best_path, *learner, meta_now(0));
   }
-  Progress progress(run.label, iterations, "it");
+  Progress progress(run.label, iterations, "it", start);
   const TrackingEnv::Timing before_loop = env.timing();
   const auto started = Clock::now();
   double env_s = 0, learner_s = 0;
