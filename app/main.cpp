@@ -329,7 +329,9 @@ Commands define_commands(CLI::App& app, Args& a) {
   c.flywheel = app.add_subcommand("flywheel", "the data flywheel: stages 1..flywheel.stages of drawing, mining, training, evaluating (resumes)");
   add_config(c.flywheel, a);
   c.flywheel->add_flag("--resume", a.resume, "accepted; a flywheel always resumes from its run directory");
-  c.flywheel->add_option("--seed", a.seed, "override learner.seed; results go to <run_dir>_seed<N>");
+  c.flywheel->add_option("--seed", a.seed,
+                         "override learner.seed; results go to <run_dir>_seed<N>. The references drawn and mined keep "
+                         "flywheel.seed and track.seed, so seeds compare learners on the same demonstrations");
   c.flywheel->add_option("--demonstrations", a.demonstrations_from, "reuse this demonstrations file instead of mining");
   c.features = app.add_subcommand("features", "train the object encoder on the references' objects; cache their features");
   add_config(c.features, a);
