@@ -5,10 +5,13 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <functional>
 #include <future>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace ppo {
 namespace {
@@ -121,6 +124,9 @@ const std::vector<OptionSpec>& option_specs() {
       DOUBLE_OPTION("c_sup", c_sup, 0.0, 1e6, "imitation weight (eq. 4), summed over a minibatch"),
       BOOL_OPTION("imitation_only", imitation_only, "the actor learns from the imitation term alone (needs c_sup > 0)"),
       INT_OPTION("threads", threads, 1, "torch intra-op threads"),
+      BOOL_OPTION("critic_thread", critic_thread,
+                  "the critic's forward-backward on a second thread beside the actor's (same results; "
+                  "not with overlap or ranks)"),
       BOOL_OPTION("overlap", overlap,
                   "learn from a rollout while the next is collected (one update behind); false = strictly on-policy"),
       DOUBLE_OPTION("init_gain", init_gain, 0.0, 10.0, "gain of the actor's last layer at initialisation"),
@@ -341,6 +347,56 @@ struct OwnedBatch {
   }
 };
 
+// A thread that runs the jobs handed to it one at a time (the critic's half of each minibatch),
+// its torch thread count set once: a thread per job, each setting it, measured no faster than
+// none.
+class Worker {
+ public:
+  explicit Worker(int threads) : thread_([this, threads] { run(threads); }) {}
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  ~Worker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  std::future<void> submit(std::function<void()> job) {
+    std::packaged_task<void()> task(std::move(job));
+    std::future<void> done = task.get_future();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      task_ = std::move(task);
+      pending_ = true;
+    }
+    wake_.notify_all();
+    return done;
+  }
+
+ private:
+  void run(int threads) {
+    torch::set_num_threads(threads);  // OpenMP's thread count is per thread
+    for (;;) {
+      std::packaged_task<void()> task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return stop_ || pending_; });
+        if (!pending_) return;
+        task = std::move(task_);
+        pending_ = false;
+      }
+      task();  // what it throws reaches the future
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::packaged_task<void()> task_;
+  bool pending_ = false, stop_ = false;
+  std::thread thread_;  // last: it starts once the rest exists
+};
+
 struct Learner::Impl {
   int64_t obs_dim, act_dim;
   Options o;
@@ -357,6 +413,7 @@ struct Learner::Impl {
   std::future<Stats> pending;
   std::unique_ptr<OwnedBatch> pending_batch;
   Stats last_stats;
+  std::unique_ptr<Worker> critic_worker;  // with critic_thread, made at the first update
 
   Impl(std::size_t obs, std::size_t act, uint64_t seed, const Options& options, Group g)
       : obs_dim(static_cast<int64_t>(obs)),
@@ -551,6 +608,9 @@ Stats Learner::Impl::learn(const Batch& b) {
   const double share = 1.0 / static_cast<double>(size);
   bool stopped = false;
   const bool actor_learns = !m.o.imitation_only && m.updates >= m.o.critic_warmup;
+  // The critic on its own thread only where a core would idle: not beside an overlapped update's
+  // collection, nor beside other ranks' processes.
+  const bool critic_thread = m.o.critic_thread && !m.o.overlap && m.group.ranks == 1;
   for (int epoch = 0; epoch < m.o.mini_epochs && !stopped; ++epoch) {
     const auto perm = torch::randperm(group_rows, m.generator, torch::kInt64);
     for (int64_t start = 0; start + size <= group_rows; start += size) {
@@ -568,22 +628,43 @@ Stats Learner::Impl::learn(const Batch& b) {
           break;
         }
       }
+      m.optimizer->zero_grad();
+      // The critic's loss and gradient. The two networks share no parameter, so this may run on a
+      // second thread beside the actor's: each parameter's gradient is the one the summed loss gives.
+      torch::Tensor value_loss;
+      const auto critic_part = [&] {
+        const auto value = m.net->critic->forward(rows_obs).squeeze(-1);
+        value_loss = (value - ret.index_select(0, idx)).pow(2).sum() * share;
+        (0.5 * m.o.critic_coef * value_loss).backward();
+      };
+      std::future<void> critic_job;
+      struct WaitAtExit {  // the job uses this scope's tensors: never leave it while the job runs
+        std::future<void>& job;
+        ~WaitAtExit() {
+          if (job.valid()) job.wait();
+        }
+      } wait_at_exit{critic_job};
+      if (critic_thread) {
+        if (!m.critic_worker) m.critic_worker = std::make_unique<Worker>(m.o.threads);
+        critic_job = m.critic_worker->submit(critic_part);
+      } else {
+        critic_part();
+      }
       const auto policy_loss = clipped_surrogate(ratio, adv.index_select(0, idx), m.o.clip).sum() * share;
-      const auto value = m.net->critic->forward(rows_obs).squeeze(-1);
-      const auto value_loss = (value - ret.index_select(0, idx)).pow(2).sum() * share;
       const auto entropy = (0.5 + 0.5 * std::log(2.0 * M_PI) + m.net->log_std).sum();
-      auto loss = 0.5 * m.o.critic_coef * value_loss;
-      if (actor_learns) loss = loss + policy_loss;
-      if (actor_learns && m.group.rank == 0) loss = loss - m.o.entropy_coef * entropy;  // once in the group's sum
+      torch::Tensor actor_loss;  // undefined while nothing trains the actor
+      const auto add = [&actor_loss](const torch::Tensor& term) { actor_loss = actor_loss.defined() ? actor_loss + term : term; };
+      if (actor_learns) add(policy_loss);
+      if (actor_learns && m.group.rank == 0) add(-m.o.entropy_coef * entropy);  // once in the group's sum
       if (supervised) {
         const auto w = mask.index_select(0, idx);
         const auto error = (mu - expert.index_select(0, idx)).pow(2).sum(-1);
-        loss = loss + m.o.c_sup * (w * error).sum();
+        add(m.o.c_sup * (w * error).sum());
         s.imitation_loss += (w * error).sum().item<double>();
         labelled += w.sum().item<double>();
       }
-      m.optimizer->zero_grad();
-      loss.backward();
+      if (actor_loss.defined()) actor_loss.backward();
+      if (critic_job.valid()) critic_job.get();  // rethrows what the critic's thread threw
       m.sum_gradients();
       torch::nn::utils::clip_grad_norm_(m.net->parameters(), m.o.grad_norm);
       m.optimizer->step();

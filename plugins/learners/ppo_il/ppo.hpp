@@ -53,6 +53,10 @@ struct Options {
   // (one update behind; update() returns the previous update's stats). Off by default: the lag
   // measured worse learning (README, issue 15); on, training runs ~1.3x faster.
   bool overlap = false;
+  // The critic's forward-backward on a second thread beside the actor's, in an on-policy update
+  // of one process (the networks share no parameter: the same gradients, bit for bit). The
+  // update's BLAS work is too small for torch's own threads (measured slower), not for two.
+  bool critic_thread = true;
   int threads = 1;             // torch intra-op threads (more spin-wait against the physics threads: measured no faster)
   // The actor's last layer is scaled by this at initialisation. 0: the mean residual starts at
   // exactly 0 (replay), so no bias is integrated by the cumulative residual before learning sets one.

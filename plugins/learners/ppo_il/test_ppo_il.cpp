@@ -485,3 +485,41 @@ TEST_CASE("a group refuses the overlapped update") {
   g.sum = [](double*, std::size_t) {};
   CHECK_THROWS_WITH(ppo::Learner(4, 2, 1, o, g), Catch::Contains("option 'overlap': not across ranks"));
 }
+
+TEST_CASE("the critic on its own thread gives the same updates, bit for bit") {
+  Fixed f;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g;
+  for (double& x : f.r) x = g(rng);
+  for (std::size_t i = 0; i < Fixed::rows; i += 2) f.mask[i] = 0.0;
+  ppo::Options o;
+  o.hidden = {16, 8};
+  o.minibatch = 32;
+  o.c_sup = 0.01;
+  o.sigma = 0.2;
+  o.learned_sigma = true;
+  o.entropy_coef = 0.01;
+  std::vector<std::vector<double>> means, values;
+  std::vector<std::vector<ppo::Stats>> stats(2);
+  for (const bool threaded : {false, true}) {
+    o.critic_thread = threaded;
+    ppo::Learner l(Fixed::obs, Fixed::act, 3, o);
+    for (int u = 0; u < 3; ++u) stats[threaded].push_back(l.update(f.batch(l)));
+    std::vector<double> mu(Fixed::rows * Fixed::act), v(Fixed::rows);
+    l.act(f.o.data(), Fixed::rows, true, mu.data(), nullptr, nullptr, v.data());
+    means.push_back(mu);
+    values.push_back(v);
+  }
+  CHECK(means[0] == means[1]);
+  CHECK(values[0] == values[1]);
+  for (int u = 0; u < 3; ++u) {
+    CHECK(stats[0][u].policy_loss == stats[1][u].policy_loss);
+    CHECK(stats[0][u].value_loss == stats[1][u].value_loss);
+    CHECK(stats[0][u].imitation_loss == stats[1][u].imitation_loss);
+    CHECK(stats[0][u].kl == stats[1][u].kl);
+    CHECK(stats[0][u].sigma == stats[1][u].sigma);
+  }
+  // The updates moved the policy: the comparison is not between two untrained learners.
+  CHECK(stats[0][2].sigma != Approx(0.2).epsilon(1e-6));
+  CHECK(std::any_of(means[0].begin(), means[0].end(), [](double m) { return m != 0.0; }));
+}
