@@ -348,8 +348,8 @@ struct OwnedBatch {
 };
 
 // A thread that runs the jobs handed to it one at a time (the critic's half of each minibatch),
-// its torch thread count set once: a thread per job, each setting it, measured no faster than
-// none.
+// its torch thread count set once (a new thread per job, each setting it, measured slower: the
+// learner's share of bench_train 4.18 s against 3.89).
 class Worker {
  public:
   explicit Worker(int threads) : thread_([this, threads] { run(threads); }) {}
