@@ -1189,6 +1189,42 @@ TEST_CASE("training writes its log and checkpoints, imitates demonstrations and 
   for (double a : rollout.actions) REQUIRE(std::abs(a) <= 1.0);
 }
 
+TEST_CASE("train.dagger_labels: the sampling planner labels states of the policy's own rollout, deterministically",
+          "[learn]") {
+  const dt::ReferenceSet& set = benchmark();
+  const auto imitation_losses = [&](unsigned labels) {
+    dt::Experiment e = learning_experiment("track: {samples: 4, horizon: 2, threads: 1}\n");
+    e.config.train.dagger_labels = labels;
+    dt::TrainRun run;
+    run.references = dt::training_references(e.config.train, e.config.source, set);
+    run.validation = dt::validation_references(e.config.train, e.config.source, set);
+    run.run_dir = temp("dextrack_dagger_test");
+    run.show_progress = false;
+    std::filesystem::remove_all(run.run_dir);
+    const dt::TrainResult r = dt::train_policy(e, set, run);
+    CHECK(r.supervised_references == 0);  // no demonstration: every label is the planner's
+    std::ifstream in(run.run_dir + "/train.csv");
+    std::vector<double> losses;
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::stringstream row(line);
+      std::string field;
+      for (int k = 0; k <= 12; ++k) std::getline(row, field, ',');
+      losses.push_back(std::stod(field));
+    }
+    return losses;
+  };
+  const std::vector<double> off = imitation_losses(0), on = imitation_losses(6);
+  REQUIRE(on.size() == 3);
+  for (double l : off) CHECK(l == 0.0);
+  for (double l : on) {
+    CHECK(std::isfinite(l));
+    CHECK(l > 0.0);  // the untrained policy's mean (0) is not the planner's action
+  }
+  CHECK(imitation_losses(6) == on);
+}
+
 TEST_CASE("PPO alone improves on an easy reference: a baseline whose fingers are all off by the same angle",
           "[learn]") {
   // Replay (a zero residual) on this baseline pays the offset at every step; the residual that

@@ -299,6 +299,11 @@ void visit(V& v, TrainConfig& c) {
         "target: the residual that reproduces the demonstration's PD target from the policy's own cumulative residual "
         "(DexTrack's) | action: the demonstration's own residual action at that frame",
         Choices{{"target", "action"}});
+  v.key("dagger_labels", c.dagger_labels,
+        "states per iteration the sampling planner (track.*) relabels, DAgger-style, on any training reference; 0 = off",
+        Range{0, 1e9});
+  v.key("dagger_weight", c.dagger_weight, "imitation weight of a relabelled state (a demonstration's frame: 1)",
+        Range{0, 1e6});
   v.key("validation_split", c.validation_split,
         "held-out split the periodic validation uses to choose best.ckpt (val); never the training split");
   v.key("validation_count", c.validation_count, "how many of its references (the first n)", Range{1, 1e6});

@@ -203,6 +203,11 @@ struct TrainConfig {
   // target: the residual that reproduces the demonstration's PD target from the policy's own
   // cumulative residual (the paper's) | action: the demonstration's own residual action at that frame
   std::string expert_label = "target";
+  // DAgger-style relabelling: this many states per iteration, drawn from the policy's own rollout
+  // on any training reference, get the sampling planner's first action from that state (track.*
+  // settings, a fresh plan) as their label, with weight dagger_weight; 0 = off.
+  unsigned dagger_labels = 0;
+  double dagger_weight = 1.0;
   std::string validation_split = "val";  // held out: selects best.ckpt; never the training split
   unsigned validation_count = 20;      // references of validation_split evaluated (the first n)
   // What makes a validation the best: success (at the first threshold; ties by median T_err) or

@@ -83,6 +83,8 @@ const WorldState& TrackingEnv::state(std::size_t world) const { return slots_[wo
 const double* TrackingEnv::cumulative_residual(std::size_t world) const { return slots_[world].cum.data(); }
 const double* TrackingEnv::baseline(std::size_t world) const { return slots_[world].baseline; }
 const double* TrackingEnv::targets(std::size_t world) const { return slots_[world].target.data(); }
+void TrackingEnv::save_world(std::size_t world, std::vector<double>& buffer) const { slots_[world].world->save(buffer); }
+PhysicsModel& TrackingEnv::model(std::size_t world) { return *model_for(slots_[world].object_id); }
 
 TrackingEnv::Timing TrackingEnv::timing() const {
   Timing t;

@@ -61,6 +61,12 @@ class TrackingEnv {
   const double* cumulative_residual(std::size_t world) const;
   const double* baseline(std::size_t world) const;  // frames x dofs
   const double* targets(std::size_t world) const;   // the PD targets of the last step
+  // What an online expert (train.dagger_labels) plans from: world i's physics state (saved into
+  // `buffer`), its object's model, and the step rule and hand points every world steps with.
+  void save_world(std::size_t world, std::vector<double>& buffer) const;
+  PhysicsModel& model(std::size_t world);
+  const ControlStep& control_step() const { return control_step_; }
+  std::size_t fingertips() const { return points_.fingertips(); }
   // Deployment: world i's observation shows this object state (a perception estimate: pose 7,
   // velocity 6) instead of its simulated object's, until reset. Rewrites the current observation.
   void observe_object(std::size_t world, const double* pose7, const double* velocity6);

@@ -20,6 +20,7 @@
 #include "core/env/tracking_env.hpp"
 #include "core/setup/experiment_references.hpp"
 #include "core/setup/provenance.hpp"
+#include "core/env/sampling_planner.hpp"
 
 namespace dt {
 namespace {
@@ -246,7 +247,18 @@ class RolloutCollector {
         mask_(B_ * H_),
         clamped_(B_ * D_),
         scratch_(B_ * D_),
-        done_(B_ * H_) {
+        done_(B_ * H_),
+        dagger_(B_ * H_, 0) {
+    if (e.config.train.dagger_labels > 0) {
+      if (!e.physics->has(DT_PHYSICS_CAP_SAVE_RESTORE))
+        throw ConfigError(e.config.where("train.dagger_labels") + ": the sampling planner needs the capability save_restore");
+      planner_ = std::make_unique<SamplingPlanner>(e.config.track, env.control_step(), e.scene.substeps, D_,
+                                                   env.fingertips());
+      // Its own stream: the relabelled rows do not move the worlds' draws.
+      std::seed_seq seq{static_cast<uint32_t>(e.config.learner.seed), static_cast<uint32_t>(start_iteration),
+                        static_cast<uint32_t>(rank_of(run.group)), 0x5eedu};
+      dagger_rng_.seed(seq);
+    }
     // One stream per world of the group's worlds: the draws do not depend on how they are split.
     const std::size_t first = rank_of(run.group) * B_;
     for (std::size_t w = 0; w < B_; ++w) {
@@ -260,6 +272,7 @@ class RolloutCollector {
 
   Totals collect(Learner& learner) {
     Totals t;
+    if (planner_) choose_relabelled_rows();
     for (std::size_t step = 0; step < H_; ++step) {
       const std::size_t row = step * B_;
       std::copy(env_.observations(), env_.observations() + B_ * O_, obs_.begin() + static_cast<long>(row * O_));
@@ -267,6 +280,12 @@ class RolloutCollector {
       learner.act(&obs_[row * O_], B_, false, &act_[row * D_], nullptr, &logp_[row], &value_[row]);
       t.learner_s += seconds_since(t0);
       for (std::size_t w = 0; w < B_; ++w) label(row + w, w);
+      if (planner_) {
+        t0 = Clock::now();  // the expert's planning is simulation: counted with the environment's time
+        for (std::size_t w = 0; w < B_; ++w)
+          if (dagger_[row + w]) relabel(row + w, w);
+        t.env_s += seconds_since(t0);
+      }
       for (std::size_t i = 0; i < B_ * D_; ++i) clamped_[i] = std::clamp(act_[row * D_ + i], -1.0, 1.0);
       t0 = Clock::now();
       env_.step(clamped_.data());
@@ -300,7 +319,7 @@ class RolloutCollector {
     b.rewards = reward_.data();
     b.dones = done_.data();
     b.last_values = last_.data();
-    if (!supervised_.empty()) {
+    if (!supervised_.empty() || planner_) {
       b.expert_actions = expert_.data();
       b.expert_mask = mask_.data();
     }
@@ -347,6 +366,32 @@ class RolloutCollector {
     mask_[row] = 1;
   }
 
+  // dagger_labels of this iteration's rows, drawn uniformly without replacement.
+  void choose_relabelled_rows() {
+    std::fill(dagger_.begin(), dagger_.end(), 0);
+    const std::size_t rows = B_ * H_, wanted = std::min<std::size_t>(e_.config.train.dagger_labels, rows);
+    for (std::size_t i = 0, chosen = 0; i < rows && chosen < wanted; ++i)  // selection sampling
+      if (std::uniform_real_distribution<double>(0, 1)(dagger_rng_) * static_cast<double>(rows - i) <
+          static_cast<double>(wanted - chosen)) {
+        dagger_[i] = 1;
+        ++chosen;
+      }
+  }
+
+  // Row `row` (world w's current step): the sampling planner's first action from this very state,
+  // a fresh plan, as the label (DAgger: the expert labels the states the policy visits).
+  void relabel(std::size_t row, std::size_t w) {
+    const Reference& r = *env_.reference(w);
+    const std::size_t f = env_.frame(w);
+    if (f + 1 >= r.frames()) return;
+    env_.save_world(w, saved_);
+    planner_->clear();
+    planner_->refine(env_.model(w), saved_, env_.cumulative_residual(w), r, env_.baseline(w), f, dagger_rng_);
+    double* out = &expert_[row * D_];
+    for (std::size_t d = 0; d < D_; ++d) out[d] = std::clamp(planner_->first_action()[d], -1.0, 1.0);
+    mask_[row] = e_.config.train.dagger_weight;
+  }
+
   const Experiment& e_;
   const TrainRun& run_;
   TrackingEnv& env_;
@@ -356,6 +401,10 @@ class RolloutCollector {
   const bool label_by_action_;
   std::vector<double> obs_, act_, logp_, value_, reward_, last_, expert_, mask_, clamped_, scratch_;
   std::vector<uint8_t> done_;
+  std::vector<uint8_t> dagger_;  // rows relabelled this iteration
+  std::unique_ptr<SamplingPlanner> planner_;  // train.dagger_labels > 0
+  std::mt19937_64 dagger_rng_;
+  std::vector<double> saved_;
 };
 
 // The group's rollout: every rank's totals summed (one rank: as collected).
