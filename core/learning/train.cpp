@@ -17,10 +17,10 @@
 #include "core/common/progress.hpp"
 #include "core/common/statistics.hpp"
 #include "core/data/tensorboard.hpp"
+#include "core/env/sampling_planner.hpp"
 #include "core/env/tracking_env.hpp"
 #include "core/setup/experiment_references.hpp"
 #include "core/setup/provenance.hpp"
-#include "core/env/sampling_planner.hpp"
 
 namespace dt {
 namespace {
@@ -387,8 +387,8 @@ class RolloutCollector {
     env_.save_world(w, saved_);
     planner_->clear();
     planner_->refine(env_.model(w), saved_, env_.cumulative_residual(w), r, env_.baseline(w), f, dagger_rng_);
-    double* out = &expert_[row * D_];
-    for (std::size_t d = 0; d < D_; ++d) out[d] = std::clamp(planner_->first_action()[d], -1.0, 1.0);
+    // The plan is a weighted mean of clamped actions: already within [-1, 1].
+    std::copy(planner_->first_action(), planner_->first_action() + D_, &expert_[row * D_]);
     mask_[row] = e_.config.train.dagger_weight;
   }
 

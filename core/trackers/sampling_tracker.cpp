@@ -10,9 +10,9 @@
 #include "core/data/hdf5_writer.hpp"
 #include "core/env/control_step.hpp"
 #include "core/env/hand_points.hpp"
+#include "core/env/sampling_planner.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "core/task/residual_action.hpp"
-#include "core/env/sampling_planner.hpp"
 
 namespace dt {
 namespace {
