@@ -475,6 +475,14 @@ int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host
     for (const auto& [why, n] : report.redrawn_motions) std::cout << " " << n << " (" << why << ")";
     std::cout << "\n";
   }
+  if (!report.grasp_shove_m.empty()) {
+    std::vector<double> shove = report.grasp_shove_m;
+    std::sort(shove.begin(), shove.end());
+    std::cout << "grasps (generate.grasp " << e.config.generate.grasp << "):";
+    for (const auto& [kind, n] : report.grasp_kinds) std::cout << " " << n << " " << kind;
+    std::cout << "; the closing slides the object " << std::setprecision(1) << 100 * shove[shove.size() / 2]
+              << " cm (median), " << 100 * shove.back() << " cm (most)\n";
+  }
   dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);
   if (human) {
     std::cout << "human hand: wrist to middle fingertip " << std::setprecision(3) << dt::human_hand_length()

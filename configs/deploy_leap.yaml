@@ -16,9 +16,12 @@ generate:
   s3: 6
   instances_seen: 2
   instances_novel: 1
+  grasp: pinch      # thumb opposite the fingers: LEAP's palm-down sweep shoves the object 11 cm (README)
 env:
   worlds: 32
   threads: 2
+  action:
+    finger_speed: 5   # LEAP's PD saturates 0.0095 rad from its target: 20 makes exploration bang-bang
   reward:
     object_rotation_weight: 1.0
 learner:
@@ -50,7 +53,7 @@ deploy:
     options: {port: '5005'}
   target: sim_state
   rate_hz: 60
-  # One test sequence of each split. The controller this config trains tracks none of them to
-  # success (nor any test sequence: README); the dry run checks the loop, its timing and that it
-  # scores what eval scores.
-  sequences: [S0_0000_sphere_lift, S1_0000_hammer_place, S2_0000_hammer_pour, S3_0000_shovel_pour]
+  # One test sequence of each split. The controller this config trains (PPO alone) tracks none of
+  # them to strict success (4.2 % of the test sequences: README); the dry run checks the loop, its
+  # timing and that it scores what eval scores.
+  sequences: [S0_0000_box_place, S1_0000_hammer_turn, S2_0000_rod_stir, S3_0000_spoon_pour]

@@ -17,9 +17,12 @@ generate:
   s3: 6
   instances_seen: 2
   instances_novel: 1
+  grasp: pinch      # thumb opposite the fingers: LEAP's palm-down sweep shoves the object 11 cm (README)
 env:
   worlds: 32
   threads: 2
+  action:
+    finger_speed: 5   # LEAP's PD saturates 0.0095 rad from its target: 20 makes exploration bang-bang
   reward:
     object_rotation_weight: 1.0
 learner:

@@ -11,6 +11,8 @@ env:
   worlds: 32
   threads: 2
   object_features: true
+  action:
+    finger_speed: 5   # as configs/deploy_leap.yaml
   reward:
     object_rotation_weight: 1.0
 learner:

@@ -131,6 +131,39 @@ TEST_CASE("every hand closes on a box and lifts it, in every engine (grasp synth
   }
 }
 
+TEST_CASE("every hand pinches a box, thumb opposite its fingers, without shoving it (generate.grasp pinch)", "[hands][engines]") {
+  for (const auto& [engine, hand] : engine_hand_pairs()) {
+    INFO(engine << " + " << hand);
+    dt::ExperimentConfig config = dt::load_config(grasp_lift());
+    config.plugins.physics = engine;
+    config.plugins.hand = hand;
+    config.generate.grasp = "pinch";
+    config.generate.max_shove = 0.02;
+    const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
+    dt::ObjectModel box;
+    box.id = "box";
+    box.parts.push_back({DT_GEOM_BOX, Eigen::Vector3d(0.025, 0.025, 0.03), dt::Pose{}});
+    const dt::GraspResult g = dt::synthesise_grasp(e, box, {Eigen::Vector3d(0, 0, 0.0301), Eigen::Quaterniond::Identity()});
+    INFO(g.why);
+    REQUIRE(g.ok);  // includes: the box rises at least 5 cm when the wrist rises 8 cm
+    CHECK(g.kind == "pinch");  // not the sweep it falls back to
+    CHECK(g.touching_links >= 2);
+    CHECK(g.shove_m <= 0.02);
+    // The box sits between the thumb's tip and the other fingertips' middle, both near its sides.
+    const std::vector<dt::Pose> bodies = dt::forward_kinematics(e.scene, g.hand_qpos);
+    std::vector<Eigen::Vector3d> tips;
+    for (const dt::LinkPoint& tip : e.hand.fingertips) tips.push_back(dt::link_point(e.scene, bodies, tip.link, tip.offset));
+    const Eigen::Vector3d thumb = tips.front() - g.object.position;
+    Eigen::Vector3d fingers = Eigen::Vector3d::Zero();
+    for (std::size_t i = 1; i < tips.size(); ++i) fingers += (tips[i] - g.object.position) / static_cast<double>(tips.size() - 1);
+    REQUIRE(e.hand.fingertips.front().name == "thumb");
+    INFO("thumb " << thumb.transpose() << ", fingers " << fingers.transpose() << ", shove " << g.shove_m);
+    CHECK(thumb.head<2>().dot(fingers.head<2>()) < 0);  // on opposite sides of the box's centre
+    CHECK(thumb.head<2>().norm() < 0.025 + 0.02 + 0.015);
+    CHECK(fingers.head<2>().norm() < 0.025 + 0.02 + 0.015);
+  }
+}
+
 TEST_CASE("the scripted grasp_lift lifts the box in every engine", "[allegro][engines]") {
   for (const std::string& engine : dt::test::host().names_of_kind(DT_KIND_PHYSICS)) {
   INFO(engine);

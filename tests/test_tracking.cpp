@@ -398,6 +398,23 @@ TEST_CASE("synthesised grasps touch with at least two links and stay within the 
   CHECK(g.hand_qpos.size() == kDofs);
 }
 
+TEST_CASE("an object's extent is how far its parts reach along a direction of its frame", "[generate]") {
+  dt::ObjectModel tool;
+  tool.id = "tool";
+  tool.parts.push_back({DT_GEOM_BOX, Eigen::Vector3d(0.10, 0.01, 0.02), dt::Pose{}});  // a handle along x
+  dt::Pose head;
+  head.position = Eigen::Vector3d(0.12, 0, 0);
+  head.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  tool.parts.push_back({DT_GEOM_CYLINDER, Eigen::Vector3d(0.03, 0.05, 0), head});  // its axis turned onto x
+  CHECK(tool.extent(Eigen::Vector3d::UnitX()) == Approx(0.12 + 0.05));
+  CHECK(tool.extent(-Eigen::Vector3d::UnitX()) == Approx(0.10));
+  CHECK(tool.extent(Eigen::Vector3d::UnitY()) == Approx(0.03));
+  CHECK(tool.top_z() == Approx(0.03));
+  CHECK(tool.bottom_z() == Approx(-0.03));
+  const Eigen::Vector3d diagonal = Eigen::Vector3d(-1, 1, 0).normalized();  // the box's corner
+  CHECK(tool.extent(diagonal) == Approx((0.10 + 0.01) / std::sqrt(2.0)));
+}
+
 TEST_CASE("the same seed writes the identical file", "[generate]") {
   const dt::Experiment e = experiment();
   const std::string a = temp("dextrack_gen_a.h5"), b = temp("dextrack_gen_b.h5");

@@ -165,6 +165,13 @@ void visit(V& v, GenerateConfig& c) {
   v.key("jitter_object", c.jitter_object, "noise on the object position (std per frame, m)", Range{0, 1});
   v.key("penetration", c.penetration, "push the hand this far into the object during manipulation (m)", Range{0, 0.05});
   v.key("max_penetration", c.max_penetration, "reject synthesised grasps deeper than this (m)", Range{0, 0.05});
+  v.key("grasp", c.grasp,
+        "sweep: palm down over the object, the fingers swept onto it | pinch: the thumb's tip and the other "
+        "fingertips on opposite sides (inverse kinematics), the palm on the object's top where the fingers reach; "
+        "an object with no pinch that holds is drawn again, and its last draw may take a sweep",
+        Choices{{"sweep", "pinch"}});
+  v.key("max_shove", c.max_shove, "reject a grasp whose closing slides the object further than this (m); 0 = any",
+        Range{0, 1});
 }
 
 template <class V>

@@ -130,6 +130,10 @@ struct GenerateConfig {
   double jitter_object = 0.0;     // std of noise on the object position, per frame (m)
   double penetration = 0.0;       // push the grasp this far into the object (m), like mocap error
   double max_penetration = 0.005; // a synthesised grasp deeper than this is rejected (m)
+  // How a grasp is synthesised: sweep, palm down over the object and the fingers swept onto it;
+  // pinch, the thumb's tip and the other fingertips placed on opposite sides by inverse kinematics.
+  std::string grasp = "sweep";
+  double max_shove = 0.0;  // reject a grasp whose closing slides the object further than this (m); 0 = any
 };
 
 struct EnvConfig {

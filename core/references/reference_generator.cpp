@@ -14,6 +14,7 @@
 #include "core/common/log.hpp"
 #include "core/common/progress.hpp"
 #include "core/data/static_floor.hpp"
+#include "core/scene/kinematics.hpp"
 #include "core/scene/object_catalog.hpp"
 #include "core/scene/scene_builder.hpp"
 #include "core/task/metrics.hpp"
@@ -168,6 +169,46 @@ Pose motion_pose(const Motion& m, const Pose& start, double time_s) {
   return p;
 }
 
+// Damped least squares (Levenberg-Marquardt) over the DoF `free` of q within their limits, the
+// others held; the Jacobian by forward differences through the engine-free kinematics. `errors`
+// maps the bodies' world poses to weighted errors (m). Returns the last errors' norm.
+template <class Errors>
+double solve_kinematics(const Scene& scene, std::vector<double>& q, const std::vector<std::size_t>& free,
+                        const std::vector<double>& lower, const std::vector<double>& upper, const Errors& errors) {
+  Eigen::VectorXd r = errors(forward_kinematics(scene, q));
+  double damping = 1e-4;
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    Eigen::MatrixXd J(r.size(), static_cast<Eigen::Index>(free.size()));
+    for (std::size_t k = 0; k < free.size(); ++k) {
+      std::vector<double> shifted = q;
+      const double h = 1e-6;
+      shifted[free[k]] += h;
+      J.col(static_cast<Eigen::Index>(k)) = (errors(forward_kinematics(scene, shifted)) - r) / h;
+    }
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd Jtr = J.transpose() * r;
+    bool improved = false;
+    for (int tries = 0; tries < 8 && !improved; ++tries) {
+      const Eigen::VectorXd step =
+          (JtJ + damping * Eigen::MatrixXd::Identity(JtJ.rows(), JtJ.cols())).ldlt().solve(-Jtr);
+      std::vector<double> next = q;
+      for (std::size_t k = 0; k < free.size(); ++k)
+        next[free[k]] = std::clamp(q[free[k]] + step[static_cast<Eigen::Index>(k)], lower[free[k]], upper[free[k]]);
+      const Eigen::VectorXd rn = errors(forward_kinematics(scene, next));
+      if (rn.squaredNorm() < r.squaredNorm()) {
+        q = next;
+        r = rn;
+        damping = std::max(1e-8, damping / 4);
+        improved = true;
+      } else {
+        damping *= 8;
+      }
+    }
+    if (!improved || r.norm() < 1e-5) break;
+  }
+  return r.norm();
+}
+
 Pose palm_pose(const double* q) { return {Eigen::Vector3d(q[0], q[1], q[2]), quat_from_wrist_euler(q[3], q[4], q[5])}; }
 
 struct Instance {
@@ -268,7 +309,7 @@ const std::vector<std::string>& novel_motions() {
   return m;
 }
 
-GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, const Pose& pose) {
+GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, const Pose& pose, bool sweep_after_pinch) {
   const Scene scene = build_scene(e.hand, e.config.scene, object, pose);
   auto model = PhysicsModel::compile(e.physics, scene);
   auto world = model->create_world();
@@ -277,93 +318,212 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
   const unsigned substeps = scene.substeps;
   const double top = pose.position.z() + object.top_z();
   WorldState state(D, scene.bodies.size());
-  GraspResult result;
   std::map<std::string, int> failures;  // why the attempts failed, for the message
-  // Attempts: how far behind the object the finger bases sit, how high the wrist is, how far the
-  // fingers close.
-  // The palm's origin `back` behind the object along the fingers; the palm centre (on its inner
-  // face) `height` above the object's top, laterally over the object.
-  const double backs[] = {0.07, 0.06, 0.08, 0.05};
-  const double heights[] = {0.029, 0.019, 0.009, 0.001};
-  const double closures[] = {0.6, 0.5, 0.7, 0.8};
+  int attempts = 0;
   double object_pose[7];
   pose_to7(pose, object_pose);
   const Eigen::Quaterniond rotation = palm_down(e.hand);
   const Eigen::Vector3d euler = wrist_euler_from_quat(rotation, Eigen::Vector3d::Zero());
   const LinkFrame& palm_link = scene.link(e.hand.palm_center.link);
   const Eigen::Vector3d centre = rotation * (palm_link.in_body * e.hand.palm_center.offset);
-  // From the open hand at q, the fingers close smoothly towards `closure` of their range, then settle.
-  const auto close_hand = [&](const std::vector<double>& q, double closure, std::vector<double>& target) {
-    world->reset(q, object_pose);
-    target = q;
+
+  // One attempt: the hand stands at `open`; its fingers' targets move smoothly to `closed`'s and
+  // settle. The grasp passes if at least two hand links touch the object, none deeper than
+  // generate.max_penetration, the closing slid the object at most generate.max_shove, and the
+  // grasp (squeezing: its targets are past the contact) holds the object when the wrist rises 8 cm
+  // (a higher test loses the thin categories, rods and spoons, whose top-down sweeps this synthesis
+  // finds only at the edge).
+  const auto close_hand = [&](const std::vector<double>& open, const std::vector<double>& closed, std::vector<double>& target) {
+    world->reset(open, object_pose);
+    target = open;
     const int close_steps = 30;
     for (int k = 1; k <= close_steps + kSettleSteps; ++k) {
       const double s = smooth(static_cast<double>(k) / close_steps);
-      for (std::size_t d = 6; d < D; ++d) target[d] = q[d] + s * (lower[d] + closure * (upper[d] - lower[d]) - q[d]);
+      for (std::size_t d = 6; d < D; ++d) target[d] = open[d] + s * (closed[d] - open[d]);
       world->set_targets(target.data(), D);
       world->step(substeps);
     }
   };
-  for (double height : heights)
-    for (double back : backs)
-      for (double closure : closures) {
-        std::vector<double> q(D), target(D);
-        q[0] = pose.position.x() - centre.x();
-        q[1] = pose.position.y() - back;
-        q[2] = top + height - centre.z();
-        for (int k = 0; k < 3; ++k) q[3 + static_cast<std::size_t>(k)] = euler[k];
-        for (std::size_t d = 6; d < D; ++d) q[d] = std::clamp(0.0, lower[d], upper[d]);
-        close_hand(q, closure, target);
-        world->read(state);
-        std::set<int> links;
-        double penetration = 0;
-        for (std::size_t c = 0; c < std::min(state.contact_count, state.contacts.size()); ++c) {
-          links.insert(state.contacts[c].hand_body);
-          penetration = std::max(penetration, -state.contacts[c].distance);
-        }
-        GraspResult attempt;
-        attempt.hand_qpos = state.hand_qpos;
-        attempt.object = pose_from7(state.object_pose);
-        attempt.touching_links = links.size();
-        attempt.max_penetration = penetration;
-        if (links.size() < 2) {
-          ++failures["fewer than 2 hand links touch the object"];
-          continue;
-        }
-        if (penetration > e.config.generate.max_penetration) {
-          ++failures["penetration beyond generate.max_penetration"];
-          continue;
-        }
-        // The grasp (squeezing, its PD targets closed past the contact) must hold the object when
-        // the wrist rises 8 cm (a higher test loses the thin categories, rods and spoons, whose
-        // top-down grasps this synthesis finds only at the edge).
-        const double z0 = state.object_pose[2], rise = 0.08;
-        for (int k = 1; k <= 48; ++k) {
-          target[2] = q[2] + rise * smooth(static_cast<double>(k) / 36);
-          world->set_targets(target.data(), D);
-          world->step(substeps);
-        }
-        world->read(state, false);
-        if (state.object_pose[2] - z0 < rise - 0.03) {
-          ++failures["the grasp does not hold the object when lifted"];
-          continue;
-        }
-        // The touching hand: closed the same way again, then the fingers' targets follow where they
-        // stand, so the contacts push them back until they rest on the surface with (almost) no
-        // squeeze, as a capture's fingers do.
-        close_hand(q, closure, target);
-        WorldState touching(D, scene.bodies.size());
-        world->read(touching, false);
-        for (int k = 0; k < kSettleSteps; ++k) {
-          world->set_targets(touching.hand_qpos.data(), D);
-          world->step(substeps);
-          world->read(touching, false);
-        }
-        attempt.touching_qpos = touching.hand_qpos;
-        attempt.ok = true;
-        return attempt;
+  const auto attempt = [&](const std::vector<double>& open, const std::vector<double>& closed) {
+    ++attempts;
+    GraspResult result;
+    std::vector<double> target(D);
+    close_hand(open, closed, target);
+    world->read(state);
+    std::set<int> links;
+    double penetration = 0;
+    for (std::size_t c = 0; c < std::min(state.contact_count, state.contacts.size()); ++c) {
+      links.insert(state.contacts[c].hand_body);
+      penetration = std::max(penetration, -state.contacts[c].distance);
+    }
+    result.hand_qpos = state.hand_qpos;
+    result.object = pose_from7(state.object_pose);
+    result.touching_links = links.size();
+    result.max_penetration = penetration;
+    result.shove_m = (result.object.position - pose.position).head<2>().norm();
+    if (links.size() < 2) {
+      ++failures["fewer than 2 hand links touch the object"];
+      return result;
+    }
+    if (penetration > e.config.generate.max_penetration) {
+      ++failures["penetration beyond generate.max_penetration"];
+      return result;
+    }
+    if (e.config.generate.max_shove > 0 && result.shove_m > e.config.generate.max_shove) {
+      ++failures["the closing slides the object further than generate.max_shove"];
+      return result;
+    }
+    const double z0 = state.object_pose[2], rise = 0.08;
+    for (int k = 1; k <= 48; ++k) {
+      target[2] = open[2] + rise * smooth(static_cast<double>(k) / 36);
+      world->set_targets(target.data(), D);
+      world->step(substeps);
+    }
+    world->read(state, false);
+    if (state.object_pose[2] - z0 < rise - 0.03) {
+      ++failures["the grasp does not hold the object when lifted"];
+      return result;
+    }
+    // The touching hand: closed the same way again, then the fingers' targets follow where they
+    // stand, so the contacts push them back until they rest on the surface with (almost) no
+    // squeeze, as a capture's fingers do.
+    close_hand(open, closed, target);
+    WorldState touching(D, scene.bodies.size());
+    world->read(touching, false);
+    for (int k = 0; k < kSettleSteps; ++k) {
+      world->set_targets(touching.hand_qpos.data(), D);
+      world->step(substeps);
+      world->read(touching, false);
+    }
+    result.touching_qpos = touching.hand_qpos;
+    result.ok = true;
+    return result;
+  };
+  // Whether the hand at q, held there for a control step, overlaps the object (or the table) by
+  // more than generate.max_penetration.
+  const auto starts_inside = [&](const std::vector<double>& q) {
+    world->reset(q, object_pose);
+    world->set_targets(q.data(), D);
+    world->step(substeps);
+    world->read(state);
+    for (std::size_t c = 0; c < std::min(state.contact_count, state.contacts.size()); ++c)
+      if (-state.contacts[c].distance > e.config.generate.max_penetration) return true;
+    return state.contact_count > state.contacts.size();
+  };
+  // The open hand: palm down, fingers straight (or as near as their limits allow).
+  std::vector<double> open(D);
+  for (int k = 0; k < 3; ++k) open[3 + static_cast<std::size_t>(k)] = euler[k];
+  for (std::size_t d = 6; d < D; ++d) open[d] = std::clamp(0.0, lower[d], upper[d]);
+  // The fingers `closure` of their range closed, the wrist where q has it.
+  const auto closed_to = [&](std::vector<double> q, double closure) {
+    for (std::size_t d = 6; d < D; ++d) q[d] = lower[d] + closure * (upper[d] - lower[d]);
+    return q;
+  };
+
+  if (e.config.generate.grasp == "pinch") {
+    // pinch: the thumb's tip on one side of the object, the other fingertips on the opposite side,
+    // all at one height, found by inverse kinematics (the wrist's position and the fingers; the
+    // palm stays down). First with the palm resting on the object's top, whose contact stops the
+    // object turning about the line between the tips; then, where the fingers cannot reach that
+    // far, with the palm above it. The hand opens from there until the tips stand `kClearance` off
+    // the surface, and its targets close to `squeeze` inside it.
+    constexpr double kClearance = 0.03;
+    std::vector<std::size_t> thumb, fingers;
+    for (std::size_t i = 0; i < e.hand.fingertips.size(); ++i) (e.hand.fingertips[i].name == "thumb" ? thumb : fingers).push_back(i);
+    if (thumb.size() != 1 || fingers.empty())
+      throw InputError(e.hand.plugin_name + ": generate.grasp pinch needs one fingertip named \"thumb\" and at least one other");
+    std::vector<std::size_t> wrist_and_fingers = {0, 1, 2}, fingers_only;
+    for (std::size_t d = 6; d < D; ++d) wrist_and_fingers.push_back(d), fingers_only.push_back(d);
+    // Thumb to fingers: along the fingers, across the palm either way, and the diagonals between.
+    const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
+                                    Eigen::Vector3d(1, 1, 0).normalized(), Eigen::Vector3d(-1, 1, 0).normalized()};
+    const double squeezes[] = {0.01, 0.02};
+    struct Placement {
+      bool palm_on_top;
+      Eigen::Vector3d axis;
+      double fraction;  // the tips' height, this share of the way from the object's centre to its top
+    };
+    std::vector<Placement> placements;
+    for (const Eigen::Vector3d& axis : axes) placements.push_back({true, axis, 0.0});
+    for (const double fraction : {0.0, 0.4})
+      for (const Eigen::Vector3d& axis : axes) placements.push_back({false, axis, fraction});
+    for (const auto& [palm_on_top, axis, fraction] : placements) {
+      const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(axis);
+      const Eigen::Vector3d c = pose.position;
+      const double z = c.z() + fraction * (top - c.z());
+      const double far = c.dot(axis) + object.extent(pose.rotation.conjugate() * axis);
+      const double near = c.dot(axis) - object.extent(-(pose.rotation.conjugate() * axis));
+      // The tips `gap` outside the surface (negative: inside it).
+      const auto errors_at = [&](double gap) {
+        return [&, gap](const std::vector<Pose>& bodies) {
+          Eigen::VectorXd r(static_cast<Eigen::Index>(2 + 2 * fingers.size() + 2 + 1));
+          const auto tip = [&](std::size_t i) {
+            return link_point(scene, bodies, e.hand.fingertips[i].link, e.hand.fingertips[i].offset);
+          };
+          const Eigen::Vector3d t = tip(thumb[0]);
+          Eigen::Index k = 0;
+          r[k++] = t.dot(axis) - (near - gap);
+          r[k++] = t.z() - z;
+          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+          for (std::size_t f : fingers) {
+            const Eigen::Vector3d p = tip(f);
+            mean += p / static_cast<double>(fingers.size());
+            r[k++] = p.dot(axis) - (far + gap);
+            r[k++] = p.z() - z;
+          }
+          r[k++] = t.dot(across) - c.dot(across);       // the thumb opposite the fingers' middle,
+          r[k++] = mean.dot(across) - c.dot(across);    // both across the object's centre
+          const Eigen::Vector3d palm = link_point(scene, bodies, e.hand.palm_center.link, e.hand.palm_center.offset);
+          r[k++] = palm_on_top ? palm.z() - (top + 0.002) : 10 * std::max(0.0, top + 0.01 - palm.z());
+          return r;
+        };
+      };
+      std::vector<double> grasp = closed_to(open, 0.3);
+      grasp[0] = c.x() - centre.x();
+      grasp[1] = c.y() - centre.y();
+      grasp[2] = top + 0.03 - centre.z();
+      if (solve_kinematics(scene, grasp, wrist_and_fingers, lower, upper, errors_at(0.0)) > 0.01) {
+        ++failures["the fingertips cannot reach opposite sides"];
+        ++attempts;
+        continue;
       }
-  result.why = "of " + std::to_string(std::size(heights) * std::size(backs) * std::size(closures)) + " attempts:";
+      std::vector<double> pre = grasp;
+      solve_kinematics(scene, pre, fingers_only, lower, upper, errors_at(kClearance));
+      if (starts_inside(pre)) {
+        ++failures["the open hand starts inside the object"];
+        ++attempts;
+        continue;
+      }
+      for (double squeeze : squeezes) {
+        std::vector<double> closed = grasp;
+        solve_kinematics(scene, closed, fingers_only, lower, upper, errors_at(-squeeze));
+        GraspResult result = attempt(pre, closed);
+        result.kind = "pinch";
+        if (result.ok) return result;
+      }
+    }
+  }
+  // sweep (and pinch where no pinch holds, if sweep_after_pinch): the palm's origin `back` behind
+  // the object along the fingers, the palm centre (on its inner face) `height` above the object's
+  // top, laterally over the object; the fingers swept onto it to `closure` of their range.
+  if (e.config.generate.grasp == "sweep" || sweep_after_pinch) {
+    const double backs[] = {0.07, 0.06, 0.08, 0.05};
+    const double heights[] = {0.029, 0.019, 0.009, 0.001};
+    const double closures[] = {0.6, 0.5, 0.7, 0.8};
+    for (double height : heights)
+      for (double back : backs)
+        for (double closure : closures) {
+          std::vector<double> q = open;
+          q[0] = pose.position.x() - centre.x();
+          q[1] = pose.position.y() - back;
+          q[2] = top + height - centre.z();
+          GraspResult result = attempt(q, closed_to(q, closure));
+          result.kind = "sweep";
+          if (result.ok) return result;
+        }
+  }
+  GraspResult result;
+  result.why = "of " + std::to_string(attempts) + " attempts:";
   for (const auto& [why, n] : failures) result.why += " " + std::to_string(n) + " " + why + ";";
   result.why.pop_back();
   return result;
@@ -403,7 +563,8 @@ ReferenceSet generate_benchmark(const Experiment& e, GenerateReport* report) {
       inst.object = make_object(category, id.str(), e.config.scene.object.density, rng);
       inst.rest = {Eigen::Vector3d(0, 0, e.config.scene.table.height - inst.object.bottom_z() + 1e-4),
                    Eigen::Quaterniond::Identity()};
-      inst.grasp = synthesise_grasp(e, inst.object, inst.rest);
+      // A pinch that holds is looked for on new instances before the last one may take a sweep.
+      inst.grasp = synthesise_grasp(e, inst.object, inst.rest, attempt + 1 == kInstanceAttempts);
       ++rep.objects;
       if (!inst.grasp.ok) {
         ++rep.rejected_objects;
@@ -417,6 +578,8 @@ ReferenceSet generate_benchmark(const Experiment& e, GenerateReport* report) {
       continue;
     }
     set.objects[inst.object.id] = inst.object;
+    rep.grasp_shove_m.push_back(inst.grasp.shove_m);
+    ++rep.grasp_kinds[inst.grasp.kind];
     pools[pool].push_back(std::move(inst));
   }
   progress.finish();

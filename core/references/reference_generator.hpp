@@ -1,8 +1,9 @@
 // The synthetic benchmark (`dextrack generate`): object instances from the catalogue, a grasp for
-// each found in the physics engine (the fingers close on the object until they touch it; the
-// engine's contact query must report at least two touching finger links and no penetration past
-// generate.max_penetration), then kinematic references of 150-300 frames at 60 Hz: an approach, the
-// fingers closing, and a manipulation in which the hand carries the object rigidly.
+// each found in the physics engine (generate.grasp: the palm-down fingers swept onto the object,
+// or a pinch, thumb opposite the fingers, placed by inverse kinematics; the engine's contact query
+// must report at least two touching hand links, no penetration past generate.max_penetration, and
+// the grasp must hold the object as the wrist rises), then kinematic references of 3-10 s at 60 Hz:
+// an approach, the fingers closing, and a manipulation in which the hand carries the object rigidly.
 //
 // Motions at the scale of real captures (generate.lift_m, carry_m, rotation_deg; 3-10 s): lift,
 // carry, turn (in-hand, about the vertical), place (carried and turned to a new resting pose),
@@ -37,15 +38,21 @@ struct GraspResult {
   Pose object;                    // the object at the grasp
   std::size_t touching_links = 0;
   double max_penetration = 0;     // m
+  double shove_m = 0;             // how far the closing slid the object across the table
+  std::string kind;               // sweep | pinch: how it was found
   std::string why;                // when !ok
 };
 
-// Closes the hand on the object resting at `pose` in the experiment's engine.
-GraspResult synthesise_grasp(const Experiment& experiment, const ObjectModel& object, const Pose& pose);
+// Closes the hand on the object resting at `pose` in the experiment's engine, as generate.grasp
+// says; with pinch, also sweeps where no pinch holds if sweep_after_pinch.
+GraspResult synthesise_grasp(const Experiment& experiment, const ObjectModel& object, const Pose& pose,
+                             bool sweep_after_pinch = true);
 
 struct GenerateReport {
   std::size_t objects = 0, rejected_objects = 0, sequences = 0;
   std::map<std::string, std::size_t> redrawn_motions;  // motions drawn again, by reason
+  std::vector<double> grasp_shove_m;  // per object kept: how far its grasp's closing slid it
+  std::map<std::string, std::size_t> grasp_kinds;  // objects kept, by how their grasp was found
   double seconds = 0;
 };
 

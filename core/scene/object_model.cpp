@@ -94,35 +94,25 @@ void ObjectModel::mass_properties(double& mass, Eigen::Vector3d& com, Eigen::Mat
   }
 }
 
-double ObjectModel::bottom_z() const {
-  double lowest = 0;
+double ObjectModel::extent(const Eigen::Vector3d& direction) const {
+  double furthest = 0;
   bool first = true;
   for (const ObjectPart& p : parts) {
-    const double z = p.pose.position.z() - support(p, Eigen::Vector3d::UnitZ());
-    lowest = first ? z : std::min(lowest, z);
+    const double x = p.pose.position.dot(direction) + support(p, direction);
+    furthest = first ? x : std::max(furthest, x);
     first = false;
   }
-  for (std::size_t i = 2; i < mesh_vertices.size(); i += 3) {
-    lowest = first ? mesh_vertices[i] : std::min(lowest, mesh_vertices[i]);
+  for (std::size_t i = 0; i + 2 < mesh_vertices.size(); i += 3) {
+    const double x = Eigen::Vector3d(mesh_vertices[i], mesh_vertices[i + 1], mesh_vertices[i + 2]).dot(direction);
+    furthest = first ? x : std::max(furthest, x);
     first = false;
   }
-  return lowest;
+  return furthest;
 }
 
-double ObjectModel::top_z() const {
-  double highest = 0;
-  bool first = true;
-  for (const ObjectPart& p : parts) {
-    const double z = p.pose.position.z() + support(p, Eigen::Vector3d::UnitZ());
-    highest = first ? z : std::max(highest, z);
-    first = false;
-  }
-  for (std::size_t i = 2; i < mesh_vertices.size(); i += 3) {
-    highest = first ? mesh_vertices[i] : std::max(highest, mesh_vertices[i]);
-    first = false;
-  }
-  return highest;
-}
+double ObjectModel::bottom_z() const { return -extent(-Eigen::Vector3d::UnitZ()); }
+
+double ObjectModel::top_z() const { return extent(Eigen::Vector3d::UnitZ()); }
 
 ObjectModel object_from_config(const ObjectConfig& c) {
   ObjectModel o;

@@ -33,7 +33,9 @@ struct ObjectModel {
   // Mass, centre of mass and inertia (about the centre of mass, object axes); overlaps between
   // parts are counted twice, which is negligible for the handle-and-head tools we build.
   void mass_properties(double& mass, Eigen::Vector3d& com, Eigen::Matrix3d& inertia) const;
-  // Lowest point of the object in its frame along world z when placed with identity rotation.
+  // How far the object reaches along a unit direction of its frame (its support function), and
+  // its lowest and highest point along z.
+  double extent(const Eigen::Vector3d& direction) const;
   double bottom_z() const;
   double top_z() const;
 };
