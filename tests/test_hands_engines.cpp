@@ -114,6 +114,16 @@ TEST_CASE("fingertips match forward kinematics of our URDF, for every engine and
   }
 }
 
+namespace {
+// The experiment's grasp synthesis on a box of these half extents, 6 cm tall, resting on the table.
+dt::GraspResult grasp_box(const dt::Experiment& e, const Eigen::Vector3d& half_extents) {
+  dt::ObjectModel box;
+  box.id = "box";
+  box.parts.push_back({DT_GEOM_BOX, half_extents, dt::Pose{}});
+  return dt::synthesise_grasp(e, box, {Eigen::Vector3d(0, 0, 0.0301), Eigen::Quaterniond::Identity()});
+}
+}  // namespace
+
 TEST_CASE("every hand closes on a box and lifts it, in every engine (grasp synthesis)", "[hands][engines]") {
   for (const auto& [engine, hand] : engine_hand_pairs()) {
     INFO(engine << " + " << hand);
@@ -121,10 +131,7 @@ TEST_CASE("every hand closes on a box and lifts it, in every engine (grasp synth
     config.plugins.physics = engine;
     config.plugins.hand = hand;
     const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
-    dt::ObjectModel box;
-    box.id = "box";
-    box.parts.push_back({DT_GEOM_BOX, Eigen::Vector3d(0.03, 0.03, 0.03), dt::Pose{}});
-    const dt::GraspResult g = dt::synthesise_grasp(e, box, {Eigen::Vector3d(0, 0, 0.0301), Eigen::Quaterniond::Identity()});
+    const dt::GraspResult g = grasp_box(e, Eigen::Vector3d(0.03, 0.03, 0.03));
     INFO(g.why);
     CHECK(g.ok);  // includes: the box rises at least 5 cm when the wrist rises 8 cm
     CHECK(g.touching_links >= 2);
@@ -140,10 +147,7 @@ TEST_CASE("every hand pinches a box, thumb opposite its fingers, without shoving
     config.generate.grasp = "pinch";
     config.generate.max_shove = 0.02;
     const dt::Experiment e = dt::prepare_experiment(config, dt::test::host());
-    dt::ObjectModel box;
-    box.id = "box";
-    box.parts.push_back({DT_GEOM_BOX, Eigen::Vector3d(0.025, 0.025, 0.03), dt::Pose{}});
-    const dt::GraspResult g = dt::synthesise_grasp(e, box, {Eigen::Vector3d(0, 0, 0.0301), Eigen::Quaterniond::Identity()});
+    const dt::GraspResult g = grasp_box(e, Eigen::Vector3d(0.025, 0.025, 0.03));
     INFO(g.why);
     REQUIRE(g.ok);  // includes: the box rises at least 5 cm when the wrist rises 8 cm
     CHECK(g.kind == "pinch");  // not the sweep it falls back to
