@@ -479,7 +479,12 @@ int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host
     std::vector<double> shove = report.grasp_shove_m;
     std::sort(shove.begin(), shove.end());
     std::cout << "grasps (generate.grasp " << e.config.generate.grasp << "):";
-    for (const auto& [kind, n] : report.grasp_kinds) std::cout << " " << n << " " << kind;
+    for (const auto& [kind, ids] : report.grasp_kinds) {
+      std::cout << " " << ids.size() << " " << kind;
+      if (kind == e.config.generate.grasp) continue;
+      for (std::size_t i = 0; i < ids.size(); ++i) std::cout << (i ? ", " : " (") << ids[i];  // the fallbacks, by name
+      std::cout << ")";
+    }
     std::cout << "; the closing slides the object " << std::setprecision(1) << 100 * shove[shove.size() / 2]
               << " cm (median), " << 100 * shove.back() << " cm (most)\n";
   }

@@ -10,10 +10,10 @@ references:
 generate:
   seed: 21
   train: 60
-  s0: 6
-  s1: 6
-  s2: 6
-  s3: 6
+  s0: 24
+  s1: 24
+  s2: 24
+  s3: 24
   instances_seen: 2
   instances_novel: 1
   grasp: pinch      # thumb opposite the fingers: LEAP's palm-down sweep shoves the object 11 cm (README)
@@ -54,6 +54,6 @@ deploy:
   target: sim_state
   rate_hz: 60
   # One test sequence of each split. The controller this config trains (PPO alone) tracks none of
-  # them to strict success (4.2 % of the test sequences: README); the dry run checks the loop, its
+  # them to strict success (5.2 % of the test sequences: README); the dry run checks the loop, its
   # timing and that it scores what eval scores.
-  sequences: [S0_0000_box_place, S1_0000_hammer_turn, S2_0000_rod_stir, S3_0000_spoon_pour]
+  sequences: [S0_0000_box_place, S1_0000_sphere_carry, S2_0000_cylinder_flip, S3_0000_shovel_flip]

@@ -11,10 +11,10 @@ references:
 generate:
   seed: 21
   train: 60
-  s0: 6
-  s1: 6
-  s2: 6
-  s3: 6
+  s0: 24
+  s1: 24
+  s2: 24
+  s3: 24
   instances_seen: 2
   instances_novel: 1
   grasp: pinch      # thumb opposite the fingers: LEAP's palm-down sweep shoves the object 11 cm (README)
@@ -51,7 +51,7 @@ deploy:
   target: sim_state
   realtime: false
   watchdog_s: 1.0          # as fast as it goes: a hiccup of this busy machine is not the loop missing a 60 Hz deadline
-  count: 24
+  count: 96                # every test sequence (24 a split)
   sweep_position_noise: [0, 0.005, 0.01, 0.02, 0.04]
   sweep_latency: [0, 0.033, 0.067, 0.1, 0.2]
   sweep_dropout: [0, 0.25, 0.5, 0.75, 0.9]

@@ -1,6 +1,6 @@
 # DexTrack's flywheel, stage 1, for the LEAP hand: configs/flywheel.yaml's method and settings on the
 # LEAP deployment benchmark (configs/deploy_leap.yaml's references: 60 training references, 20
-# validation, 6 per test split). Its PPO baseline: configs/ppo_baseline_leap.yaml.
+# validation, 24 per test split). Its PPO baseline: configs/ppo_baseline_leap.yaml.
 #   dextrack generate configs/deploy_leap.yaml        # once: runs/deploy_leap/benchmark.h5
 #   dextrack features configs/flywheel_leap.yaml      # once: the object features (PointNet latents)
 #   dextrack flywheel configs/flywheel_leap.yaml

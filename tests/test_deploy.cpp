@@ -187,7 +187,7 @@ TEST_CASE("robot faults: a timeout, a CRC error or a vanished device send it to 
   CHECK(robot.state() == dt::RobotState::fault);
   CHECK_THAT(robot.fault(), Contains("the device is gone"));
   CHECK_THROWS(robot.write(q.data()));
-  CHECK_THROWS_WITH(robot.stand_in_inject("flood"), Contains("expected none, silent, corrupt, vanish or refuse:<motor>:<address>"));
+  CHECK_THROWS_WITH(robot.stand_in_inject("flood"), Contains("expected none, silent, corrupt, vanish, refuse:<motor>:<address> or heat:<motor>:<celsius>"));
   // Only a stand-in takes stand-in calls, and only a plugin with the capability can be one.
   dt::Robot real(dt::test::host().get("dextrack.robot.leap_dynamixel", DT_KIND_ROBOT), e.hand, {{"port", "/dev/null"}});
   CHECK_THROWS_WITH(goals(real), Contains("no stand-in"));
@@ -253,7 +253,7 @@ TEST_CASE("LEAP probe: every motor answers and how it is set up, with nothing wr
   CHECK_THROWS_WITH(arm.probe(), Contains("cannot probe its device (capability probe)"));
 }
 
-TEST_CASE("LEAP over-current: a finger held at its current cap goes to the safe state within overcurrent_s",
+TEST_CASE("LEAP over-current: with overcurrent_s, a finger held at its current cap goes to the safe state in that time",
           "[deploy][dynamixel]") {
   const dt::Experiment e = leap_experiment();
   dt::Robot robot = leap_stand_in(e, {{"overcurrent_s", "0.3"}, {"timeout_ms", "100"}});
@@ -285,6 +285,43 @@ TEST_CASE("LEAP over-current: a finger held at its current cap goes to the safe 
   CHECK_THAT(robot.fault(), Contains("motor 3 has drawn 350 mA") && Contains("overcurrent_ma 315") && Contains("a stalled finger"));
   // The safe state holds where the finger is, so the motor stops pushing.
   CHECK(goals(robot)[3] == Approx(0.0).margin(kTick));
+}
+
+TEST_CASE("LEAP temperature: a finger held at its current cap keeps its grip, a hot motor sends the hand to its safe state",
+          "[deploy][dynamixel]") {
+  const dt::Experiment e = leap_experiment();
+  {  // a hot motor gets no torque
+    dt::Robot hot = leap_stand_in(e);
+    hot.stand_in_inject("heat:2:75");
+    CHECK_THROWS_WITH(hot.configure(), Contains("motor 2 is at 75 C, at or above max_temperature_c 70: let it cool before torque"));
+    CHECK(hot.state() == dt::RobotState::fault);
+  }
+  dt::Robot robot = leap_stand_in(e, {{"temperature_every_s", "0.05"}, {"timeout_ms", "100"}});
+  robot.configure();
+  CHECK_THAT(robot.report(), Contains("motor temperatures 25-25 C (they shut down at 80 C; the loop stops at 70 C)"));
+  robot.activate();
+  robot.stand_in_follow(false);  // the simulated motors stay where the host puts them
+  // Finger 3 squeezes 0.5 rad short of its goal, at its 350 mA cap, as a pinch holds: no time limit
+  // by default, so the grip stays.
+  std::vector<double> q(16, 0.0), read(16);
+  q[3] = 0.5;
+  REQUIRE(robot.write(q.data()));
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(500)) {
+    REQUIRE(robot.read(read.data()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Motor 5 overheats: within a temperature read or two the loop holds the hand where it is.
+  robot.stand_in_inject("heat:5:72");
+  const auto heated = std::chrono::steady_clock::now();
+  while (robot.read(read.data())) {
+    REQUIRE(std::chrono::steady_clock::now() - heated < std::chrono::seconds(1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  CHECK(robot.state() == dt::RobotState::fault);
+  CHECK_THAT(robot.fault(), Contains("motor 5 is at 72 C, at or above max_temperature_c 70: a hot motor"));
+  CHECK(goals(robot)[3] == Approx(0.0).margin(kTick));  // held where finger 3 is, no longer squeezing
+  CHECK_THROWS_WITH(leap_stand_in(e, {{"max_temperature_c", "120"}}), Contains("option max_temperature_c: expected a number in [0, 100]"));
 }
 
 TEST_CASE("simulated perception: latency, noise, dropouts, outliers and blackout as configured", "[deploy][perception]") {

@@ -579,7 +579,7 @@ ReferenceSet generate_benchmark(const Experiment& e, GenerateReport* report) {
     }
     set.objects[inst.object.id] = inst.object;
     rep.grasp_shove_m.push_back(inst.grasp.shove_m);
-    ++rep.grasp_kinds[inst.grasp.kind];
+    rep.grasp_kinds[inst.grasp.kind].push_back(inst.object.id);
     pools[pool].push_back(std::move(inst));
   }
   progress.finish();

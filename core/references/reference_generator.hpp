@@ -52,7 +52,7 @@ struct GenerateReport {
   std::size_t objects = 0, rejected_objects = 0, sequences = 0;
   std::map<std::string, std::size_t> redrawn_motions;  // motions drawn again, by reason
   std::vector<double> grasp_shove_m;  // per object kept: how far its grasp's closing slid it
-  std::map<std::string, std::size_t> grasp_kinds;  // objects kept, by how their grasp was found
+  std::map<std::string, std::vector<std::string>> grasp_kinds;  // ids of the objects kept, by how their grasp was found
   double seconds = 0;
 };
 

@@ -355,6 +355,8 @@ SimulatedBus::SimulatedBus(std::vector<std::uint8_t> ids, std::int32_t start_tic
     put(table, kCurrentLimit, 2, 1000);
     put(table, kPositionPGain, 2, 400);
     put(table, kGoalCurrent, 2, 1000);
+    put(table, kTemperatureLimit, 1, 80);
+    put(table, kPresentTemperature, 1, static_cast<std::uint32_t>(kThermalAmbientC));
     put(table, kGoalPosition, 4, static_cast<std::uint32_t>(start_ticks));
     put(table, kPresentPosition, 4, static_cast<std::uint32_t>(start_ticks));
     tables_[id] = table;
@@ -399,6 +401,7 @@ void SimulatedBus::set_present(const std::vector<std::int32_t>& ticks) {
 void SimulatedBus::set_register(std::uint8_t id, std::uint16_t address, std::uint16_t size, std::uint32_t value) {
   std::lock_guard<std::mutex> lock(mutex_);
   put(table(id), address, size, value);
+  if (address == kPresentTemperature) thermal_[id] = Thermal{static_cast<double>(value), std::chrono::steady_clock::now()};
 }
 
 std::uint32_t SimulatedBus::get_register(std::uint8_t id, std::uint16_t address, std::uint16_t size) const {
@@ -464,6 +467,15 @@ Bytes SimulatedBus::read_table(std::uint8_t id, std::uint16_t address, std::uint
     current = std::clamp(get(t, kPositionPGain, 2) / 128.0 * error, -cap, cap);
   }
   put(t, kPresentCurrent, 2, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(current))));
+  // The winding's temperature relaxes toward what this current would hold it at (as if the current
+  // had been this one since the last read).
+  Thermal& heat = thermal_[id];
+  const auto now = std::chrono::steady_clock::now();
+  const double dt = std::chrono::duration<double>(now - heat.at).count(), amps = current / 1000.0;
+  const double toward = kThermalAmbientC + kThermalRiseCPerA2 * amps * amps;
+  heat.celsius += (toward - heat.celsius) * (1.0 - std::exp(-dt / kThermalTimeConstantS));
+  heat.at = now;
+  put(t, kPresentTemperature, 1, static_cast<std::uint32_t>(std::clamp<long>(std::lround(heat.celsius), 0, 255)));
   return Bytes(t.begin() + address, t.begin() + address + size);
 }
 

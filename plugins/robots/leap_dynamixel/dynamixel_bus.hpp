@@ -119,10 +119,15 @@ std::string check_latency_timer(const std::string& port, int max_ms, bool set, c
 // configured latency (plus uniform jitter), and before each motor's status that motor's Return
 // Delay Time — as an adapter with that latency timer and motors with those settings would.
 // Present current follows a first-order model of current-based position control: the P term
-// (K_PP = P/128 per tick of position error), capped at Goal Current. Faults to inject: no answer,
-// a corrupted answer, the device vanishing, a register a motor will not take.
+// (K_PP = P/128 per tick of position error), capped at Goal Current. Present temperature follows
+// a first-order thermal model of that current (kThermal*: the stand-in's assumption, not a motor's
+// datasheet): from 25 C toward 25 + 120 C/A^2 * I^2 (40 C at a 350 mA hold) with a 180 s time
+// constant. Faults to inject: no answer, a corrupted answer, the device vanishing, a register a
+// motor will not take, a hot motor (set_register of Present Temperature).
 class SimulatedBus {
  public:
+  static constexpr double kThermalAmbientC = 25, kThermalRiseCPerA2 = 120, kThermalTimeConstantS = 180;
+
   explicit SimulatedBus(std::vector<std::uint8_t> ids, std::int32_t start_ticks = 2048);
   ~SimulatedBus();
   SimulatedBus(const SimulatedBus&) = delete;
@@ -139,6 +144,7 @@ class SimulatedBus {
   // the present positions itself each cycle.
   void follow_goals(bool on) { follow_goals_ = on; }
   void set_present(const std::vector<std::int32_t>& ticks);  // one per id, in id order
+  // Present Temperature set here is where the thermal model goes on from.
   void set_register(std::uint8_t id, std::uint16_t address, std::uint16_t size, std::uint32_t value);
   std::uint32_t get_register(std::uint8_t id, std::uint16_t address, std::uint16_t size) const;
 
@@ -167,6 +173,11 @@ class SimulatedBus {
   mutable std::mutex mutex_;
   std::vector<Bytes> written_;
   std::map<std::uint8_t, Table> tables_;
+  struct Thermal {
+    double celsius = kThermalAmbientC;
+    std::chrono::steady_clock::time_point at = std::chrono::steady_clock::now();
+  };
+  std::map<std::uint8_t, Thermal> thermal_;
   std::set<std::pair<std::uint8_t, std::uint16_t>> refused_;
   std::mt19937 rng_{7};  // the latency's jitter; the serving thread's alone
   std::thread thread_;

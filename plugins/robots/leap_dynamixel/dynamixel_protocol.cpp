@@ -149,6 +149,7 @@ std::string register_name(std::uint16_t address) {
     case kFirmwareVersion: name = "Firmware Version"; break;
     case kReturnDelayTime: name = "Return Delay Time"; break;
     case kOperatingMode: name = "Operating Mode"; break;
+    case kTemperatureLimit: name = "Temperature Limit"; break;
     case kCurrentLimit: name = "Current Limit"; break;
     case kTorqueEnable: name = "Torque Enable"; break;
     case kPositionDGain: name = "Position D Gain"; break;
@@ -159,6 +160,7 @@ std::string register_name(std::uint16_t address) {
     case kPresentCurrent: name = "Present Current"; break;
     case kPresentVelocity: name = "Present Velocity"; break;
     case kPresentPosition: name = "Present Position"; break;
+    case kPresentTemperature: name = "Present Temperature"; break;
     default: break;
   }
   return std::string(name) + " (address " + std::to_string(address) + ")";

@@ -23,9 +23,10 @@ constexpr std::uint8_t kPing = 0x01, kRead = 0x02, kWrite = 0x03, kSyncRead = 0x
 // X-series control table (e-manual, XC330/XM430, the LEAP hand's motors): the registers this plugin
 // touches, by address. EEPROM (below kEepromEnd) takes writes only while torque is off.
 constexpr std::uint16_t kModelNumber = 0, kFirmwareVersion = 6, kReturnDelayTime = 9, kOperatingMode = 11,
-                        kCurrentLimit = 38, kTorqueEnable = 64, kPositionDGain = 80, kPositionIGain = 82,
-                        kPositionPGain = 84, kGoalCurrent = 102, kGoalPosition = 116, kPresentCurrent = 126,
-                        kPresentVelocity = 128, kPresentPosition = 132;
+                        kTemperatureLimit = 31, kCurrentLimit = 38, kTorqueEnable = 64, kPositionDGain = 80,
+                        kPositionIGain = 82, kPositionPGain = 84, kGoalCurrent = 102, kGoalPosition = 116,
+                        kPresentCurrent = 126, kPresentVelocity = 128, kPresentPosition = 132,
+                        kPresentTemperature = 146;  // degrees C, one byte
 constexpr std::uint16_t kEepromEnd = 64, kControlTableSize = 147;
 constexpr std::uint16_t kPositionBytes = 4;
 // Present current, velocity and position are consecutive: one sync read of 10 bytes from 126.

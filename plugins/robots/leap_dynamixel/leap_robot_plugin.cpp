@@ -6,10 +6,14 @@
 // configure: checks the adapter's latency timer, pings every motor, writes the LEAP API's motor
 // settings (MotorSettings) and reads them back, then measures a sync read's round trip and refuses
 // a bus too slow for the control loop — all before torque. activate: holds where the hand is, then
-// torque on. Every read is one sync read of present current, velocity and position; a motor whose
-// current stays at or above overcurrent_ma for overcurrent_s fails the read (the host then holds
-// the hand where it is: a stalled finger must not cook its motor). probe: the same checks, changing
-// and moving nothing. The options and their defaults are in kOptionHelp.
+// torque on. Every read is one sync read of present current, velocity and position; every
+// temperature_every_s one more reads the motors' temperatures, and a motor at max_temperature_c
+// fails the read (the host then holds the hand where it is). Current-based position control caps
+// each motor's current at Goal Current, so a finger that squeezes an object (a pinch holds at the
+// cap for as long as it holds) or meets an obstacle pushes with bounded force; what a long push
+// can do is heat the motor, which the temperature shows. The LEAP API itself stops at the cap. A
+// time limit at the cap (overcurrent_s, off by default) cannot tell a grasp from a stall. probe:
+// the same checks, changing and moving nothing. The options and their defaults are in kOptionHelp.
 //
 // Stand-in (DT_ROBOT_CAP_STAND_IN, a dry run): the plugin opens its own simulated bus, a
 // pseudo-terminal that answers like the hand's motors (with their registers, and the configured
@@ -46,7 +50,9 @@ constexpr const char* kOptionHelp =
     "position_p (600), position_i (0), position_d (200), side_motors ('0,4,8'), side_gain_scale (0.75), "
     "current_limit_ma (350: lite hand; 550: full), current_unit_ma (1: XC330; 2.69: XM430), return_delay_us (0), "
     "latency_timer_max_ms (1), set_latency_timer (true), max_round_trip_ms (5; 10 for a stand-in), "
-    "overcurrent_ma (0.9 of current_limit_ma), overcurrent_s (3), stand_in_latency_ms (1), stand_in_jitter_ms (0)";
+    "max_temperature_c (70; the motors shut down at their Temperature Limit, 80 by default; 0: off), "
+    "temperature_every_s (1), overcurrent_ma (0.9 of current_limit_ma), overcurrent_s (0: off), "
+    "stand_in_latency_ms (1), stand_in_jitter_ms (0)";
 
 struct Robot {
   std::string port;
@@ -57,7 +63,8 @@ struct Robot {
   int latency_timer_max_ms = 1;
   bool set_latency_timer = true;
   double max_round_trip_ms = 5;
-  double overcurrent_ma = -1, overcurrent_s = 3;  // -1: 0.9 of current_limit_ma
+  double overcurrent_ma = -1, overcurrent_s = 0;  // -1: 0.9 of current_limit_ma; 0 s: no time limit
+  double max_temperature_c = 70, temperature_every_s = 1;
   std::vector<std::uint8_t> ids;
   double offset = 0;
   Lifecycle state = Lifecycle::unconfigured;
@@ -67,6 +74,7 @@ struct Robot {
   std::vector<std::int32_t> sent;       // ticks: the last goals put on the wire
   using Clock = std::chrono::steady_clock;
   std::vector<std::optional<Clock::time_point>> over_since;  // when each motor's current went over
+  Clock::time_point temperatures_at;                          // the last read of the temperatures
   std::string report;                                          // of the last configure, activate or probe
 };
 
@@ -157,6 +165,8 @@ dt_status create(const dt_robot_spec* spec_in, dt_robot** out) {
       else if (key == "max_round_trip_ms") r->max_round_trip_ms = parse_double(key, value, 0.1, 1000), round_trip_given = true;
       else if (key == "overcurrent_ma") r->overcurrent_ma = parse_double(key, value, 1, 10000);
       else if (key == "overcurrent_s") r->overcurrent_s = parse_double(key, value, 0, 3600);
+      else if (key == "max_temperature_c") r->max_temperature_c = parse_double(key, value, 0, 100);
+      else if (key == "temperature_every_s") r->temperature_every_s = parse_double(key, value, 0.01, 60);
       else if (key == "stand_in_latency_ms") stand_in_latency_ms = parse_double(key, value, 0, 1000), stand_in_only.push_back(key);
       else if (key == "stand_in_jitter_ms") stand_in_jitter_ms = parse_double(key, value, 0, 1000), stand_in_only.push_back(key);
       else throw Error(DT_ERROR_INVALID_ARGUMENT, "unknown option '" + key + "' (known: " + kOptionHelp + ")");
@@ -237,6 +247,22 @@ std::string check_round_trip(Robot& r, dx::MotorBus& bus, bool refuse) {
   return line;
 }
 
+// The motors' temperatures against max_temperature_c (a hot one: BusError, where `refuse`), and
+// their own shutdown temperature.
+std::string check_temperatures(Robot& r, dx::MotorBus& bus, bool refuse) {
+  const std::vector<std::uint32_t> now = bus.read_register(dx::kPresentTemperature, 1),
+                                   limit = bus.read_register(dx::kTemperatureLimit, 1);
+  const auto [lo, hi] = std::minmax_element(now.begin(), now.end());
+  std::string line = "motor temperatures " + std::to_string(*lo) + "-" + std::to_string(*hi) + " C (they shut down at " +
+                     std::to_string(*std::min_element(limit.begin(), limit.end())) + " C; ";
+  line += r.max_temperature_c > 0 ? "the loop stops at " + fixed(r.max_temperature_c, 0) + " C)" : "max_temperature_c 0: not watched)";
+  const std::size_t hot = static_cast<std::size_t>(hi - now.begin());
+  if (refuse && r.max_temperature_c > 0 && *hi >= r.max_temperature_c)
+    throw dx::BusError("motor " + std::to_string(r.ids[hot]) + " is at " + std::to_string(*hi) +
+                       " C, at or above max_temperature_c " + fixed(r.max_temperature_c, 0) + ": let it cool before torque");
+  return line;
+}
+
 dt_status configure(dt_robot* robot) {
   return dt::sdk::guard([&] {
     Robot& r = self(robot);
@@ -248,6 +274,7 @@ dt_status configure(dt_robot* robot) {
     report.push_back(std::to_string(r.ids.size()) + " motors answer (ids " + describe_ids(r.ids) + ")");
     for (const std::string& line : bus->configure(r.settings)) report.push_back(line);
     report.push_back(check_round_trip(r, *bus, true));
+    report.push_back(check_temperatures(r, *bus, true));
     r.last_read = bus->read_state().position;
     r.over_since.assign(r.ids.size(), std::nullopt);
     r.bus = std::move(bus);
@@ -264,6 +291,7 @@ dt_status activate(dt_robot* robot) {
     r.bus->write_goals(r.last_read);  // hold where the hand is before the motors take force
     r.sent = r.last_read;
     r.bus->torque(true);
+    r.temperatures_at = Robot::Clock::now();
     r.state = Lifecycle::active;
     r.report = "torque on, holding where the hand is\n";
   });
@@ -293,18 +321,20 @@ dt_status probe(dt_robot* robot) {
       report.push_back(check_round_trip(r, *bus, false));
       const auto torque = bus->read_register(dx::kTorqueEnable, 1), mode = bus->read_register(dx::kOperatingMode, 1),
                  delay = bus->read_register(dx::kReturnDelayTime, 1), p = bus->read_register(dx::kPositionPGain, 2),
-                 limit = bus->read_register(dx::kCurrentLimit, 2), goal = bus->read_register(dx::kGoalCurrent, 2);
+                 limit = bus->read_register(dx::kCurrentLimit, 2), goal = bus->read_register(dx::kGoalCurrent, 2),
+                 celsius = bus->read_register(dx::kPresentTemperature, 1);
       if (std::any_of(delay.begin(), delay.end(), [&](std::uint32_t d) { return d != r.settings.return_delay; }))
         report.back() += " (before configure sets the return delay)";
       const dx::MotorState& now = bus->read_state();
       std::ostringstream table;
-      table << "motor  torque  mode  return_delay_us  P_gain  current_limit  goal_current  position_rad  current_mA";
+      table << "motor  torque  mode  return_delay_us  P_gain  current_limit  goal_current  position_rad  current_mA  temperature_C";
       for (std::size_t i = 0; i < r.ids.size(); ++i)
         table << "\n" << std::setw(5) << int(r.ids[i]) << std::setw(8) << (torque[i] ? "on" : "off") << std::setw(6) << mode[i]
               << std::setw(17) << 2 * delay[i] << std::setw(8) << p[i] << std::setw(15) << limit[i] << std::setw(14) << goal[i]
               << std::setw(14) << fixed(dx::radians_from_ticks(now.position[i], r.offset), 3) << std::setw(12)
-              << fixed(now.current[i] * r.current_unit_ma, 0);
+              << fixed(now.current[i] * r.current_unit_ma, 0) << std::setw(15) << celsius[i];
       report.push_back(table.str());
+      report.push_back(check_temperatures(r, *bus, false));
       report.push_back("probe wrote nothing to the motors; configure would set operating mode " +
                        std::to_string(r.settings.operating_mode) + ", P/I/D " + std::to_string(r.settings.position_p) + "/" +
                        std::to_string(r.settings.position_i) + "/" + std::to_string(r.settings.position_d) + ", goal current " +
@@ -360,9 +390,19 @@ dt_status read(dt_robot* robot, double* positions, uint32_t count) {
     const dx::MotorState& s = r.bus->read_state();
     std::copy(s.position.begin(), s.position.end(), r.last_read.begin());
     for (std::size_t i = 0; i < r.ids.size(); ++i) positions[i] = dx::radians_from_ticks(s.position[i], r.offset);
-    // A motor held at its current cap is a finger pushing against something it cannot move.
     const auto now = Robot::Clock::now();
-    for (std::size_t i = 0; i < r.ids.size(); ++i) {
+    if (r.state == Lifecycle::active && r.max_temperature_c > 0 &&
+        std::chrono::duration<double>(now - r.temperatures_at).count() >= r.temperature_every_s) {
+      r.temperatures_at = now;
+      const std::vector<std::uint32_t> celsius =
+          r.bus->read_register(dx::kPresentTemperature, 1, std::chrono::milliseconds(r.timeout_ms));
+      for (std::size_t i = 0; i < r.ids.size(); ++i)
+        if (celsius[i] >= r.max_temperature_c)
+          throw Error(DT_ERROR_GENERIC, "motor " + std::to_string(r.ids[i]) + " is at " + std::to_string(celsius[i]) +
+                                            " C, at or above max_temperature_c " + fixed(r.max_temperature_c, 0) + ": a hot motor");
+    }
+    // With overcurrent_s: a motor held at its current cap that long counts as a stalled finger.
+    for (std::size_t i = 0; r.overcurrent_s > 0 && i < r.ids.size(); ++i) {
       const double ma = std::abs(s.current[i] * r.current_unit_ma);
       if (ma < r.overcurrent_ma) {
         r.over_since[i].reset();
@@ -447,8 +487,14 @@ dt_status stand_in_inject(dt_robot* robot, const char* fault_in) {
       if (colon == std::string::npos) throw Error(DT_ERROR_INVALID_ARGUMENT, "fault '" + fault + "': expected refuse:<motor>:<address>");
       bus.refuse_writes(static_cast<std::uint8_t>(parse_int("refuse motor", fault.substr(7, colon - 7), 0, 252)),
                         static_cast<std::uint16_t>(parse_int("refuse address", fault.substr(colon + 1), 0, dx::kControlTableSize - 1)));
+    } else if (fault.rfind("heat:", 0) == 0) {  // heat:<motor>:<celsius>: that motor's winding is this hot
+      const std::size_t colon = fault.find(':', 5);
+      if (colon == std::string::npos) throw Error(DT_ERROR_INVALID_ARGUMENT, "fault '" + fault + "': expected heat:<motor>:<celsius>");
+      bus.set_register(static_cast<std::uint8_t>(parse_int("heat motor", fault.substr(5, colon - 5), 0, 252)),
+                       dx::kPresentTemperature, 1, static_cast<std::uint32_t>(parse_int("heat celsius", fault.substr(colon + 1), 0, 255)));
     } else
-      throw Error(DT_ERROR_INVALID_ARGUMENT, "fault '" + fault + "': expected none, silent, corrupt, vanish or refuse:<motor>:<address>");
+      throw Error(DT_ERROR_INVALID_ARGUMENT,
+                  "fault '" + fault + "': expected none, silent, corrupt, vanish, refuse:<motor>:<address> or heat:<motor>:<celsius>");
   });
 }
 
