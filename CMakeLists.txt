@@ -58,6 +58,20 @@ find_package(nlohmann_json REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Ceres REQUIRED)
+# Debian's Ceres config (and the FindBLAS it runs for SuiteSparse) links ATLAS's BLAS, libf77blas
+# and libatlas, by name where libatlas-base-dev is installed. In an executable's NEEDED list they
+# come before OpenBLAS, so ATLAS would serve sgemm_ to every plugin that calls BLAS, libtorch in
+# the learners included (README, "The learner's BLAS"). Linked by SONAME instead (libblas.so.3,
+# liblapack.so.3), the system's BLAS alternative serves them: OpenBLAS, as the learners expect.
+foreach(_target Ceres::ceres BLAS::BLAS LAPACK::LAPACK SuiteSparse::Config)
+  if(TARGET ${_target})
+    get_target_property(_links ${_target} INTERFACE_LINK_LIBRARIES)
+    if(_links)
+      list(FILTER _links EXCLUDE REGEX "libf77blas|libatlas")
+      set_target_properties(${_target} PROPERTIES INTERFACE_LINK_LIBRARIES "${_links}")
+    endif()
+  endif()
+endforeach()
 find_package(Torch REQUIRED)  # only the learner plugins link it
 
 add_subdirectory(sdk)

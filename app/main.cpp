@@ -260,7 +260,7 @@ std::string version_text() {
   const std::string commit = dt::build_commit();
   const std::string kernels = dt::blas_kernels();
   return std::string("dextrack ") + dt::build_version() + (commit.empty() ? "" : " (commit " + commit + ")") +
-         (kernels.empty() ? "" : "\nOpenBLAS kernels: " + kernels);
+         (kernels.empty() ? "" : "\nBLAS kernels: " + kernels);
 }
 
 // The first word of the command line that is not an option, when it names no subcommand: what to

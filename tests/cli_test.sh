@@ -107,6 +107,9 @@ check_usage "A subcommand is required"
 check_usage "not expected: --bogus" simulate short.yaml --bogus
 [ ! -e runs/short_x ] || fail "a refused command wrote a run directory"
 "$dextrack" --version | grep -Eq "^dextrack [0-9]+\.[0-9]+\.[0-9]+" || fail "--version: $("$dextrack" --version)"
+# The learners' libtorch binds BLAS in the executable's scope: ATLAS there (Debian's Ceres config
+# links it) would serve their sgemm_ instead of OpenBLAS.
+if "$dextrack" --version | grep -Eq "not OpenBLAS: sgemm_ from .*(libf77blas|libatlas)"; then fail "--version: $("$dextrack" --version)"; fi
 # The quickstart's stages, on a tiny benchmark: generate, then eval with replay.
 cat > tiny.yaml <<YAML
 experiment: tiny

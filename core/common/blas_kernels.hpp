@@ -7,7 +7,8 @@
 
 namespace dt {
 
-// "Cooperlake", "SkylakeX", "Haswell", ...; "" when the loaded BLAS is not OpenBLAS.
+// "Cooperlake", "SkylakeX", "Haswell", ...; "" when no OpenBLAS is loaded; "not OpenBLAS: sgemm_
+// from <library>" when another BLAS comes first in the global scope (and so serves the learners).
 const char* blas_kernels();
 
 }  // namespace dt
