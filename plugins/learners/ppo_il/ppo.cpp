@@ -105,6 +105,8 @@ const std::vector<OptionSpec>& option_specs() {
       DOUBLE_OPTION("kl_target", kl_target, 1e-6, 1.0, "target KL of the adaptive schedule"),
       INT_OPTION("critic_warmup", critic_warmup, 0,
                  "first updates in which the actor learns from the imitation term only (the critic learns)"),
+      BOOL_OPTION("adapt_imitation_steps", adapt_imitation_steps,
+                  "the adaptive step also follows the KL of updates that only imitate (warm-up, imitation_only)"),
       DOUBLE_OPTION("kl_stop", kl_stop, 0.0, 1e3,
                     "end an update early once its KL passes kl_stop * kl_target (0: run every mini-epoch)"),
       DOUBLE_OPTION("clip", clip, 0.0, 1.0, "PPO ratio clip"),
@@ -686,7 +688,8 @@ Stats Learner::Impl::learn(const Batch& b) {
     s.kl = m.group_mean(kl_sum(gaussian_log_prob(act, m.net->actor->forward(obs), m.net->log_std) - old_logp),
                         static_cast<double>(rows));
   }
-  if (m.o.adaptive_lr && actor_learns) m.set_lr(adapt_learning_rate(m.lr, s.kl, m.o.kl_target));
+  const bool actor_moved = actor_learns || (m.o.adapt_imitation_steps && supervised);
+  if (m.o.adaptive_lr && actor_moved) m.set_lr(adapt_learning_rate(m.lr, s.kl, m.o.kl_target));
   ++m.updates;
   if (m.o.sigma_anneal_updates > 0) {  // the std the next rollout samples with
     torch::NoGradGuard no_grad;

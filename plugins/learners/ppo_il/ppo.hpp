@@ -29,6 +29,10 @@ struct Options {
   // Updates at the start during which only the critic (and the imitation term) learns: the
   // advantages of an untrained critic point the actor in its errors' directions.
   int critic_warmup = 0;
+  // The KL-adaptive step also after updates in which the actor learns from the imitation term
+  // alone (the critic warm-up; imitation_only). Off: those keep learning_rate, and on LEAP's
+  // flywheel the warm-up's imitation alone moved the policy by a KL of 1.8 an update (README).
+  bool adapt_imitation_steps = false;
   double clip = 0.2;
   double entropy_coef = 0.0;
   int mini_epochs = 5;

@@ -74,6 +74,7 @@ TEST_CASE("options: defaults as DexTrack's, unknown keys and bad values refused 
   CHECK(o.threads == 1);
   CHECK_FALSE(o.overlap);
   CHECK(o.critic_warmup == 0);
+  CHECK_FALSE(o.adapt_imitation_steps);
   CHECK(o.kl_stop == 0.0);
   CHECK(ppo::parse_options({{"critic_warmup", "0"}}).critic_warmup == 0);
   CHECK_THROWS_WITH(ppo::parse_options({{"critic_warmup", "-1"}}), Catch::Contains("critic_warmup"));
@@ -328,6 +329,29 @@ TEST_CASE("the critic warm-up leaves the actor alone for its updates; kl_stop bo
   const double free = update_kl(0), stopped = update_kl(1.5);
   INFO("KL without the stop " << free << ", with it " << stopped);
   CHECK(stopped < free);
+}
+
+TEST_CASE("adapt_imitation_steps: the adaptive step follows the KL of a warm-up update that only imitates") {
+  // Labels far from the policy, a large step: the imitation term alone moves the actor a lot.
+  auto first_two_steps = [](bool adapt) {
+    Fixed f;
+    ppo::Options o;
+    o.hidden = {16};
+    o.c_sup = 1.0;
+    o.critic_warmup = 5;
+    o.learning_rate = 0.01;
+    o.kl_target = 1e-4;
+    o.adapt_imitation_steps = adapt;
+    ppo::Learner l(Fixed::obs, Fixed::act, 1, o);
+    const ppo::Stats s = l.update(f.batch(l));
+    return std::make_pair(s.kl, l.update(f.batch(l)).learning_rate);
+  };
+  const auto [kl_kept, lr_kept] = first_two_steps(false);
+  const auto [kl_adapted, lr_adapted] = first_two_steps(true);
+  INFO("KL of the first update " << kl_kept << " / " << kl_adapted);
+  CHECK(kl_kept > 2e-4);                      // far past twice the target...
+  CHECK(lr_kept == Approx(0.01));            // ...and the step stays where it was
+  CHECK(lr_adapted < 0.01 / 1.5 + 1e-12);   // with the option it falls after each such update
 }
 
 TEST_CASE("an annealed sigma goes linearly to sigma_final, then holds; the stats and a resumed learner show it") {
