@@ -153,7 +153,7 @@ const dt_learner_vtable vtable = [] {
 }();
 
 const dt_plugin_descriptor descriptor = dt::sdk::descriptor(
-    DT_KIND_LEARNER, "dextrack.learner.ppo_il", "1.2.0",
+    DT_KIND_LEARNER, "dextrack.learner.ppo_il", "1.3.0",
     "PPO + action supervision (DexTrack eq. 4), Gaussian MLP policy, libtorch CPU",
     DT_LEARNER_CAP_EXPORT | DT_LEARNER_CAP_COLLECTIVE, &vtable);
 

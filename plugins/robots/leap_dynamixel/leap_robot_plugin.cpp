@@ -524,7 +524,7 @@ dt_robot_vtable make_vtable() {
 
 const dt_robot_vtable kVtable = make_vtable();
 const dt_plugin_descriptor kDescriptor =
-    dt::sdk::descriptor(DT_KIND_ROBOT, kName, "1.2.0", "LEAP hand: 16 Dynamixel motors, Protocol 2.0 over a serial port",
+    dt::sdk::descriptor(DT_KIND_ROBOT, kName, "1.3.0", "LEAP hand: 16 Dynamixel motors, Protocol 2.0 over a serial port",
                         DT_ROBOT_CAP_STAND_IN | DT_ROBOT_CAP_PROBE, &kVtable);
 
 }  // namespace
