@@ -13,9 +13,9 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 out=$("$dextrack" plugins)
 echo "$out" | grep -Eq "dextrack.physics.mujoco +physics +1\.0\.0 +1\.9 +contacts" || fail "plugins lacks mujoco: $out"
-echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.2\.0 +1\.9" || fail "plugins lacks ppo_il: $out"
+echo "$out" | grep -Eq "dextrack.learner.ppo_il +learner +1\.3\.0 +1\.9" || fail "plugins lacks ppo_il: $out"
 echo "$out" | grep -Eq "dextrack.hand.allegro +hand +1.0.0 +1\.9" || fail "plugins lacks allegro: $out"
-echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.2\.0 +1\.9 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
+echo "$out" | grep -Eq "dextrack.robot.leap_dynamixel +robot +1\.3\.0 +1\.9 +stand_in,probe" || fail "plugins lacks the LEAP robot: $out"
 echo "$out" | grep -Eq "dextrack.perception.udp +perception +1\.0\.0 +1\.9" || fail "plugins lacks the UDP perception: $out"
 
 # Libraries that crash, abort or exit while loading: `plugins` probes each in a child and names
