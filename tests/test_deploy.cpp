@@ -63,6 +63,27 @@ std::vector<double> goals(dt::Robot& robot) {
   return g;
 }
 
+// Reads at ~100 Hz for `duration`; every read must succeed.
+void read_ok_for(dt::Robot& robot, std::chrono::milliseconds duration) {
+  std::vector<double> q(robot.size());
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < duration) {
+    REQUIRE(robot.read(q.data()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// Reads at ~100 Hz until one fails (at most `limit`); the seconds that took.
+double seconds_until_a_read_fails(dt::Robot& robot, std::chrono::seconds limit) {
+  std::vector<double> q(robot.size());
+  const auto start = std::chrono::steady_clock::now();
+  while (robot.read(q.data())) {
+    REQUIRE(std::chrono::steady_clock::now() - start < limit);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 // A controller that throws the hand around: full-scale random actions, then NaN from `nan_from`.
 class WildController : public dt::Controller {
  public:
@@ -260,25 +281,16 @@ TEST_CASE("LEAP over-current: with overcurrent_s, a finger held at its current c
   robot.configure();
   robot.activate();
   robot.stand_in_follow(false);  // the simulated motors stay where the host puts them
-  std::vector<double> q(16, 0.0), read(16);
+  std::vector<double> q(16, 0.0);
   // A small position error: about 30 mA, far below the 315 mA threshold (0.9 of 350): no trip.
   q[3] = 0.01;
   REQUIRE(robot.write(q.data()));
-  const auto start = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(450)) {
-    REQUIRE(robot.read(read.data()));
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  read_ok_for(robot, std::chrono::milliseconds(450));
   // Finger 3 blocked 0.5 rad short of its goal: the P term asks for far more than the cap, the
   // motor sits at 350 mA.
   q[3] = 0.5;
   REQUIRE(robot.write(q.data()));
-  const auto stalled = std::chrono::steady_clock::now();
-  while (robot.read(read.data())) {
-    REQUIRE(std::chrono::steady_clock::now() - stalled < std::chrono::seconds(2));
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  const double after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stalled).count();
+  const double after_s = seconds_until_a_read_fails(robot, std::chrono::seconds(2));
   CHECK(after_s >= 0.3);
   CHECK(after_s < 0.3 + 0.25);  // a few reads late at most, on a busy machine
   CHECK(robot.state() == dt::RobotState::fault);
@@ -303,21 +315,13 @@ TEST_CASE("LEAP temperature: a finger held at its current cap keeps its grip, a 
   robot.stand_in_follow(false);  // the simulated motors stay where the host puts them
   // Finger 3 squeezes 0.5 rad short of its goal, at its 350 mA cap, as a pinch holds: no time limit
   // by default, so the grip stays.
-  std::vector<double> q(16, 0.0), read(16);
+  std::vector<double> q(16, 0.0);
   q[3] = 0.5;
   REQUIRE(robot.write(q.data()));
-  const auto start = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(500)) {
-    REQUIRE(robot.read(read.data()));
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  read_ok_for(robot, std::chrono::milliseconds(500));
   // Motor 5 overheats: within a temperature read or two the loop holds the hand where it is.
   robot.stand_in_inject("heat:5:72");
-  const auto heated = std::chrono::steady_clock::now();
-  while (robot.read(read.data())) {
-    REQUIRE(std::chrono::steady_clock::now() - heated < std::chrono::seconds(1));
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  seconds_until_a_read_fails(robot, std::chrono::seconds(1));
   CHECK(robot.state() == dt::RobotState::fault);
   CHECK_THAT(robot.fault(), Contains("motor 5 is at 72 C, at or above max_temperature_c 70: a hot motor"));
   CHECK(goals(robot)[3] == Approx(0.0).margin(kTick));  // held where finger 3 is, no longer squeezing
