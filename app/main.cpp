@@ -406,7 +406,7 @@ int run_validate(const Args& a, const Overrides& overrides, dt::PluginHost& host
   if (fs::exists(c.run_dir) && !fs::is_directory(c.run_dir))
     throw dt::ConfigError(c.where("run_dir") + ": " + c.run_dir + " is a file, not a run directory");
   std::vector<std::string> notes;
-  if (e.learner) (void)dt::make_learner(e, dt::observation_size(e.scene.dof_count(), e.hand.fingertips.size()), e.scene.dof_count());
+  if (e.learner) (void)dt::make_learner(e, dt::observation_size(e.scene.dof_count(), e.hand.fingertips.size(), c.env.goal_rotation), e.scene.dof_count());
   const bool features_ready = !c.env.object_features || fs::exists(dt::features_path(c.features, c.references));
   if (!features_ready) notes.push_back("object features " + dt::features_path(c.features, c.references) + ": not there yet (`dextrack features CONFIG`)");
   if (fs::exists(c.references.path)) {

@@ -703,7 +703,7 @@ TEST_CASE("the observation layout names what write_observation writes, contiguou
   const dt::Experiment e = experiment();
   const dt::ReferenceSet& set = benchmark();
   dt::TrackingEnv env(e, set, 1);
-  const std::vector<dt::ObservationSlice> layout = dt::observation_layout(kDofs, 4, 8);
+  const std::vector<dt::ObservationSlice> layout = dt::observation_layout(kDofs, 4, false, 8);
   std::size_t at = 0;
   std::map<std::string, dt::ObservationSlice> by_name;
   for (const dt::ObservationSlice& s : layout) {
@@ -711,9 +711,11 @@ TEST_CASE("the observation layout names what write_observation writes, contiguou
     at += s.size;
     by_name[s.name] = s;
   }
-  CHECK(at == dt::observation_size(kDofs, 4) + 8);
+  CHECK(at == dt::observation_size(kDofs, 4, false) + 8);
   CHECK(layout.back().name == "object_feature");
-  CHECK(dt::observation_layout(kDofs, 4, 0).back().name == "time_left");
+  CHECK(dt::observation_layout(kDofs, 4, false, 0).back().name == "time_left");
+  CHECK(dt::observation_layout(kDofs, 4, true, 0).back().name == "goal_rotation");
+  CHECK(dt::observation_size(kDofs, 4, true) == dt::observation_size(kDofs, 4, false) + 4);
 
   // The slices' meanings hold on a real observation, mid-sequence, after the hand has moved.
   const dt::Reference& ref = set.sequences.front();
@@ -735,6 +737,24 @@ TEST_CASE("the observation layout names what write_observation writes, contiguou
   double norm = 0;
   for (std::size_t k = 0; k < 4; ++k) norm += std::pow(at_slice("object_quaternion", k), 2);
   CHECK(norm == Approx(1.0));
+
+  // env.goal_rotation: the same observation, then the turn owed to the reference object; applied
+  // to the object's orientation it gives the reference's, with w >= 0.
+  dt::Experiment with = e;
+  with.config.env.goal_rotation = true;
+  dt::TrackingEnv env_goal(with, set, 1);
+  REQUIRE(env_goal.observation_dim() == env.observation_dim() + 4);
+  env_goal.reset(0, ref, 20);
+  for (int k = 0; k < 5; ++k) env_goal.step(action.data());
+  const double* og = env_goal.observations();
+  for (std::size_t k = 0; k < env.observation_dim(); ++k) CHECK(og[k] == Approx(o[k]).margin(1e-9));
+  const dt::ObservationSlice q_obj = by_name.at("object_quaternion");
+  const std::size_t g = env.observation_dim();
+  const Eigen::Quaterniond owed(og[g], og[g + 1], og[g + 2], og[g + 3]);
+  const Eigen::Quaterniond object(og[q_obj.offset], og[q_obj.offset + 1], og[q_obj.offset + 2], og[q_obj.offset + 3]);
+  CHECK(owed.w() >= 0);
+  CHECK(owed.norm() == Approx(1.0));
+  CHECK((owed * object).angularDistance(ref.object_pose(env_goal.frame(0) + 1).rotation) < 1e-9);
 }
 
 TEST_CASE("eval.sequences picks sequences by name instead of the splits; an unknown one is named", "[env]") {
@@ -1118,7 +1138,7 @@ TEST_CASE("demonstrations read back as written; a wrong file is refused by name"
 
 TEST_CASE("checkpoints load back bit-exactly; truncated, corrupt and foreign files are refused", "[learn]") {
   const dt::Experiment e = learning_experiment();
-  const std::size_t O = dt::observation_size(kDofs, 4);
+  const std::size_t O = dt::observation_size(kDofs, 4, false);
   auto learner = dt::make_learner(e, O, kDofs);
   const std::string path = temp("dextrack_test.ckpt");
   dt::write_checkpoint(path, *learner, dt::checkpoint_metadata(*learner, 1));
@@ -1199,7 +1219,7 @@ TEST_CASE("training writes its log and checkpoints, imitates demonstrations and 
   CHECK(resumed.transitions == 5 * 4 * 8);
   CHECK(rows().size() == 6);
   // The best checkpoint drives the environment as a controller.
-  auto learner = dt::load_policy(e, dir + "/best.ckpt", dt::observation_size(kDofs, 4), kDofs);
+  auto learner = dt::load_policy(e, dir + "/best.ckpt", dt::observation_size(kDofs, 4, false), kDofs);
   dt::PolicyController controller(*learner);
   const dt::Demonstration rollout = dt::rollout_demonstration(e, set, ref, controller);
   CHECK(rollout.rewards.size() == ref.frames() - 1);

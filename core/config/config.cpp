@@ -215,6 +215,9 @@ void visit(V& v, EnvConfig& c) {
         Range{0, 10});
   v.key("object_features", c.object_features,
         "append each object's geometry feature (features.path, from `dextrack features`) to the observation");
+  v.key("goal_rotation", c.goal_rotation,
+        "append the reference object's orientation at the next frame relative to the object's (a quaternion, "
+        "w >= 0) to the observation; the paper's observation has the goal position only");
 }
 
 template <class V>

@@ -144,6 +144,7 @@ struct EnvConfig {
   bool early_termination = false;
   double early_termination_distance = 0.2;  // m of object position error
   bool object_features = false;             // append each object's geometry feature (features.path)
+  bool goal_rotation = false;               // append the turn owed to the reference object (observation.hpp)
 };
 
 struct EvalConfig {

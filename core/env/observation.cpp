@@ -7,10 +7,12 @@
 
 namespace dt {
 
-std::size_t observation_size(std::size_t dofs, std::size_t fingertips) { return 6 * dofs + 13 * fingertips + 30; }
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips, bool goal_rotation) {
+  return 6 * dofs + 13 * fingertips + 30 + (goal_rotation ? 4 : 0);
+}
 
 std::size_t observation_dim(const Experiment& e) {
-  const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size());
+  const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size(), e.config.env.goal_rotation);
   return e.config.env.object_features ? base + read_object_features(features_path(e.config.features, e.config.references)).latent_dim : base;
 }
 
@@ -58,10 +60,18 @@ void write_observation(const ObservationInput& in, double* o) {
   for (std::size_t d = 0; d < dofs; ++d) put(ref_next[d]);
   for (std::size_t d = 0; d < dofs; ++d) put(in.cum[d]);
   put(static_cast<double>(ref.frames() - 1 - next) * in.control_dt);
+  if (in.goal_rotation) {
+    // One sign of the double cover, so that a small turn owed reads near (1, 0, 0, 0) whichever
+    // sign the poses carry.
+    Eigen::Quaterniond q = ref.object_pose(next).rotation * object.rotation.conjugate();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();
+    put4(q);
+  }
   for (std::size_t k = 0; k < in.feature_dim; ++k) put(in.feature[k]);
 }
 
-std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t fingertips, std::size_t feature_dim) {
+std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t fingertips, bool goal_rotation,
+                                               std::size_t feature_dim) {
   const std::string qpos_units = "m (x, y, z), rad (wrist roll, pitch, yaw; finger joints)";
   std::vector<ObservationSlice> out;
   std::size_t at = 0;
@@ -88,6 +98,8 @@ std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t f
   add("next_reference_qpos", dofs, "the reference qpos at the next frame", qpos_units);
   add("cumulative_residual", dofs, "the action rule's cumulative residual (PD target minus baseline)", qpos_units);
   add("time_left", 1, "time until the reference's last frame", "s");
+  if (goal_rotation)
+    add("goal_rotation", 4, "q_ref_next * q_object^-1 (w, x, y, z; w >= 0): the reference object's orientation at the next frame relative to the object's (env.goal_rotation)", "-");
   if (feature_dim > 0) add("object_feature", feature_dim, "the object encoder's latent (env.object_features)", "-");
   return out;
 }

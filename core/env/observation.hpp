@@ -22,6 +22,8 @@
 //   time left                        1     (s until the reference's last frame: an episode ends
 //                                           there, so what is still to be earned depends on it;
 //                                           without it PPO's critic cannot learn the returns)
+//   goal rotation                    0, or 4 with env.goal_rotation (q_ref_next * q_object^-1,
+//                                           w >= 0: the turn still owed to the reference object)
 //   object feature                   0, or the encoder's latent (256) with env.object_features
 #pragma once
 
@@ -36,7 +38,8 @@
 
 namespace dt {
 
-std::size_t observation_size(std::size_t dofs, std::size_t fingertips);
+// Without the object feature; goal_rotation: env.goal_rotation.
+std::size_t observation_size(std::size_t dofs, std::size_t fingertips, bool goal_rotation);
 // The environment's observation size for an experiment, without building one (with
 // env.object_features, the latent size of the object features file).
 std::size_t observation_dim(const Experiment& experiment);
@@ -59,9 +62,10 @@ struct ObservationInput {
   const double* feature;  // feature_dim values (env.object_features), or null
   std::size_t feature_dim;
   double control_dt;
+  bool goal_rotation;  // env.goal_rotation
 };
 
-// Writes observation_size(dofs, fingertips) + feature_dim values. Allocates nothing.
+// Writes observation_size(dofs, fingertips, goal_rotation) + feature_dim values. Allocates nothing.
 void write_observation(const ObservationInput& in, double* out);
 
 // The layout above as data, for programs that rebuild the observation outside dextrack (export's
@@ -71,6 +75,7 @@ struct ObservationSlice {
   std::size_t offset = 0, size = 0;
   std::string meaning, units;
 };
-std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t fingertips, std::size_t feature_dim);
+std::vector<ObservationSlice> observation_layout(std::size_t dofs, std::size_t fingertips, bool goal_rotation,
+                                               std::size_t feature_dim);
 
 }  // namespace dt

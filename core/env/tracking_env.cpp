@@ -37,7 +37,7 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
       references_(references),
       config_(experiment.config.env),
       dofs_(experiment.scene.dof_count()),
-      obs_dim_(observation_size(dofs_, experiment.hand.fingertips.size())),
+      obs_dim_(observation_size(dofs_, experiment.hand.fingertips.size(), experiment.config.env.goal_rotation)),
       control_dt_(experiment.scene.timestep_s * experiment.scene.substeps),
       substeps_(experiment.scene.substeps),
       action_rule_(config_.action, control_dt_, experiment.scene.dof_lower(), experiment.scene.dof_upper()),
@@ -248,7 +248,8 @@ void TrackingEnv::observe(Slot& s, double* o) const {
                             s.cum.data(),
                             s.feature,
                             feature_dim_,
-                            control_dt_};
+                            control_dt_,
+                            config_.goal_rotation};
   write_observation(in, o);
 }
 

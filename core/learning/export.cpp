@@ -21,9 +21,10 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json observation_spec(const Experiment& e, std::size_t dim) {
-  const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size());
+  const bool goal_rotation = e.config.env.goal_rotation;
+  const std::size_t base = observation_size(e.scene.dof_count(), e.hand.fingertips.size(), goal_rotation);
   nlohmann::json slices = nlohmann::json::array();
-  for (const ObservationSlice& s : observation_layout(e.scene.dof_count(), e.hand.fingertips.size(), dim - base))
+  for (const ObservationSlice& s : observation_layout(e.scene.dof_count(), e.hand.fingertips.size(), goal_rotation, dim - base))
     slices.push_back({{"name", s.name}, {"offset", s.offset}, {"size", s.size}, {"meaning", s.meaning}, {"units", s.units}});
   return {{"size", dim},
           {"dtype", "float64 rows (count, size); the module computes in float32"},
@@ -113,8 +114,8 @@ ExportedDemonstrations export_demonstrations_robomimic(const Experiment& e, cons
     throw InputError("demonstrations of hand '" + demos.hand + "', references of '" + refs.hand + "'");
   TrackingEnv env(e, refs, 1);
   const std::size_t O = env.observation_dim(), D = env.dofs();
-  const std::size_t base = observation_size(D, e.hand.fingertips.size());
-  const std::vector<ObservationSlice> layout = observation_layout(D, e.hand.fingertips.size(), O - base);
+  const std::size_t base = observation_size(D, e.hand.fingertips.size(), e.config.env.goal_rotation);
+  const std::vector<ObservationSlice> layout = observation_layout(D, e.hand.fingertips.size(), e.config.env.goal_rotation, O - base);
 
   struct Episode {
     std::string name;
