@@ -1,7 +1,7 @@
 # The host and the domain, one folder per room, each including only the rooms listed above it
 # (tests/layering_test.py checks it). Knows no engine, hand or learner by name.
 add_library(dextrack_core STATIC
-  common/log.cpp common/atomic_file.cpp common/run_outputs.cpp common/progress.cpp common/spelling.cpp common/statistics.cpp common/build_info.cpp common/blas_kernels.cpp
+  common/log.cpp common/symmetry.cpp common/atomic_file.cpp common/run_outputs.cpp common/progress.cpp common/spelling.cpp common/statistics.cpp common/build_info.cpp common/blas_kernels.cpp
   host/plugin_host.cpp
   config/config.cpp
   scene/mesh.cpp scene/object_model.cpp scene/object_catalog.cpp scene/object_points.cpp scene/object_sdf.cpp scene/scene.cpp scene/kinematics.cpp scene/scene_builder.cpp

@@ -233,7 +233,7 @@ TEST_CASE("the floor under the table catches an object dropped beyond its edge, 
     dt::MetricsAccumulator acc = dt::MetricsAccumulator::for_table(true, config.scene.table.height);
     const dt::Pose where = dt::pose_from7(s.object_pose);
     std::vector<double> hand(q.size(), 0.0);
-    acc.add(where, dropped, hand.data(), hand.data(), hand.size());
+    acc.add(where, dropped, dt::RotationSymmetry{}, hand.data(), hand.data(), hand.size());
     CHECK(acc.lost());
     const dt::SequenceMetrics m = acc.finish(dt::default_thresholds(), 10);
     CHECK(m.outcome == dt::Outcome::fell);

@@ -104,7 +104,7 @@ TEST_CASE("metrics: identical trajectories have zero error and succeed", "[metri
   dt::MetricsAccumulator acc;
   const dt::Pose p{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()))};
   std::vector<double> q(kDofs, 0.3);
-  for (int t = 0; t < 10; ++t) acc.add(p, p, q.data(), q.data(), kDofs);
+  for (int t = 0; t < 10; ++t) acc.add(p, p, dt::RotationSymmetry{}, q.data(), q.data(), kDofs);
   const dt::SequenceMetrics m = acc.finish(dt::default_thresholds());
   CHECK(m.frames == 10);
   CHECK(m.rotation_error == Approx(0.0).margin(1e-12));
@@ -121,13 +121,75 @@ TEST_CASE("metrics: a constant offset is that offset; a 30 degree rotation is 0.
   std::vector<double> q(kDofs, 0.0), q_ref(kDofs, 0.0);
   q[0] = 0.1;   // wrist 10 cm off
   q[6] = 0.32;  // one of 16 finger joints off by 0.32 rad
-  for (int t = 0; t < 5; ++t) acc.add(moved, ref, q.data(), q_ref.data(), kDofs);
+  for (int t = 0; t < 5; ++t) acc.add(moved, ref, dt::RotationSymmetry{}, q.data(), q_ref.data(), kDofs);
   const dt::SequenceMetrics m = acc.finish(dt::default_thresholds());
   CHECK(m.translation_error == Approx(0.05));
   CHECK(m.rotation_error == Approx(0.5236).epsilon(1e-4));
   CHECK(m.wrist_error == Approx(0.05));
   CHECK(m.finger_error == Approx(0.02));
   CHECK(m.success == std::vector<bool>{false, true});  // fails 20 degrees, passes 40 degrees
+}
+
+TEST_CASE("metrics: turns a shape cannot show are no error, others are", "[metrics]") {
+  using Kind = dt::RotationSymmetry::Kind;
+  const auto turn = [](double deg, const Eigen::Vector3d& axis) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180, axis.normalized()));
+  };
+  const Eigen::Quaterniond I = Eigen::Quaterniond::Identity(), r = turn(25, Eigen::Vector3d(1, 2, 3));
+  const auto deg = [&](const Eigen::Quaterniond& q, const dt::RotationSymmetry& s) {
+    return dt::symmetric_rotation_angle(q * r, r, s) * 180 / M_PI;  // q applied in the world frame
+  };
+  // A sphere: every turn.
+  const dt::RotationSymmetry sphere = dt::RotationSymmetry::of_primitive(DT_GEOM_SPHERE, {0.04, 0, 0}, I);
+  CHECK(sphere.kind == Kind::full);
+  CHECK(deg(turn(130, Eigen::Vector3d(0, 1, 1)), sphere) == Approx(0).margin(1e-9));
+  // A capsule lying along the object's x (its own z turned 90 degrees about y): a turn about the
+  // axis, and end over end, are free; a tilt of the axis by 30 degrees is 30 degrees.
+  const Eigen::Quaterniond lying = turn(90, Eigen::Vector3d::UnitY());
+  const dt::RotationSymmetry rod = dt::RotationSymmetry::of_primitive(DT_GEOM_CAPSULE, {0.02, 0.07, 0}, lying);
+  REQUIRE(rod.kind == Kind::axial);
+  CHECK(rod.axis.isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  const Eigen::Vector3d world_axis = r * Eigen::Vector3d::UnitX();
+  CHECK(deg(turn(70, world_axis), rod) == Approx(0).margin(1e-6));
+  CHECK(deg(turn(180, world_axis.unitOrthogonal()), rod) == Approx(0).margin(1e-6));
+  CHECK(deg(turn(30, world_axis.unitOrthogonal()), rod) == Approx(30).epsilon(1e-6));
+  // A box of three different extents: its three half turns (4 elements); two equal: 8; a cube: 24.
+  const dt::RotationSymmetry box = dt::RotationSymmetry::of_primitive(DT_GEOM_BOX, {0.03, 0.05, 0.08}, I);
+  REQUIRE(box.kind == Kind::discrete);
+  CHECK(box.turn_count == 4);
+  CHECK(box.turns[0].isApprox(I));
+  CHECK(dt::RotationSymmetry::of_primitive(DT_GEOM_BOX, {0.05, 0.05, 0.08}, I).turn_count == 8);
+  CHECK(dt::RotationSymmetry::of_primitive(DT_GEOM_BOX, {0.05, 0.05, 0.05}, I).turn_count == 24);
+  CHECK(deg(r * turn(180, Eigen::Vector3d::UnitZ()) * r.conjugate(), box) == Approx(0).margin(1e-6));
+  CHECK(deg(r * turn(170, Eigen::Vector3d::UnitZ()) * r.conjugate(), box) == Approx(10).epsilon(1e-6));
+  CHECK(deg(r * turn(90, Eigen::Vector3d::UnitZ()) * r.conjugate(), box) == Approx(90).epsilon(1e-6));
+  // No symmetry (a mesh, several parts): the plain angle.
+  const dt::RotationSymmetry none;
+  CHECK(deg(turn(70, world_axis), none) == Approx(70).epsilon(1e-9));
+  // From an object: one primitive has its symmetry; a hammer's head breaks its handle's; a spoon's
+  // bowl on its handle's axis keeps the turn about it, not the one end over end.
+  dt::ObjectModel hammer;
+  hammer.parts = {{DT_GEOM_CAPSULE, {0.015, 0.07, 0}, {}}, {DT_GEOM_BOX, {0.02, 0.03, 0.02}, {}}};
+  CHECK(dt::symmetry_of(hammer).kind == Kind::none);
+  hammer.parts.pop_back();
+  CHECK(dt::symmetry_of(hammer).kind == Kind::axial);
+  CHECK(dt::symmetry_of(hammer).ends_alike);
+  dt::ObjectModel spoon;
+  spoon.parts = {{DT_GEOM_CAPSULE, {0.01, 0.06, 0}, {}}, {DT_GEOM_SPHERE, {0.025, 0, 0}, {Eigen::Vector3d(0, 0, 0.08), I}}};
+  const dt::RotationSymmetry s_spoon = dt::symmetry_of(spoon);
+  REQUIRE(s_spoon.kind == Kind::axial);
+  CHECK_FALSE(s_spoon.ends_alike);
+  const Eigen::Vector3d spoon_axis = r * Eigen::Vector3d::UnitZ();
+  CHECK(deg(turn(120, spoon_axis), s_spoon) == Approx(0).margin(1e-6));
+  CHECK(deg(turn(180, spoon_axis.unitOrthogonal()), s_spoon) == Approx(180).epsilon(1e-6));
+  spoon.parts[1].pose.position.x() = 0.01;  // the bowl off the handle's line
+  CHECK(dt::symmetry_of(spoon).kind == Kind::none);
+  // The metric: a sphere turned 90 degrees on its reference is tracked.
+  dt::MetricsAccumulator acc;
+  const dt::Pose p{Eigen::Vector3d(0.1, 0.2, 0.3), r}, spun{p.position, turn(90, Eigen::Vector3d::UnitZ()) * r};
+  std::vector<double> q(kDofs, 0.3);
+  for (int t = 0; t < 10; ++t) acc.add(spun, p, sphere, q.data(), q.data(), kDofs);
+  CHECK(acc.finish(dt::default_thresholds()).success == std::vector<bool>{true, true});
 }
 
 TEST_CASE("metrics: split summaries are medians and success rates", "[metrics]") {
@@ -155,7 +217,7 @@ TEST_CASE("reward: every term on a hand-computed state", "[reward]") {
                                    Eigen::Vector3d(0.9, 0, 0)};  // the last one is capped at 0.6
   dt::RewardInput in{q.data(), q_ref.data(), kDofs, tips, 4, Eigen::Vector3d(0, 0, 0.1),
                      {Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()},
-                     {Eigen::Vector3d(0.03, 0, 0), Eigen::Quaterniond::Identity()}};
+                     {Eigen::Vector3d(0.03, 0, 0), Eigen::Quaterniond::Identity()}, dt::RotationSymmetry{}};
   dt::RewardTerms r = dt::tracking_reward(c, in);
   CHECK(r.hand == Approx(-0.5 * (0.6 * 0.1 + 0.1 * 0.2 + 0.1 * 0.5)));
   CHECK(r.affinity == Approx(-0.3 * ((0.05 * 3 + 0.6) + 2 * 0.1)));
@@ -536,7 +598,7 @@ TEST_CASE("a sequence that ends early is a failure and its missing frames count"
   const dt::Pose off{Eigen::Vector3d(0.02, 0, 0), Eigen::Quaterniond::Identity()};
   std::vector<double> q(kDofs, 0.0);
   dt::MetricsAccumulator acc;
-  for (int t = 0; t < 5; ++t) acc.add(t < 4 ? p : off, p, q.data(), q.data(), kDofs);
+  for (int t = 0; t < 5; ++t) acc.add(t < 4 ? p : off, p, dt::RotationSymmetry{}, q.data(), q.data(), kDofs);
   // Tracked 5 of 20 frames, perfectly but for the last (2 cm off): the 15 missing frames keep it.
   const dt::SequenceMetrics m = acc.finish(dt::default_thresholds(), 20);
   CHECK(m.outcome == dt::Outcome::terminated);
@@ -547,13 +609,13 @@ TEST_CASE("a sequence that ends early is a failure and its missing frames count"
   // A flung object's error is bounded; a NaN state is a divergence.
   dt::MetricsAccumulator far;
   const dt::Pose flung{Eigen::Vector3d(500, 0, 0), Eigen::Quaterniond::Identity()};
-  far.add(flung, p, q.data(), q.data(), kDofs);
+  far.add(flung, p, dt::RotationSymmetry{}, q.data(), q.data(), kDofs);
   CHECK(far.lost());
   CHECK(far.finish(dt::default_thresholds()).outcome == dt::Outcome::diverged);
   CHECK(far.finish(dt::default_thresholds()).translation_error == dt::kMaxFrameTranslationError);
   dt::MetricsAccumulator nan;
   const dt::Pose broken{Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Quaterniond::Identity()};
-  nan.add(broken, p, q.data(), q.data(), kDofs);
+  nan.add(broken, p, dt::RotationSymmetry{}, q.data(), q.data(), kDofs);
   CHECK(nan.finish(dt::default_thresholds()).outcome == dt::Outcome::diverged);
   CHECK(std::isfinite(nan.finish(dt::default_thresholds()).translation_error));
   // Summaries count them by cause.

@@ -40,6 +40,13 @@ Pose Reference::object_pose(std::size_t t) const {
   return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
 }
 
+void ReferenceSet::derive_object_symmetries() {
+  for (Reference& r : sequences) {
+    const auto it = objects.find(r.object_id);
+    r.object_symmetry = it == objects.end() ? RotationSymmetry{} : symmetry_of(it->second);
+  }
+}
+
 const ObjectModel& ReferenceSet::object(const std::string& id) const {
   const auto it = objects.find(id);
   if (it == objects.end()) throw InputError("no object '" + id + "' in the reference set");
@@ -299,6 +306,7 @@ ReferenceSet read_references(const std::string& path, const ReadOptions& options
     set.sequences.push_back(read_sequence(rd, sequences.get(), name, set, options, path));
   // Before any command writes results of nothing.
   if (set.sequences.empty()) rd.fail("/", "holds no sequence (`dextrack generate` or an importer writes them)");
+  set.derive_object_symmetries();
   return set;
 }
 

@@ -26,6 +26,9 @@ struct Reference {
   // Recorded rollouts: the action that led to each frame and the reward it earned (frames x dofs,
   // frames; frame 0, the reset, has zeros), or empty.
   std::vector<double> actions, rewards;
+  // The turns its object's shape cannot show (symmetry_of the set's object): derived when a set is
+  // read or made (ReferenceSet::derive_object_symmetries), not stored; none by default.
+  RotationSymmetry object_symmetry;
 
   std::size_t frames() const { return dofs ? hand_qpos.size() / dofs : mano.size() / 63; }
   const double* qpos(std::size_t t) const { return hand_qpos.data() + t * dofs; }
@@ -47,6 +50,8 @@ struct ReferenceSet {
   std::vector<std::string> split_names() const;  // in first-seen order
   const Reference* find(const std::string& name) const;  // null if absent
   std::string origin() const { return path.empty() ? "the references" : path; }  // for messages
+  // Sets every sequence's object_symmetry from its object (none where the set lacks it).
+  void derive_object_symmetries();
 };
 
 // Limits the reader checks joint values against (from the hand's scene).

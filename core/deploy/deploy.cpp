@@ -84,7 +84,8 @@ SequenceMetrics replay_commands(const Experiment& e, const ReferenceSet& refs, c
     world.step(targets.data() + k * D);
     if (!advanced[k]) continue;
     ++frame;
-    m.add(pose_from7(world.state().object_pose), ref.object_pose(frame), world.state().hand_qpos.data(), ref.qpos(frame), D);
+    m.add(pose_from7(world.state().object_pose), ref.object_pose(frame), ref.object_symmetry, world.state().hand_qpos.data(),
+          ref.qpos(frame), D);
     if (m.lost()) break;
   }
   SequenceMetrics out = m.finish(default_thresholds(), ref.frames() - 1);
@@ -358,7 +359,7 @@ class DeployLoop {
     s.advanced.push_back(!hold);
     if (!hold) {
       ++s.t;
-      s.metrics.add(pose_from7(object_now), ref.object_pose(s.t), hand_now, ref.qpos(s.t), D_);
+      s.metrics.add(pose_from7(object_now), ref.object_pose(s.t), ref.object_symmetry, hand_now, ref.qpos(s.t), D_);
       trajectory.object.insert(trajectory.object.end(), object_now, object_now + 7);
       trajectory.qpos.insert(trajectory.qpos.end(), hand_now, hand_now + D_);
       trajectory.contacts.push_back(dry ? stand_in_.object_contacts() : 0);

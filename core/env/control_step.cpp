@@ -15,7 +15,7 @@ RewardTerms ControlStep::operator()(World& world, StepBuffers out, const Referen
   if (physics_time) *physics_time += std::chrono::steady_clock::now() - started;
   points_.compute(out.state, out.tips, out.tip_rotations, out.palm);
   const RewardInput in{out.state.hand_qpos.data(), ref.qpos(next), ref.dofs, out.tips, points_.fingertips(), out.palm,
-                       pose_from7(out.state.object_pose), ref.object_pose(next)};
+                       pose_from7(out.state.object_pose), ref.object_pose(next), ref.object_symmetry};
   return tracking_reward(reward_, in);
 }
 

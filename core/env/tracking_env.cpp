@@ -210,7 +210,7 @@ void TrackingEnv::step_world(Slot& s, const double* action) {
                                       ref, next, s.baseline + next * dofs_, action, recording_, &s.physics_time);
   const Pose object = pose_from7(s.state.object_pose);
   const Pose object_ref = ref.object_pose(next);
-  s.metrics.add(object, object_ref, s.state.hand_qpos.data(), ref.qpos(next), dofs_);
+  s.metrics.add(object, object_ref, ref.object_symmetry, s.state.hand_qpos.data(), ref.qpos(next), dofs_);
   s.done = episode_over(config_, next, ref.frames(), s.metrics, r);
   double reward = r.total();
   if (s.done) reward += early_end_charge(reward, next, ref.frames());

@@ -207,6 +207,7 @@ ReferenceSet human_references(const Experiment& e, const ReferenceSet& robot) {
     }
     out.sequences.push_back(std::move(h));
   }
+  out.derive_object_symmetries();
   return out;
 }
 

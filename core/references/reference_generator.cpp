@@ -233,6 +233,7 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
   Reference r;
   r.name = name;
   r.object_id = inst.object.id;
+  r.object_symmetry = symmetry_of(inst.object);  // the floor check below measures with it
   r.motion = motion.type;
   r.split = split;
   r.fps = 1.0 / (e.scene.timestep_s * e.scene.substeps);

@@ -701,6 +701,7 @@ ReferenceSet retarget_references(const Experiment& e, const ReferenceSet& human,
   });
   progress.finish();
   if (reports) std::move(made.begin(), made.end(), std::back_inserter(*reports));
+  out.derive_object_symmetries();
   return out;
 }
 

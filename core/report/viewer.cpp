@@ -167,7 +167,7 @@ nlohmann::json run_json(const ViewedRun& run, const ViewOptions& options, int ru
       push_pose(object_a, oa);
       push_pose(object_r, orf);
       object_cm.push_back(round4(100 * (oa.position - orf.position).norm()));
-      rotation_deg.push_back(round4(oa.rotation.angularDistance(orf.rotation) * 180 / M_PI));
+      rotation_deg.push_back(round4(symmetric_rotation_angle(oa.rotation, orf.rotation, r->object_symmetry) * 180 / M_PI));
       int touching = 0;
       for (const LinkPoint& tip : e.hand.fingertips) {
         const Eigen::Vector3d ta = link_point(scene, pa, tip.link, tip.offset), tr = link_point(scene, pr, tip.link, tip.offset);

@@ -142,4 +142,32 @@ ObjectModel object_from_config(const ObjectConfig& c) {
   return o;
 }
 
+RotationSymmetry symmetry_of(const ObjectModel& object) {
+  if (object.parts.empty() || !object.mesh_vertices.empty()) return {};
+  if (object.parts.size() == 1) {
+    const ObjectPart& p = object.parts.front();
+    return RotationSymmetry::of_primitive(p.type, p.size, p.pose.rotation);
+  }
+  // Several parts: round ones (spheres, capsules, cylinders) strung on one line, as a spoon's bowl
+  // on its handle, turn freely about it, but their ends differ. Anything else claims none.
+  const ObjectPart* axis_part = nullptr;
+  for (const ObjectPart& p : object.parts) {
+    if (p.type != DT_GEOM_SPHERE && p.type != DT_GEOM_CAPSULE && p.type != DT_GEOM_CYLINDER) return {};
+    if (p.type != DT_GEOM_SPHERE && !axis_part) axis_part = &p;
+  }
+  if (!axis_part) return {};  // spheres only: a line through their centres would do, but none are built
+  const Eigen::Vector3d a = (axis_part->pose.rotation * Eigen::Vector3d::UnitZ()).normalized(), c = axis_part->pose.position;
+  const double tolerance = 1e-6;
+  for (const ObjectPart& p : object.parts) {
+    const Eigen::Vector3d off = p.pose.position - c;
+    if ((off - off.dot(a) * a).norm() > tolerance) return {};  // off the line
+    if (p.type != DT_GEOM_SPHERE && (p.pose.rotation * Eigen::Vector3d::UnitZ()).cross(a).norm() > tolerance) return {};
+  }
+  RotationSymmetry s;
+  s.kind = RotationSymmetry::Kind::axial;
+  s.axis = a;
+  s.ends_alike = false;
+  return s;
+}
+
 }  // namespace dt

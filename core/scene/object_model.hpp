@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/common/pose.hpp"
+#include "core/common/symmetry.hpp"
 #include "core/config/config.hpp"
 
 namespace dt {
@@ -41,5 +42,9 @@ struct ObjectModel {
 };
 
 ObjectModel object_from_config(const ObjectConfig& config);
+
+// The turns the object's shape cannot show (symmetry.hpp): a single primitive's; round parts on
+// one axis turn about it (not end over end); any other shape, or a mesh, has none that we claim.
+RotationSymmetry symmetry_of(const ObjectModel& object);
 
 }  // namespace dt

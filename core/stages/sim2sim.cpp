@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -13,13 +14,13 @@ namespace dt {
 namespace {
 
 Divergence compare(const std::string& name, const std::string& a, const std::string& b, const Trajectory& ta,
-                   const Trajectory& tb, std::size_t dofs) {
+                   const Trajectory& tb, std::size_t dofs, const RotationSymmetry& symmetry) {
   Divergence d{name, a, b};
   const std::size_t frames = std::min(ta.object.size() / 7, tb.object.size() / 7);
   for (std::size_t t = 0; t < frames; ++t) {
     const Pose pa = pose_from7(ta.object.data() + 7 * t), pb = pose_from7(tb.object.data() + 7 * t);
     d.object_position_m += (pa.position - pb.position).norm();
-    d.object_rotation_rad += rotation_angle(pa.rotation, pb.rotation);
+    d.object_rotation_rad += symmetric_rotation_angle(pa.rotation, pb.rotation, symmetry);
     double q = 0;
     for (std::size_t k = 0; k < dofs; ++k) q += std::abs(ta.qpos[t * dofs + k] - tb.qpos[t * dofs + k]);
     d.hand_qpos += q / static_cast<double>(dofs);
@@ -39,12 +40,14 @@ Sim2SimResult run_sim2sim(const ExperimentConfig& base, const PluginHost& host) 
     throw ConfigError(base.where("sim2sim.engines") + ": expected at least two physics plugins");
   Sim2SimResult r;
   std::size_t dofs = 0;
+  std::map<std::string, RotationSymmetry> symmetry;  // by sequence: the engines differ, the objects do not
   for (const std::string& engine : base.sim2sim.engines) {
     ExperimentConfig c = base;
     c.plugins.physics = engine;
     c.source.locations["plugins.physics"] = base.where("sim2sim.engines");
     const Experiment e = prepare_experiment(c, host);
     const ReferenceSet refs = load_experiment_references(e);
+    for (const Reference& ref : refs.sequences) symmetry[ref.name] = ref.object_symmetry;
     ReplayController replay;
     r.engines.push_back(engine);
     r.evals.push_back(evaluate(e, refs, select_splits(refs, c.eval, c.source), replay, true));
@@ -55,7 +58,7 @@ Sim2SimResult run_sim2sim(const ExperimentConfig& base, const PluginHost& host) 
       for (const auto& [name, ta] : r.evals[a].trajectories) {
         const auto it = r.evals[b].trajectories.find(name);
         if (it != r.evals[b].trajectories.end())
-          r.divergences.push_back(compare(name, r.engines[a], r.engines[b], ta, it->second, dofs));
+          r.divergences.push_back(compare(name, r.engines[a], r.engines[b], ta, it->second, dofs, symmetry[name]));
       }
   return r;
 }

@@ -48,8 +48,8 @@ MetricsAccumulator MetricsAccumulator::for_table(bool table, double table_top_z)
   return MetricsAccumulator(table ? table_top_z - kFallMargin : -std::numeric_limits<double>::infinity());
 }
 
-void MetricsAccumulator::add(const Pose& object, const Pose& object_ref, const double* hand, const double* hand_ref,
-                             std::size_t dofs) {
+void MetricsAccumulator::add(const Pose& object, const Pose& object_ref, const RotationSymmetry& symmetry,
+                             const double* hand, const double* hand_ref, std::size_t dofs) {
   ++frames_;
   const Eigen::Quaterniond wrist = quat_from_wrist_euler(hand[3], hand[4], hand[5]);
   const Eigen::Quaterniond wrist_ref = quat_from_wrist_euler(hand_ref[3], hand_ref[4], hand_ref[5]);
@@ -57,7 +57,7 @@ void MetricsAccumulator::add(const Pose& object, const Pose& object_ref, const d
                           Eigen::Vector3d(hand_ref[0], hand_ref[1], hand_ref[2])).norm();
   double f = 0;
   for (std::size_t d = 6; d < dofs; ++d) f += std::abs(hand[d] - hand_ref[d]);
-  last_[0] = bounded(rotation_angle(object.rotation, object_ref.rotation), M_PI);
+  last_[0] = bounded(symmetric_rotation_angle(object.rotation, object_ref.rotation, symmetry), M_PI);
   last_[1] = bounded((object.position - object_ref.position).norm(), kMaxFrameTranslationError);
   last_[2] = bounded(0.5 * rotation_angle(wrist, wrist_ref) + 0.5 * wrist_t, M_PI);
   last_[3] = bounded(dofs > 6 ? f / static_cast<double>(dofs - 6) : 0.0, M_PI);

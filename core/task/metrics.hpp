@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/common/pose.hpp"
+#include "core/common/symmetry.hpp"
 
 namespace dt {
 
@@ -65,7 +66,9 @@ class MetricsAccumulator {
   // The rule for a scene whose table top is at `table_top_z` (or none: no fall rule).
   static MetricsAccumulator for_table(bool table, double table_top_z);
 
-  void add(const Pose& object, const Pose& object_ref, const double* hand, const double* hand_ref, std::size_t dofs);
+  // One frame. The object's rotation error ignores the turns `symmetry` says its shape cannot show.
+  void add(const Pose& object, const Pose& object_ref, const RotationSymmetry& symmetry, const double* hand,
+           const double* hand_ref, std::size_t dofs);
   // The object fell or the simulation diverged at the last frame added: nothing more to track.
   bool lost() const { return lost_ != Outcome::completed; }
   // `reference_frames`: the frames the sequence should have had (0: those added). `terminated`: the

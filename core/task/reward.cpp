@@ -34,7 +34,7 @@ RewardTerms tracking_reward(const RewardConfig& c, const RewardInput& in) {
 
   r.object_error = (p - in.object_reference.position).norm();
   if (r.in_contact || !c.object_position_gated) r.object = -c.object_position_weight * r.object_error;
-  r.rotation = -c.object_rotation_weight * rotation_angle(in.object.rotation, in.object_reference.rotation);
+  r.rotation = -c.object_rotation_weight * symmetric_rotation_angle(in.object.rotation, in.object_reference.rotation, in.object_symmetry);
   if (r.in_contact && r.object_error <= c.bonus_distance) r.bonus = 1.0 / (1.0 + 10.0 * r.object_error);
   return r;
 }

@@ -6,13 +6,14 @@
 //             distance capped at 0.5
 //   object    -2 |p_obj - p_ref| when in contact (finger_dist <= 0.48 and hand_dist <= 0.12), or
 //             always with object_position_gated false (then letting go of the object cannot pay)
-//   rotation  -w_rot angle(q_obj, q_ref) (w_rot = 0 by default)
+//   rotation  -w_rot angle(q_obj, q_ref) (w_rot = 0 by default), over the object's symmetries
 //   bonus     1 / (1 + 10 |p_obj - p_ref|) when |p_obj - p_ref| <= 0.05 and in contact
 #pragma once
 
 #include <cstddef>
 
 #include "core/common/pose.hpp"
+#include "core/common/symmetry.hpp"
 #include "core/config/config.hpp"
 
 namespace dt {
@@ -27,6 +28,7 @@ struct RewardInput {
   std::size_t fingertip_count;
   Eigen::Vector3d palm;
   Pose object, object_reference;
+  const RotationSymmetry& object_symmetry;  // the rotation term ignores the turns it says are invisible
 };
 
 struct RewardTerms {

@@ -47,7 +47,8 @@ TrackResult track_once(const Experiment& e, const ReferenceSet& refs, const Refe
   MetricsAccumulator metrics = MetricsAccumulator::for_table(e.config.scene.table.enabled, e.config.scene.table.height);
   // The main rollout's step t -> t + 1 into the metrics and the demonstration.
   const auto record = [&](std::size_t t, const RewardTerms& r) {
-    metrics.add(pose_from7(main.state.object_pose), ref.object_pose(t + 1), main.state.hand_qpos.data(), ref.qpos(t + 1), D);
+    metrics.add(pose_from7(main.state.object_pose), ref.object_pose(t + 1), ref.object_symmetry, main.state.hand_qpos.data(),
+                ref.qpos(t + 1), D);
     demo.qpos.insert(demo.qpos.end(), main.state.hand_qpos.begin(), main.state.hand_qpos.end());
     demo.object.insert(demo.object.end(), main.state.object_pose, main.state.object_pose + 7);
     demo.targets.insert(demo.targets.end(), main.target.begin(), main.target.end());
