@@ -31,7 +31,8 @@ add_library(reader_common STATIC ${ROOT}/core/common/log.cpp ${ROOT}/core/common
 add_library(reader_config STATIC ${ROOT}/core/config/config.cpp)
 target_link_libraries(reader_config PUBLIC reader_common yaml-cpp Eigen3::Eigen)
 add_library(reader_data STATIC ${ROOT}/core/data/reference.cpp ${ROOT}/core/data/hdf5_writer.cpp
-  ${ROOT}/core/data/checkpoint.cpp ${ROOT}/core/scene/object_model.cpp)
+  ${ROOT}/core/data/checkpoint.cpp ${ROOT}/core/scene/object_model.cpp ${ROOT}/core/scene/mesh.cpp
+  ${ROOT}/core/common/symmetry.cpp)
 target_link_libraries(reader_data PUBLIC reader_common hdf5::hdf5 Eigen3::Eigen nlohmann_json::nlohmann_json)
 add_library(reader_dynamixel STATIC ${ROOT}/plugins/robots/leap_dynamixel/dynamixel_protocol.cpp)
 
