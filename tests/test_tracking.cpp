@@ -190,6 +190,15 @@ TEST_CASE("metrics: turns a shape cannot show are no error, others are", "[metri
   std::vector<double> q(kDofs, 0.3);
   for (int t = 0; t < 10; ++t) acc.add(spun, p, sphere, q.data(), q.data(), kDofs);
   CHECK(acc.finish(dt::default_thresholds()).success == std::vector<bool>{true, true});
+  // The reward's orientation term measures the same way: nothing for the spun sphere, the plain
+  // angle for a shape without symmetry.
+  dt::RewardConfig c;
+  c.object_rotation_weight = 2.0;
+  const Eigen::Vector3d tips[4] = {p.position, p.position, p.position, p.position};
+  const dt::RewardInput on_sphere{q.data(), q.data(), kDofs, tips, 4, p.position, spun, p, sphere};
+  CHECK(dt::tracking_reward(c, on_sphere).rotation == Approx(0).margin(1e-12));
+  const dt::RewardInput on_mesh{q.data(), q.data(), kDofs, tips, 4, p.position, spun, p, none};
+  CHECK(dt::tracking_reward(c, on_mesh).rotation == Approx(-2.0 * M_PI / 2));
 }
 
 TEST_CASE("metrics: split summaries are medians and success rates", "[metrics]") {
