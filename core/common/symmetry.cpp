@@ -7,11 +7,9 @@
 
 namespace dt {
 
-namespace {
-
-double angle_of(const Eigen::Quaterniond& d) { return 2.0 * std::asin(std::min(1.0, d.vec().norm())); }
-
-}  // namespace
+double rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r) {
+  return 2.0 * std::asin(std::min(1.0, (q * r.conjugate()).vec().norm()));
+}
 
 RotationSymmetry RotationSymmetry::of_primitive(int type, const Eigen::Vector3d& size, const Eigen::Quaterniond& in_object) {
   RotationSymmetry s;
@@ -53,12 +51,12 @@ double symmetric_rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quater
     }
     case RotationSymmetry::Kind::discrete: {
       double best = M_PI;
-      for (std::size_t k = 0; k < s.turn_count; ++k) best = std::min(best, angle_of(q * s.turns[k] * r.conjugate()));
+      for (std::size_t k = 0; k < s.turn_count; ++k) best = std::min(best, rotation_angle(q * s.turns[k], r));
       return best;
     }
     case RotationSymmetry::Kind::none: break;
   }
-  return angle_of(q * r.conjugate());
+  return rotation_angle(q, r);
 }
 
 }  // namespace dt

@@ -25,8 +25,11 @@ struct RotationSymmetry {
   static RotationSymmetry of_primitive(int type, const Eigen::Vector3d& size, const Eigen::Quaterniond& in_object);
 };
 
+// angle(q, r) = 2 asin(min(1, |xyz(q r*)|)), in [0, pi]: the plain rotation angle.
+double rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r);
+
 // The angle (rad, [0, pi]) of the smallest rotation between q and r, over the turns s cannot show:
-// for Kind::none the angle of q r^-1.
+// for Kind::none rotation_angle(q, r).
 double symmetric_rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r, const RotationSymmetry& s);
 
 }  // namespace dt

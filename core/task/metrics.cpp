@@ -18,11 +18,6 @@ double bounded(double v, double bound) { return std::isfinite(v) ? std::min(v, b
 
 }  // namespace
 
-double rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r) {
-  const Eigen::Quaterniond d = q * r.conjugate();
-  return 2.0 * std::asin(std::min(1.0, d.vec().norm()));
-}
-
 const std::vector<SuccessThreshold>& default_thresholds() {
   static const std::vector<SuccessThreshold> t = {{0.10, 20.0 * M_PI / 180.0, 0.8}, {0.10, 40.0 * M_PI / 180.0, 1.2}};
   return t;

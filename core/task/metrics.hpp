@@ -28,9 +28,6 @@
 namespace dt {
 
 
-// angle(q, r) = 2 asin(min(1, |xyz(q r*)|)), in [0, pi].
-double rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r);
-
 inline constexpr double kMaxFrameTranslationError = 1.0;  // m
 inline constexpr double kDivergedDistance = 10.0;         // m from the origin: the engine blew up
 
