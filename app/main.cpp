@@ -485,8 +485,12 @@ int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host
       for (std::size_t i = 0; i < ids.size(); ++i) std::cout << (i ? ", " : " (") << ids[i];  // the fallbacks, by name
       std::cout << ")";
     }
+    std::vector<double> turn = report.grasp_turn_deg;
+    std::sort(turn.begin(), turn.end());
     std::cout << "; the closing slides the object " << std::setprecision(1) << 100 * shove[shove.size() / 2]
-              << " cm (median), " << 100 * shove.back() << " cm (most)\n";
+              << " cm (median), " << 100 * shove.back() << " cm (most); turned 60 deg, the grasp lets it turn "
+              << std::setprecision(0) << turn[turn.size() / 2] << " deg in the hand (median), " << turn.back()
+              << " deg (most)\n";
   }
   dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);
   if (human) {

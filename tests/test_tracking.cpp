@@ -469,6 +469,29 @@ TEST_CASE("synthesised grasps touch with at least two links and stay within the 
   CHECK(g.hand_qpos.size() == kDofs);
 }
 
+TEST_CASE("a grasp turned 60 degrees says how far the object turns in the hand, and a limit rejects more", "[generate]") {
+  dt::Experiment e = experiment();
+  std::mt19937_64 rng(1);
+  const dt::ObjectModel box = dt::make_object("box", "b", 500, rng);
+  const dt::Pose rest{Eigen::Vector3d(0, 0, -box.bottom_z()), Eigen::Quaterniond::Identity()};
+  const dt::GraspResult any = dt::synthesise_grasp(e, box, rest);
+  REQUIRE(any.ok);
+  INFO("the box turns " << any.turn_deg << " deg in the hand");
+  CHECK(any.turn_deg >= 0.0);
+  CHECK(any.turn_deg <= 180.0);
+  e.config.generate.max_grasp_turn_deg = std::max(0.5, any.turn_deg / 2);
+  const dt::GraspResult held = dt::synthesise_grasp(e, box, rest);
+  INFO(held.why);
+  if (held.ok) CHECK(held.turn_deg <= e.config.generate.max_grasp_turn_deg);  // another grasp that holds it
+  else CHECK_THAT(held.why, Contains("turns in the hand further than generate.max_grasp_turn_deg"));
+  // The grasp itself is the same with or without the test's limit: the test runs after it is found.
+  e.config.generate.max_grasp_turn_deg = 180;
+  const dt::GraspResult again = dt::synthesise_grasp(e, box, rest);
+  REQUIRE(again.ok);
+  CHECK(again.hand_qpos == any.hand_qpos);
+  CHECK(again.turn_deg == any.turn_deg);
+}
+
 TEST_CASE("an object's extent is how far its parts reach along a direction of its frame", "[generate]") {
   dt::ObjectModel tool;
   tool.id = "tool";

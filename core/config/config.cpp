@@ -172,6 +172,10 @@ void visit(V& v, GenerateConfig& c) {
         Choices{{"sweep", "pinch"}});
   v.key("max_shove", c.max_shove, "reject a grasp whose closing slides the object further than this (m); 0 = any",
         Range{0, 1});
+  v.key("max_grasp_turn_deg", c.max_grasp_turn_deg,
+        "reject a grasp that lets the object turn in the hand further than this (deg, over its symmetries) when the "
+        "lifted grasp turns 60 deg about either horizontal axis; 0 = any",
+        Range{0, 180});
 }
 
 template <class V>

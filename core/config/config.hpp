@@ -134,6 +134,9 @@ struct GenerateConfig {
   // pinch, the thumb's tip and the other fingertips placed on opposite sides by inverse kinematics.
   std::string grasp = "sweep";
   double max_shove = 0.0;  // reject a grasp whose closing slides the object further than this (m); 0 = any
+  // Reject a grasp that lets the object turn in the hand further than this (deg) when the lifted
+  // grasp turns 60 deg about either horizontal axis; 0 = any.
+  double max_grasp_turn_deg = 0.0;
 };
 
 struct EnvConfig {

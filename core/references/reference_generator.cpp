@@ -25,6 +25,8 @@ namespace {
 constexpr int kInstanceAttempts = 6;
 constexpr int kMotionAttempts = 40;
 constexpr int kSettleSteps = 12;  // control steps a closed hand settles
+constexpr double kTurnTestDeg = 60;  // how far synthesis turns a lifted grasp to see whether it holds the object's orientation
+constexpr double kMaxTurnSlip = 0.03;  // m the object's centre may move in the hand during that test before it counts as lost
 
 // The grasp's palm orientation: palm down (the hand's palm normal along world -z), fingers along
 // world +y. For both our hands that keeps the wrist Euler chain away from gimbal lock.
@@ -345,6 +347,39 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
       world->step(substeps);
     }
   };
+  const RotationSymmetry symmetry = symmetry_of(object);
+  // From the state the world is in, the wrist's targets `target` holding the grasp (changed:
+  // they end where the test leaves them).
+  const auto grasp_turn_deg = [&](std::vector<double>& target) {
+    world->read(state, false);
+    const Pose palm0 = palm_pose(state.hand_qpos.data());
+    const Pose object0 = pose_from7(state.object_pose);
+    const Pose in_hand = palm0.inverse() * object0;
+    const Pose palm_target0 = palm_pose(target.data());
+    Eigen::Vector3d euler_near(target[3], target[4], target[5]);
+    double most = 0;
+    for (const Eigen::Vector3d& axis : {Eigen::Vector3d(Eigen::Vector3d::UnitX()), Eigen::Vector3d(Eigen::Vector3d::UnitY())}) {
+      constexpr int kTurnSteps = 36;
+      for (int k = 1; k <= 2 * kTurnSteps + kSettleSteps; ++k) {
+        const double s = k <= kTurnSteps ? smooth(static_cast<double>(k) / kTurnSteps)
+                                         : k <= kTurnSteps + kSettleSteps ? 1.0
+                                                                         : 1.0 - smooth(static_cast<double>(k - kTurnSteps - kSettleSteps) / kTurnSteps);
+        const Eigen::Quaterniond turn(Eigen::AngleAxisd(s * kTurnTestDeg * M_PI / 180, axis));
+        const Eigen::Vector3d position = object0.position + turn * (palm_target0.position - object0.position);
+        euler_near = wrist_euler_from_quat(turn * palm_target0.rotation, euler_near);
+        for (int j = 0; j < 3; ++j) target[static_cast<std::size_t>(j)] = position[j], target[3 + static_cast<std::size_t>(j)] = euler_near[j];
+        world->set_targets(target.data(), D);
+        world->step(substeps);
+        if (k == kTurnSteps + kSettleSteps) {  // the end of the turn, settled
+          world->read(state, false);
+          const Pose expected = palm_pose(state.hand_qpos.data()) * in_hand, actual = pose_from7(state.object_pose);
+          const bool slipped = (actual.position - expected.position).norm() > kMaxTurnSlip;  // out of the hand: any turn
+          most = std::max(most, slipped ? M_PI : symmetric_rotation_angle(expected.rotation, actual.rotation, symmetry));
+        }
+      }
+    }
+    return most * 180 / M_PI;
+  };
   const auto attempt = [&](const std::vector<double>& open, const std::vector<double>& closed) {
     ++attempts;
     GraspResult result;
@@ -383,6 +418,15 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
     world->read(state, false);
     if (state.object_pose[2] - z0 < rise - 0.03) {
       ++failures["the grasp does not hold the object when lifted"];
+      return result;
+    }
+    // The lifted grasp turned about the object's centre, kTurnTestDeg about each horizontal axis
+    // (the benchmark's turns, pours and flips are 60-180 deg): how far the object turns in the
+    // hand (over its symmetries), the most at the end of either turn. A grasp that holds only
+    // against gravity lets an elongated or flat object pivot between the fingers.
+    result.turn_deg = grasp_turn_deg(target);
+    if (e.config.generate.max_grasp_turn_deg > 0 && result.turn_deg > e.config.generate.max_grasp_turn_deg) {
+      ++failures["the object turns in the hand further than generate.max_grasp_turn_deg"];
       return result;
     }
     // The touching hand: closed the same way again, then the fingers' targets follow where they
@@ -580,6 +624,7 @@ ReferenceSet generate_benchmark(const Experiment& e, GenerateReport* report) {
     }
     set.objects[inst.object.id] = inst.object;
     rep.grasp_shove_m.push_back(inst.grasp.shove_m);
+    rep.grasp_turn_deg.push_back(inst.grasp.turn_deg);
     rep.grasp_kinds[inst.grasp.kind].push_back(inst.object.id);
     pools[pool].push_back(std::move(inst));
   }

@@ -39,6 +39,7 @@ struct GraspResult {
   std::size_t touching_links = 0;
   double max_penetration = 0;     // m
   double shove_m = 0;             // how far the closing slid the object across the table
+  double turn_deg = 0;            // how far the object turned in the hand when the lifted grasp turned 60 deg
   std::string kind;               // sweep | pinch: how it was found
   std::string why;                // when !ok
 };
@@ -52,6 +53,7 @@ struct GenerateReport {
   std::size_t objects = 0, rejected_objects = 0, sequences = 0;
   std::map<std::string, std::size_t> redrawn_motions;  // motions drawn again, by reason
   std::vector<double> grasp_shove_m;  // per object kept: how far its grasp's closing slid it
+  std::vector<double> grasp_turn_deg;  // per object kept: how far it turned in the hand under the grasp's turn test
   std::map<std::string, std::vector<std::string>> grasp_kinds;  // ids of the objects kept, by how their grasp was found
   double seconds = 0;
 };
