@@ -132,6 +132,12 @@ grep -Eq "^S0 +replay +2 " eval.log && grep -Eq "^ +floor +2 " eval.log || fail 
 table=$(/usr/bin/python3 "$src/tools/compare_runs.py" "replay=runs/tiny,runs/tiny") || fail "compare_runs: $table"
 echo "$table" | grep -Eq '^\| S0 \| replay \| 2 \|' && echo "$table" | grep -q '^| S0 | floor (static object) | 1 |' ||
   fail "compare_runs table: $table"
+# --by-category: one row per object category, its sequences summing to the evaluated ones, per-seed counts.
+table=$(/usr/bin/python3 "$src/tools/compare_runs.py" --by-category "replay=runs/tiny,runs/tiny") || fail "compare_runs --by-category: $table"
+rows=$(echo "$table" | sed -n '/^| category | sequences |/,$p' | grep -E '^\| [a-z]+ \| [0-9]+ \| [0-9.]+ \[[0-9]+, [0-9]+\] / [0-9.]+ \|$')
+total=$(/usr/bin/python3 -c "import json; print(len(json.load(open('runs/tiny/metrics.json'))['sequences']))")
+[ -n "$rows" ] && [ "$(echo "$rows" | awk -F'|' '{n += $3} END {print n}')" -eq "$total" ] ||
+  fail "compare_runs --by-category (want rows summing to $total sequences): $table"
 set +e
 msg=$(/usr/bin/python3 "$src/tools/compare_runs.py" "replay=runs/nothing" 2>&1); status=$?
 set -e

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tabulate metrics.json of several runs (methods x seeds) per split, as a Markdown table.
 
-    compare_runs.py NAME=RUN_DIR[,RUN_DIR...] ...
+    compare_runs.py [--by-category] NAME=RUN_DIR[,RUN_DIR...] ...
 
 Each NAME is a method; its run directories are its seeds. Per split: the paper's five metrics
 (medians over the split's sequences, then averaged over seeds) and both success rates as the mean
@@ -9,8 +9,15 @@ over seeds with the per-seed values in brackets; "ended" counts the sequences th
 (terminated, fell, diverged: each a failure), summed over seeds. Under every split: the static-object
 floor (the object left at its first pose, the hand on the reference) of the first run, from its
 metrics.json, which every method must clear.
+
+--by-category adds a second table: per object category (an object's id without its trailing _NN, so
+hammer_03 is a hammer), over every evaluated sequence, each method's success at both thresholds
+(mean over seeds, the per-seed counts in brackets). A split's rate can hide that a method solves
+whole categories and none of others.
 """
+import collections
 import json
+import re
 import sys
 
 
@@ -37,7 +44,13 @@ def main(argv):
         print(__doc__)
         return 2
     methods = []
-    for arg in argv[1:]:
+    args = argv[1:]
+    by_category = "--by-category" in args
+    args = [a for a in args if a != "--by-category"]
+    if not args:
+        print(__doc__)
+        return 2
+    for arg in args:
         name, _, dirs = arg.partition("=")
         if not dirs:
             print(f"error: expected NAME=RUN_DIR[,RUN_DIR...], got '{arg}'", file=sys.stderr)
@@ -75,7 +88,34 @@ def main(argv):
         floor = methods[0][1][0].get("floor", {}).get(split)
         if floor is not None:
             row(split, "floor (static object)", [floor])
+    if by_category:
+        print_by_category(methods)
     return 0
+
+
+def category(object_id):
+    return re.sub(r"_\d+$", "", object_id)
+
+
+def print_by_category(methods):
+    counts = collections.Counter()  # sequences per category, in the first run
+    for q in methods[0][1][0].get("sequences", []):
+        counts[category(q["object"])] += 1
+    print()
+    print("| category | sequences | " + " | ".join(f"{name}: succ 10cm-20deg-0.8 / 10cm-40deg-1.2 (%)" for name, _ in methods) + " |")
+    print("|---|---|" + "---|" * len(methods))
+    for cat in sorted(counts):
+        cells = []
+        for _, runs in methods:
+            per_seed = []
+            for run in runs:
+                qs = [q for q in run.get("sequences", []) if category(q["object"]) == cat]
+                per_seed.append((sum(q["success"][0] for q in qs), sum(q["success"][1] for q in qs), len(qs)))
+            strict = sum(100 * a / n for a, _, n in per_seed if n) / len(per_seed)
+            loose = sum(100 * b / n for _, b, n in per_seed if n) / len(per_seed)
+            seeds = " [" + ", ".join(str(a) for a, _, _ in per_seed) + "]" if len(per_seed) > 1 else ""
+            cells.append(f"{strict:.1f}{seeds} / {loose:.1f}")
+        print(f"| {cat} | {counts[cat]} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
