@@ -488,8 +488,8 @@ int run_generate(const Args& a, const Overrides& overrides, dt::PluginHost& host
     std::vector<double> turn = report.grasp_turn_deg;
     std::sort(turn.begin(), turn.end());
     std::cout << "; the closing slides the object " << std::setprecision(1) << 100 * shove[shove.size() / 2]
-              << " cm (median), " << 100 * shove.back() << " cm (most); turned 60 deg, the grasp lets it turn "
-              << std::setprecision(0) << turn[turn.size() / 2] << " deg in the hand (median), " << turn.back()
+              << " cm (median), " << 100 * shove.back() << " cm (most); turned " << std::setprecision(0) << dt::kGraspTurnTestDeg
+              << " deg, the grasp lets it turn " << turn[turn.size() / 2] << " deg in the hand (median), " << turn.back()
               << " deg (most)\n";
   }
   dt::print_motion_statistics(dt::motion_statistics(robot), std::cout);

@@ -25,7 +25,6 @@ namespace {
 constexpr int kInstanceAttempts = 6;
 constexpr int kMotionAttempts = 40;
 constexpr int kSettleSteps = 12;  // control steps a closed hand settles
-constexpr double kTurnTestDeg = 60;  // how far synthesis turns a lifted grasp to see whether it holds the object's orientation
 constexpr double kMaxTurnSlip = 0.03;  // m the object's centre may move in the hand during that test before it counts as lost
 
 // The grasp's palm orientation: palm down (the hand's palm normal along world -z), fingers along
@@ -364,7 +363,7 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
         const double s = k <= kTurnSteps ? smooth(static_cast<double>(k) / kTurnSteps)
                                          : k <= kTurnSteps + kSettleSteps ? 1.0
                                                                          : 1.0 - smooth(static_cast<double>(k - kTurnSteps - kSettleSteps) / kTurnSteps);
-        const Eigen::Quaterniond turn(Eigen::AngleAxisd(s * kTurnTestDeg * M_PI / 180, axis));
+        const Eigen::Quaterniond turn(Eigen::AngleAxisd(s * kGraspTurnTestDeg * M_PI / 180, axis));
         const Eigen::Vector3d position = object0.position + turn * (palm_target0.position - object0.position);
         euler_near = wrist_euler_from_quat(turn * palm_target0.rotation, euler_near);
         for (int j = 0; j < 3; ++j) target[static_cast<std::size_t>(j)] = position[j], target[3 + static_cast<std::size_t>(j)] = euler_near[j];
@@ -420,7 +419,7 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
       ++failures["the grasp does not hold the object when lifted"];
       return result;
     }
-    // The lifted grasp turned about the object's centre, kTurnTestDeg about each horizontal axis
+    // The lifted grasp turned about the object's centre, kGraspTurnTestDeg about each horizontal axis
     // (the benchmark's turns, pours and flips are 60-180 deg): how far the object turns in the
     // hand (over its symmetries), the most at the end of either turn. A grasp that holds only
     // against gravity lets an elongated or flat object pivot between the fingers.

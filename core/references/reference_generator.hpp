@@ -49,6 +49,10 @@ struct GraspResult {
 GraspResult synthesise_grasp(const Experiment& experiment, const ObjectModel& object, const Pose& pose,
                              bool sweep_after_pinch = true);
 
+// How far synthesis turns a lifted grasp (deg, about each horizontal axis) to measure how far the
+// object then turns in the hand (GraspResult::turn_deg, generate.max_grasp_turn_deg).
+inline constexpr double kGraspTurnTestDeg = 60;
+
 struct GenerateReport {
   std::size_t objects = 0, rejected_objects = 0, sequences = 0;
   std::map<std::string, std::size_t> redrawn_motions;  // motions drawn again, by reason
