@@ -15,7 +15,7 @@
 #include "core/setup/experiment.hpp"
 
 int main(int argc, char** argv) {
-  const std::string config_path = argc > 1 ? argv[1] : "configs/quickstart_human.yaml";
+  const std::string config_path = argc > 1 ? argv[1] : "configs/quickstart.yaml";
   const unsigned sequences = argc > 2 ? static_cast<unsigned>(std::stoi(argv[2])) : 8;
   dt::PluginHost host;
   const dt::ExperimentConfig base = dt::load_config(config_path);

@@ -8,6 +8,7 @@ plugins:
 references:
   path: runs/benchmark/benchmark.h5
 generate:
+  source: human     # the synthetic human hand performs the motions; its keypoints are retargeted to the hand
   seed: 1
   train: 120
   s0: 30
@@ -16,6 +17,9 @@ generate:
   s3: 30
   instances_seen: 3
   instances_novel: 2
+  max_grasp_turn_deg: 30  # keep grasps that carry a turn: the object turns at most 30 deg in the hand when it turns 60
+retarget:
+  input: runs/benchmark/human.h5
 env:
   worlds: 32
   threads: 2
