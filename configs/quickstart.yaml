@@ -16,7 +16,7 @@ plugins:
 references:
   path: runs/quickstart/benchmark.h5
 generate:
-  source: human     # robot: the sim-checked robot grasp itself is the reference (replay then carries it)
+  source: human     # robot: the sim-checked robot grasp itself is the reference, which replay can often carry
   seed: 7
   train: 0          # the quickstart only evaluates (configs/flywheel.yaml trains)
   val: 0
