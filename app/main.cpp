@@ -33,6 +33,7 @@
 #include "core/report/report.hpp"
 #include "core/report/viewer.hpp"
 #include "core/setup/experiment.hpp"
+#include "core/stages/demonstration_replay.hpp"
 #include "core/stages/evaluate.hpp"
 #include "core/stages/run_dir.hpp"
 #include "deploy_cli.hpp"
@@ -172,6 +173,7 @@ void retarget_and_write(const dt::Experiment& e, const dt::ReferenceSet& human) 
 // The eval stage's controller: replay, or a trained policy from its checkpoint.
 std::unique_ptr<dt::Controller> make_controller(const dt::Experiment& e) {
   if (e.config.eval.controller == "replay") return std::make_unique<dt::ReplayController>();
+  if (e.config.eval.controller == "demonstration") return std::make_unique<dt::ReplayController>("demonstration");
   const std::string path = dt::policy_checkpoint(e.config);
   return std::make_unique<dt::LoadedPolicy>(e, path, "policy " + fs::path(path).filename().string());
 }
@@ -314,7 +316,7 @@ Commands define_commands(CLI::App& app, Args& a) {
   add_config(c.eval, a);
   c.eval->add_option("--seed", a.seed, "evaluate the run of `train --seed N` (<run_dir>_seed<N>/best.ckpt)");
   c.eval->add_option("--controller", a.controller_choice, "override eval.controller; results go to <run_dir>_<controller>")
-      ->check(CLI::IsMember({"replay", "policy"}));
+      ->check(CLI::IsMember({"replay", "policy", "demonstration"}));
 
   c.sim2sim = app.add_subcommand("sim2sim", "replay the references in every engine of sim2sim.engines; compare");
   add_config(c.sim2sim, a);
@@ -431,6 +433,13 @@ int run_validate(const Args& a, const Overrides& overrides, dt::PluginHost& host
       notes.push_back("checkpoint " + checkpoint + ": not there yet (`dextrack train CONFIG`)");
     }
   }
+  if (c.eval.controller == "demonstration") {
+    if (fs::exists(c.eval.demonstrations))
+      notes.push_back("demonstrations " + c.eval.demonstrations + ": " +
+                      std::to_string(dt::read_demonstrations(c.eval.demonstrations).by_reference.size()) + " references");
+    else
+      notes.push_back("demonstrations " + c.eval.demonstrations + ": not there yet (`dextrack track CONFIG`)");
+  }
   std::cout << config_path << ": OK (" << e.physics->name << ", " << e.hand_plugin->name << ", "
             << e.scene.bodies.size() << " bodies, " << e.scene.dof_count() << " hand DoF)\n";
   for (const std::string& n : notes) std::cout << "  " << n << "\n";
@@ -507,10 +516,27 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
   const auto& config_path = a.config_path;
   const dt::Experiment e = load_experiment(config_path, overrides, host, plugin_paths);
   const dt::ReferenceSet refs = dt::load_experiment_references(e);
-  const auto sequences = dt::select_splits(refs, e.config.eval, e.config.source);
+  std::vector<const dt::Reference*> sequences = dt::select_splits(refs, e.config.eval, e.config.source);
   const std::unique_ptr<dt::Controller> chosen_controller = make_controller(e);
   dt::Controller& replay = *chosen_controller;
   const fs::path run_dir(e.config.run_dir);
+  // The demonstration controller: the selected sequences that have a demonstration, each on its targets.
+  const bool demonstration = e.config.eval.controller == "demonstration";
+  const dt::DemonstrationSet demos =
+      demonstration ? dt::read_demonstrations(e.config.eval.demonstrations) : dt::DemonstrationSet{};
+  if (demonstration) {
+    const std::size_t selected = sequences.size();
+    sequences = dt::demonstrated(sequences, demos);
+    if (sequences.empty())
+      throw dt::ConfigError(e.config.where("eval.demonstrations") + ": " + e.config.eval.demonstrations +
+                            " demonstrates none of the " + std::to_string(selected) + " sequences eval selects");
+    std::cout << e.config.eval.demonstrations << ": demonstrates " << sequences.size() << " of the " << selected
+              << " selected sequences\n";
+  }
+  const auto baselines_at = [&](double finger_offset) {
+    return demonstration ? dt::demonstration_baselines(sequences, demos, finger_offset, e.config.eval.seed)
+                         : dt::Baselines{};
+  };
   if (!e.config.eval.perturbation.empty()) {
     // Robustness: the same evaluation at every noise level of one perturbation.
     std::ostringstream table;
@@ -519,11 +545,17 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
           << std::setw(10) << "level" << std::setw(8) << "seqs" << std::setw(11) << "T_err(cm)" << std::setw(9)
           << "R_err" << std::setw(12) << "succ 20deg" << std::setw(12) << "succ 40deg\n" << std::fixed;
     for (double level : e.config.eval.levels) {
-      const dt::ReferenceSet noisy = dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
-                                                 e.scene, e.hand.palm_normal);
-      const dt::EvalResult r = dt::evaluate(e, noisy, dt::select_splits(noisy, e.config.eval, e.config.source), replay);
+      const bool on_targets = e.config.eval.perturbation == "finger_offset";
+      const dt::ReferenceSet noisy = on_targets ? refs
+                                                : dt::perturb(refs, e.config.eval.perturbation, level, e.config.eval.seed,
+                                                              e.scene, e.hand.palm_normal);
+      std::vector<const dt::Reference*> chosen = dt::select_splits(noisy, e.config.eval, e.config.source);
+      if (demonstration) chosen = dt::demonstrated(chosen, demos);
+      const dt::Baselines baselines = baselines_at(on_targets ? level : 0.0);
+      const dt::EvalResult r = dt::evaluate(e, noisy, chosen, replay, false, true, demonstration ? &baselines : nullptr);
       const dt::SplitMetrics s = dt::summarise_every("all", r.sequences);
-      table << std::setprecision(4) << std::setw(10) << level << std::setw(8) << s.sequences << std::setprecision(2)
+      table << std::defaultfloat << std::setprecision(4) << std::setw(10) << level << std::fixed << std::setw(8)
+            << s.sequences << std::setprecision(2)
             << std::setw(11) << 100 * s.translation_error << std::setprecision(4) << std::setw(9) << s.rotation_error
             << std::setprecision(2) << std::setw(12) << s.success_rate[0] << std::setw(11) << s.success_rate[1] << "\n";
       json["levels"].push_back({{"level", level}, {"T_err_cm", 100 * s.translation_error},
@@ -540,7 +572,9 @@ int run_eval(const Args& a, const Overrides& overrides, dt::PluginHost& host, co
     std::cout << table.str() << "results in " << run_dir.string() << "/ (report.html, robustness.json, robustness.txt)\n";
     return 0;
   }
-  const dt::EvalResult result = dt::evaluate(e, refs, sequences, replay, /*record=*/true);
+  const dt::Baselines baselines = baselines_at(0.0);
+  const dt::EvalResult result =
+      dt::evaluate(e, refs, sequences, replay, /*record=*/true, true, demonstration ? &baselines : nullptr);
   // Staged and committed together: a failure on the way leaves the run's earlier results whole.
   dt::RunOutputs out(run_dir);
   dt::write_run_config(out, e.config);

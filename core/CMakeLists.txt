@@ -11,7 +11,7 @@ add_library(dextrack_core STATIC
   setup/experiment.cpp setup/experiment_references.cpp setup/provenance.cpp
   references/reference_generator.cpp references/human_source.cpp references/retarget.cpp references/perturbation.cpp
   env/tracking_env.cpp env/control_step.cpp env/observation.cpp env/hand_points.cpp env/controller.cpp env/rollout.cpp env/sampling_planner.cpp
-  stages/evaluate.cpp stages/run_dir.cpp stages/sim2sim.cpp stages/simulate.cpp stages/target_script.cpp
+  stages/demonstration_replay.cpp stages/evaluate.cpp stages/run_dir.cpp stages/sim2sim.cpp stages/simulate.cpp stages/target_script.cpp
   learning/train.cpp learning/policy_controller.cpp learning/features.cpp learning/export.cpp
   trackers/sampling_tracker.cpp trackers/rl_tracker.cpp
   mining/mining.cpp mining/tracking_prior.cpp mining/homotopy.cpp

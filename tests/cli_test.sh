@@ -65,6 +65,12 @@ check_bad "experiment: [bad" "malformed YAML"
 check_bad "experiment: bad
 simulate:
   worlds: -3" "simulate.worlds: expected a non-negative integer"
+check_bad "experiment: bad
+eval:
+  controller: demonstration" "eval.demonstrations: the demonstration controller replays a demonstrations file"
+check_bad "experiment: bad
+eval:
+  perturbation: finger_offset" "bad.yaml:3:17: eval.perturbation: finger_offset perturbs a demonstration's targets"
 
 # A short real run writes its results.
 cat > short.yaml <<YAML

@@ -28,6 +28,7 @@
 #include "core/scene/object_catalog.hpp"
 #include "core/scene/object_sdf.hpp"
 #include "core/setup/experiment_references.hpp"
+#include "core/stages/demonstration_replay.hpp"
 #include "core/stages/evaluate.hpp"
 #include "core/task/metrics.hpp"
 #include "core/task/residual_action.hpp"
@@ -901,6 +902,35 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
   CHECK(std::filesystem::file_size(path) > 1000);
   // Deterministic for a seed.
   CHECK(dt::track_sampling(e, set, ref).demonstration.actions == d.actions);
+}
+
+TEST_CASE("replaying a demonstration's targets reproduces its result; offset fingers change it", "[track]") {
+  dt::Experiment e = experiment("track: {samples: 16, horizon: 8, noise: 0.3, threads: 2}\n");
+  e.config.env.reward.object_rotation_weight = 1.0;
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("S0").back();  // tracked (the test above); replay fails it
+  dt::DemonstrationSet demos;
+  demos.by_reference[ref.name] = dt::track_sampling(e, set, ref).demonstration;
+  const dt::Demonstration& d = demos.by_reference.at(ref.name);
+  REQUIRE(d.success);
+  const std::vector<const dt::Reference*> chosen = dt::demonstrated({set.split("S0").front(), &ref}, demos);
+  REQUIRE(chosen == std::vector<const dt::Reference*>{&ref});
+  dt::ReplayController demonstration("demonstration");
+  const auto replayed = [&](double offset) {
+    const dt::Baselines b = dt::demonstration_baselines(chosen, demos, offset, 1);
+    return dt::evaluate(e, set, chosen, demonstration, false, false, &b).sequences.at(0);
+  };
+  const dt::SequenceMetrics same = replayed(0.0);
+  CHECK(same.success == d.metrics.success);
+  CHECK_THAT(same.translation_error, Catch::WithinAbs(d.metrics.translation_error, 1e-9));
+  CHECK_THAT(same.rotation_error, Catch::WithinAbs(d.metrics.rotation_error, 1e-9));
+  const dt::SequenceMetrics offset = replayed(0.3);
+  CHECK(std::abs(offset.translation_error - same.translation_error) > 1e-6);
+  dt::Demonstration longer = d;
+  longer.rewards.resize(ref.frames() + 1);
+  dt::DemonstrationSet bad;
+  bad.by_reference[ref.name] = longer;
+  CHECK_THROWS_WITH(dt::demonstration_baselines(chosen, bad), Contains(ref.name) && Contains("control steps"));
 }
 
 TEST_CASE("the sampling tracker's restarts keep the best try and stop at a success", "[track]") {

@@ -227,14 +227,19 @@ void visit(V& v, EnvConfig& c) {
 template <class V>
 void visit(V& v, EvalConfig& c) {
   v.key("controller", c.controller,
-        "replay: the reference itself as PD targets (zero residual) | policy: a trained checkpoint",
-        Choices{{"replay", "policy"}});
+        "replay: the reference itself as PD targets (zero residual) | policy: a trained checkpoint | "
+        "demonstration: the PD targets of eval.demonstrations, open loop (the sequences it holds)",
+        Choices{{"replay", "policy", "demonstration"}});
   v.key("checkpoint", c.checkpoint, "policy: the checkpoint file; '' = <run_dir>/best.ckpt");
+  v.key("demonstrations", c.demonstrations, "demonstration: the demonstrations file (`dextrack track`'s)");
   v.key("splits", c.splits, "splits to evaluate; [] = all in the file");
   v.key("sequences", c.sequences, "sequences to evaluate by name, instead of the splits; [] = the splits");
-  v.key("perturbation", c.perturbation, "perturb the references: '' | jitter | offset | penetration | outliers",
-        Choices{{"", "jitter", "offset", "penetration", "outliers"}});
-  v.key("levels", c.levels, "noise levels for the perturbation (rad/m std, m, m, or outlier probability)");
+  v.key("perturbation", c.perturbation,
+        "perturb the references: '' | jitter | offset | penetration | outliers; or, with the demonstration "
+        "controller, its targets: finger_offset (each finger joint's target shifted by a constant)",
+        Choices{{"", "jitter", "offset", "penetration", "outliers", "finger_offset"}});
+  v.key("levels", c.levels,
+        "noise levels for the perturbation (rad/m std, m, m, outlier probability, or the finger offsets' std in rad)");
   v.key("seed", c.seed, "seed of the perturbation noise", Range{0, 4e9});
 }
 
@@ -702,6 +707,10 @@ void check_semantics(ExperimentConfig& c, const std::string& base_dir) {
   if (c.train.mode == "generalist" && c.train.validation_split == c.train.split)
     fail("train.validation_split", "'" + c.train.split + "' is the training split; checkpoints are chosen on held-out "
                                    "references (the benchmark's 'val' split)");
+  if (c.eval.controller == "demonstration" && c.eval.demonstrations.empty())
+    fail("eval.demonstrations", "the demonstration controller replays a demonstrations file; name one");
+  if (c.eval.perturbation == "finger_offset" && c.eval.controller != "demonstration")
+    fail("eval.perturbation", "finger_offset perturbs a demonstration's targets: needs eval.controller demonstration");
   if (c.run_dir.empty()) c.run_dir = "runs/" + c.experiment;
   if (c.experiment.empty() || c.experiment.find('/') != std::string::npos)
     fail("experiment", "expected a non-empty name without '/'");

@@ -151,11 +151,12 @@ struct EnvConfig {
 };
 
 struct EvalConfig {
-  std::string controller = "replay";  // replay | policy
+  std::string controller = "replay";  // replay | policy | demonstration
   std::string checkpoint;             // policy: checkpoint file; '' = <run_dir>/best.ckpt
+  std::string demonstrations;         // demonstration: the demonstrations file whose targets are replayed
   std::vector<std::string> splits;  // [] = every split in the file
   std::vector<std::string> sequences;  // by name, instead of splits; [] = the splits
-  std::string perturbation;         // "" | jitter | offset | penetration | outliers
+  std::string perturbation;         // "" | jitter | offset | penetration | outliers | finger_offset
   std::vector<double> levels;       // noise levels to evaluate (with a perturbation)
   unsigned seed = 1;
 };

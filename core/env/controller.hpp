@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 
 namespace dt {
 
@@ -16,11 +17,16 @@ class Controller {
                    std::size_t dofs) = 0;
 };
 
-// Zero residual: the PD targets are the reference itself.
+// Zero residual: the PD targets are the reference itself (or the baseline the environment was
+// given in its place: "demonstration" replays a demonstration's targets that way).
 class ReplayController : public Controller {
  public:
-  std::string name() const override { return "replay"; }
+  explicit ReplayController(std::string name = "replay") : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
   void act(const double*, std::size_t worlds, std::size_t, double* actions, std::size_t dofs) override;
+
+ private:
+  std::string name_;
 };
 
 }  // namespace dt

@@ -155,7 +155,7 @@ void print_metrics_table(const EvalResult& r, std::ostream& out) {
       << std::setw(10) << "E_finger";
   for (const auto& t : default_thresholds()) out << std::setw(20) << ("succ " + threshold_label(t));
   out << "\n" << std::fixed;
-  const std::string name = r.controller.size() <= 9 ? r.controller : "policy";
+  const std::string name = r.controller == "demonstration" ? "demo" : r.controller.size() <= 9 ? r.controller : "policy";
   for (const SplitMetrics& s : r.splits) {
     print_row(out, s.split, name, s);
     for (const SplitMetrics& f : r.floor)

@@ -1,0 +1,46 @@
+#include "core/stages/demonstration_replay.hpp"
+
+#include <random>
+
+#include "core/common/error.hpp"
+
+namespace dt {
+
+namespace {
+constexpr std::size_t kWristDofs = 3 + 3;  // the hand's DoF order: wrist x, y, z, 3 rotations, fingers
+}
+
+std::vector<const Reference*> demonstrated(const std::vector<const Reference*>& sequences,
+                                           const DemonstrationSet& demonstrations) {
+  std::vector<const Reference*> out;
+  for (const Reference* r : sequences)
+    if (demonstrations.by_reference.count(r->name)) out.push_back(r);
+  return out;
+}
+
+Baselines demonstration_baselines(const std::vector<const Reference*>& sequences,
+                                  const DemonstrationSet& demonstrations, double finger_offset_rad, unsigned seed) {
+  Baselines out;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> offset(0.0, 1.0);
+  for (const Reference* r : demonstrated(sequences, demonstrations)) {
+    const Demonstration& d = demonstrations.by_reference.at(r->name);
+    const std::size_t D = r->dofs;
+    if (d.dofs != D)
+      throw InputError("demonstration '" + r->name + "': " + std::to_string(d.dofs) + " DoF, its reference " +
+                       std::to_string(D));
+    if (d.frames() + 1 > r->frames())
+      throw InputError("demonstration '" + r->name + "': " + std::to_string(d.frames()) +
+                       " control steps, its reference has " + std::to_string(r->frames()) + " frames");
+    std::vector<double> b(r->hand_qpos.begin(), r->hand_qpos.end());
+    std::copy(d.targets.begin(), d.targets.end(), b.begin() + static_cast<std::ptrdiff_t>(D));  // step f's target is frame f + 1's
+    for (std::size_t k = kWristDofs; k < D; ++k) {
+      const double shift = finger_offset_rad * offset(rng);
+      for (std::size_t f = 1; f < r->frames(); ++f) b[f * D + k] += shift;
+    }
+    out[r->name] = std::move(b);
+  }
+  return out;
+}
+
+}  // namespace dt
