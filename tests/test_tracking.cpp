@@ -933,6 +933,23 @@ TEST_CASE("replaying a demonstration's targets reproduces its result; offset fin
   CHECK_THROWS_WITH(dt::demonstration_baselines(chosen, bad), Contains(ref.name) && Contains("control steps"));
 }
 
+TEST_CASE("robust scoring rolls every candidate out 1 + robust_draws times, deterministically", "[track]") {
+  dt::Experiment e = experiment("track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("S0").back();
+  const std::size_t T = ref.frames(), substeps = e.scene.substeps;
+  long planned = 0;  // candidate rollout steps of one draw over the whole reference
+  for (std::size_t t = 0; t + 1 < T; ++t) planned += static_cast<long>(8 * std::min<std::size_t>(4, T - 1 - t) * substeps);
+  const long own = static_cast<long>((T - 1) * substeps);  // the demonstration's own steps
+  const dt::TrackResult plain = dt::track_sampling(e, set, ref);
+  e.config.track.robust_draws = 2;
+  const dt::TrackResult robust = dt::track_sampling(e, set, ref);
+  CHECK(plain.physics_steps == own + planned);
+  CHECK(robust.physics_steps == own + 3 * planned);
+  CHECK(robust.demonstration.actions != plain.demonstration.actions);  // the offsets change the scores
+  CHECK(dt::track_sampling(e, set, ref).demonstration.actions == robust.demonstration.actions);
+}
+
 TEST_CASE("the sampling tracker's restarts keep the best try and stop at a success", "[track]") {
   dt::Experiment e = experiment("track: {samples: 4, horizon: 4, noise: 0.3, threads: 2}\n");
   e.config.env.reward.object_rotation_weight = 1.0;

@@ -268,6 +268,13 @@ void visit(V& v, TrackConfig& c) {
         "control cost per step in a candidate's return: action_cost x mean over DoF of a^2 (the cumulative residual "
         "integrates every action: without it, noise that buys nothing drifts the fingers off the grasp)",
         Range{0, 1e3});
+  v.key("robust_draws", c.robust_draws,
+        "robust scoring: each candidate also rolls out this many times with every finger target offset by a constant "
+        "drawn from N(0, robust_offset^2) (the same draws for every candidate of a step), and scores the mean return; "
+        "0 = the one exact rollout. A plan that only works on its exact targets (a lucky draw of a chaotic contact) "
+        "then loses to one that holds; the cost grows with 1 + robust_draws",
+        Range{0, 64});
+  v.key("robust_offset", c.robust_offset, "robust scoring: std of the finger target offsets (rad)", Range{0, 1});
   v.key("restarts", c.restarts,
         "sampling: independent tries per reference (try 0 draws from `seed`, try k from (seed, k)); the best is kept, "
         "success first, then the episode reward, and a success ends the tries",

@@ -175,6 +175,8 @@ struct TrackConfig {
   unsigned refinements = 1;    // MPPI iterations per control step, each sampling around the last one's plan
   double temperature = 0.1;    // softmax temperature, relative to the candidates' reward spread
   double action_cost = 0.0;    // control cost per step: action_cost * mean over DoF of a^2
+  unsigned robust_draws = 0;   // extra rollouts per candidate with offset finger targets; its return is the mean
+  double robust_offset = 1e-3; // rad: std of those offsets (constant over a rollout, per finger joint)
   unsigned restarts = 1;       // sampling: independent tries per reference, the best kept (stops at a success)
   unsigned seed = 1;
   unsigned threads = 2;

@@ -44,27 +44,47 @@ SamplingPlanner::SamplingPlanner(const TrackConfig& config, const ControlStep& s
       N_(config.samples),
       H_(config.horizon),
       tips_(fingertips),
+      R_(1 + config.robust_draws),
       plan_(H_ * D_, 0.0),
       noise_(N_ * H_ * D_, 0.0),
-      returns_(N_, 0.0),
+      returns_(N_ * R_, 0.0),
       weights_(N_, 0.0),
+      offset_baselines_(R_ * (H_ + 1) * D_, 0.0),
       arena_(static_cast<int>(std::max(1u, config.threads))) {}
 
 std::vector<Rollout>& SamplingPlanner::candidates(PhysicsModel& model) {
   std::vector<Rollout>& c = candidates_[&model];
-  while (c.size() < N_) c.emplace_back(model.create_world(), D_, model.body_count(), tips_);
+  while (c.size() < N_ * R_) c.emplace_back(model.create_world(), D_, model.body_count(), tips_);
   return c;
+}
+
+namespace {
+constexpr std::size_t kWristDofs = 3 + 3;  // the hand's DoF order: wrist x, y, z, 3 rotations, fingers
 }
 
 void SamplingPlanner::refine(PhysicsModel& model, const std::vector<double>& saved, const double* cum,
                              const Reference& ref, const double* baseline, std::size_t t, std::mt19937_64& rng) {
   std::vector<Rollout>& worlds = candidates(model);
   const std::size_t steps = std::min(H_, ref.frames() - 1 - t);
+  // Draw j's baseline over frames t .. t + steps (j = 0: the exact one); the finger offsets are drawn
+  // once per call, so every candidate meets the same ones.
+  std::normal_distribution<double> offset(0.0, c_.robust_offset);
+  for (std::size_t j = 0; j < R_; ++j) {
+    double* b = &offset_baselines_[j * (H_ + 1) * D_];
+    std::copy(baseline + t * D_, baseline + (t + steps + 1) * D_, b);
+    if (j == 0) continue;
+    for (std::size_t d = kWristDofs; d < D_; ++d) {
+      const double shift = offset(rng);
+      for (std::size_t h = 0; h <= steps; ++h) b[h * D_ + d] += shift;
+    }
+  }
   for (unsigned pass = 0; pass < c_.refinements; ++pass) {
     draw_noise(noise_, N_, H_, D_, c_.knots, c_.noise, rng);
     arena_.execute([&] {
-      oneapi::tbb::parallel_for(std::size_t{0}, N_, [&](std::size_t k) {
-        Rollout& r = worlds[k];
+      oneapi::tbb::parallel_for(std::size_t{0}, N_ * R_, [&](std::size_t i) {
+        const std::size_t k = i / R_, j = i % R_;
+        const double* b = &offset_baselines_[j * (H_ + 1) * D_];
+        Rollout& r = worlds[i];
         r.world->restore(saved);
         std::copy(cum, cum + D_, r.cum.begin());
         double total = 0;
@@ -76,15 +96,21 @@ void SamplingPlanner::refine(PhysicsModel& model, const std::vector<double>& sav
           }
           // The control cost: the residual integrates every action, so an action that buys
           // nothing is drift that loosens the grasp.
-          total += r.advance(step_, ref, baseline, t + h).total() - c_.action_cost * effort / static_cast<double>(D_);
+          total += r.advance_on(step_, ref, b + (h + 1) * D_, t + h).total() -
+                   c_.action_cost * effort / static_cast<double>(D_);
         }
-        returns_[k] = total;
+        returns_[i] = total;
       });
     });
-    physics_steps_ += static_cast<long>(N_ * steps * substeps_);
+    physics_steps_ += static_cast<long>(N_ * R_ * steps * substeps_);
+    for (std::size_t k = 0; k < N_; ++k) {  // each candidate's score: the mean over its draws
+      double sum = 0;
+      for (std::size_t j = 0; j < R_; ++j) sum += returns_[k * R_ + j];
+      returns_[k] = sum / static_cast<double>(R_);
+    }
     // Softmax over the returns, relative to their spread.
-    const double best = *std::max_element(returns_.begin(), returns_.end());
-    const double worst = *std::min_element(returns_.begin(), returns_.end());
+    const double best = *std::max_element(returns_.begin(), returns_.begin() + static_cast<long>(N_));
+    const double worst = *std::min_element(returns_.begin(), returns_.begin() + static_cast<long>(N_));
     const double scale = c_.temperature * std::max(best - worst, 1e-9);
     double sum = 0;
     for (std::size_t k = 0; k < N_; ++k) sum += weights_[k] = std::exp((returns_[k] - best) / scale);

@@ -1,7 +1,9 @@
 // The sampling tracker's planner: from a saved world state, N candidate futures of H control steps,
 // each the plan plus Gaussian noise (candidate 0 is the plan itself), roll out in worlds restored
 // from that state; the plan becomes the reward-weighted mean (softmax with temperature relative to
-// the candidates' reward spread), `refinements` times. Its first action is what the sampling
+// the candidates' reward spread), `refinements` times. With robust_draws R, each candidate also
+// rolls out R times on baselines whose finger targets carry small constant offsets, and scores the
+// mean of its 1 + R returns. Its first action is what the sampling
 // tracker applies, and what DAgger-style relabelling (train.dagger_labels) takes as the expert's
 // label of a state the policy visited.
 #pragma once
@@ -33,8 +35,12 @@ struct Rollout {
 
   // One control step from reference frame t to t + 1; returns the reward.
   RewardTerms advance(const ControlStep& step, const Reference& ref, const double* baseline, std::size_t t) {
-    return step(*world, {state, cum.data(), target.data(), tips.data(), nullptr, palm}, ref, t + 1,
-                baseline + (t + 1) * ref.dofs, action.data());
+    return advance_on(step, ref, baseline + (t + 1) * ref.dofs, t);
+  }
+  // The same with the baseline's next frame given directly.
+  RewardTerms advance_on(const ControlStep& step, const Reference& ref, const double* baseline_next, std::size_t t) {
+    return step(*world, {state, cum.data(), target.data(), tips.data(), nullptr, palm}, ref, t + 1, baseline_next,
+                action.data());
   }
 };
 
@@ -62,7 +68,9 @@ class SamplingPlanner {
   const ControlStep& step_;
   const unsigned substeps_;
   const std::size_t D_, N_, H_, tips_;
+  const std::size_t R_;  // rollouts per candidate: 1 + robust_draws
   std::vector<double> plan_, noise_, returns_, weights_;
+  std::vector<double> offset_baselines_;  // R x (H + 1) x D: the baseline from frame t, each draw's offsets added
   std::map<const PhysicsModel*, std::vector<Rollout>> candidates_;
   oneapi::tbb::task_arena arena_;
   long physics_steps_ = 0;
