@@ -100,6 +100,7 @@ TEST_CASE("the new tracker and training knobs read and refuse by name", "[config
   CHECK_THROWS_WITH(parse("track:\n  refinements: 0\n"), Contains("track.refinements"));
   CHECK(parse("eval:\n  sequences: [a, b]\n").eval.sequences == std::vector<std::string>{"a", "b"});
   CHECK(parse("track:\n  robust_draws: 2\n").track.robust_draws == 2);
+  CHECK_FALSE(parse("track:\n  warm_start: false\n").track.warm_start);
   CHECK_THROWS_WITH(parse("track:\n  robust_offset: -1\n"), Contains("track.robust_offset"));
   CHECK(parse("eval:\n  controller: demonstration\n  demonstrations: d.h5\n").eval.demonstrations == "d.h5");
   CHECK_THROWS_WITH(parse("eval:\n  controller: demonstration\n"), Contains("eval.demonstrations"));

@@ -933,7 +933,7 @@ TEST_CASE("replaying a demonstration's targets reproduces its result; offset fin
   CHECK_THROWS_WITH(dt::demonstration_baselines(chosen, bad), Contains(ref.name) && Contains("control steps"));
 }
 
-TEST_CASE("robust scoring rolls every candidate out 1 + robust_draws times, deterministically", "[track]") {
+TEST_CASE("robust scoring rolls every candidate out 1 + robust_draws times, deterministically; warm_start off plans afresh", "[track]") {
   dt::Experiment e = experiment("track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
   const dt::ReferenceSet& set = benchmark();
   const dt::Reference& ref = *set.split("S0").back();
@@ -948,6 +948,11 @@ TEST_CASE("robust scoring rolls every candidate out 1 + robust_draws times, dete
   CHECK(robust.physics_steps == own + 3 * planned);
   CHECK(robust.demonstration.actions != plain.demonstration.actions);  // the offsets change the scores
   CHECK(dt::track_sampling(e, set, ref).demonstration.actions == robust.demonstration.actions);
+  e.config.track.robust_draws = 0;
+  e.config.track.warm_start = false;  // a fresh plan each step: the same sampling, other actions
+  const dt::TrackResult fresh = dt::track_sampling(e, set, ref);
+  CHECK(fresh.physics_steps == own + planned);
+  CHECK(fresh.demonstration.actions != plain.demonstration.actions);
 }
 
 TEST_CASE("the sampling tracker's restarts keep the best try and stop at a success", "[track]") {

@@ -264,6 +264,9 @@ void visit(V& v, TrackConfig& c) {
         "MPPI iterations per control step: each samples around the plan the previous one left (the cost grows with it)",
         Range{1, 100});
   v.key("temperature", c.temperature, "softmax temperature relative to the reward spread", Range{1e-6, 100});
+  v.key("warm_start", c.warm_start,
+        "sampling: keep the plan between control steps (shifted one step on); false plans afresh at every step, "
+        "as the online expert of train.dagger_labels does: a controller of the state alone");
   v.key("action_cost", c.action_cost,
         "control cost per step in a candidate's return: action_cost x mean over DoF of a^2 (the cumulative residual "
         "integrates every action: without it, noise that buys nothing drifts the fingers off the grasp)",

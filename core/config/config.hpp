@@ -173,6 +173,7 @@ struct TrackConfig {
   double noise = 0.3;          // std of the Gaussian perturbation of the actions
   unsigned knots = 0;          // smooth perturbations: noise at this many knots over the horizon, linear between; 0 = per step
   unsigned refinements = 1;    // MPPI iterations per control step, each sampling around the last one's plan
+  bool warm_start = true;      // keep the plan between steps (shifted); false: a fresh plan every step
   double temperature = 0.1;    // softmax temperature, relative to the candidates' reward spread
   double action_cost = 0.0;    // control cost per step: action_cost * mean over DoF of a^2
   unsigned robust_draws = 0;   // extra rollouts per candidate with offset finger targets; its return is the mean

@@ -76,7 +76,10 @@ TrackResult track_once(const Experiment& e, const ReferenceSet& refs, const Refe
     std::copy(planner.first_action(), planner.first_action() + D, main.action.begin());
     const RewardTerms r = main.advance(step, ref, baseline, t);
     result.physics_steps += substeps;
-    planner.shift();
+    if (c.warm_start)
+      planner.shift();
+    else
+      planner.clear();
     record(t, r);
     over = episode_over(e.config.env, t + 1, T, metrics, r);
   }
