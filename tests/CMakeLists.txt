@@ -45,7 +45,7 @@ dextrack_warnings(unit_tests)
 add_dependencies(unit_tests dextrack_learner_ppo_il dextrack_encoder_pointnet_ae dextrack_physics_mujoco dextrack_physics_bullet dextrack_physics_ode dextrack_hand_allegro dextrack_hand_leap
   dextrack_robot_leap_dynamixel dextrack_robot_simulated_arm dextrack_perception dextrack_generator_diffusion fixture_wrong_abi fixture_missing_function fixture_throws fixture_duplicate_a fixture_duplicate_b
   fixture_good_hand fixture_bad_name fixture_broken_hands ${crash_fixtures})
-catch_discover_tests(unit_tests)
+catch_discover_tests(unit_tests EXTRA_ARGS --warn NoTests)
 
 # --- the physics conformance suite: compiled once, run against every physics plugin -------------
 add_executable(physics_conformance test_main.cpp physics_conformance.cpp)
@@ -82,7 +82,7 @@ dextrack_warnings(alloc_tests)
 # Replacing new/delete with malloc/free is the point here; GCC cannot see that they pair up.
 set_source_files_properties(test_no_allocation.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
 add_dependencies(alloc_tests dextrack_physics_mujoco dextrack_hand_allegro)
-catch_discover_tests(alloc_tests)
+catch_discover_tests(alloc_tests EXTRA_ARGS --warn NoTests)
 
 # --- the learner conformance suite: the same file for every learner plugin ----------------------
 add_executable(learner_conformance test_main.cpp learner_conformance.cpp)
@@ -98,14 +98,14 @@ endforeach()
 add_executable(dynamixel_tests test_main.cpp ${PROJECT_SOURCE_DIR}/plugins/robots/leap_dynamixel/test_dynamixel.cpp)
 target_link_libraries(dynamixel_tests PRIVATE dextrack_dynamixel Catch2::Catch2)
 dextrack_warnings(dynamixel_tests)
-catch_discover_tests(dynamixel_tests)
+catch_discover_tests(dynamixel_tests EXTRA_ARGS --warn NoTests)
 
 # PPO's own pieces (GAE, the clipped objective, the KL-adaptive step, the imitation term), on the
 # plugin's core library.
 add_executable(ppo_il_tests test_main.cpp ${PROJECT_SOURCE_DIR}/plugins/learners/ppo_il/test_ppo_il.cpp)
 target_link_libraries(ppo_il_tests PRIVATE dextrack_ppo_core dextrack_sdk Catch2::Catch2)
 dextrack_warnings(ppo_il_tests)
-catch_discover_tests(ppo_il_tests)
+catch_discover_tests(ppo_il_tests EXTRA_ARGS --warn NoTests)
 add_test(NAME viewer/render_view_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:dextrack>)
 
 # --- the walls between the layers, from the includes and the link lines -------------------------

@@ -182,7 +182,7 @@ TEST_CASE("a learner refuses an unknown option by name") {
   }
 }
 
-TEST_CASE("a learner that exports refuses a format it lacks as unsupported; one that does not says so") {
+TEST_CASE("a learner that exports refuses a format it lacks as unsupported, one that does not says so") {
   auto a = make(1);
   try {
     (void)a->export_policy("no-such-format");

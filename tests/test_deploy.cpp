@@ -118,7 +118,7 @@ std::vector<std::vector<double>> read_csv(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("command limits: every command stays inside the joint limits and the rate limit; NaN holds", "[deploy]") {
+TEST_CASE("command limits: every command stays inside the joint limits and the rate limit, NaN holds", "[deploy]") {
   dt::CommandLimiter limiter({{-1, 0, -0.5}, {1, 2, 0.5}, {0.1, 0.05, 0.2}});
   const double start[3] = {0, 1, 0};
   limiter.reset(start);
@@ -146,7 +146,7 @@ TEST_CASE("command limits: every command stays inside the joint limits and the r
   CHECK(out[0] == Approx(1.4));
 }
 
-TEST_CASE("robot lifecycle: no goal reaches the device before activate; the host refuses writes when inactive",
+TEST_CASE("robot lifecycle: no goal reaches the device before activate, the host refuses writes when inactive",
           "[deploy][dynamixel]") {
   const dt::Experiment e = leap_experiment();
   dt::Robot robot = leap_stand_in(e);
@@ -222,7 +222,7 @@ TEST_CASE("robot faults: a timeout, a CRC error or a vanished device send it to 
                     Contains("option port is required"));
 }
 
-TEST_CASE("LEAP bring-up: the motors are set up and checked before torque; a slow adapter is refused naming its latency timer",
+TEST_CASE("LEAP bring-up: the motors are set up and checked before torque, a slow adapter is refused naming its latency timer",
           "[deploy][dynamixel]") {
   const dt::Experiment e = leap_experiment();
   {
@@ -373,7 +373,7 @@ TEST_CASE("simulated perception: latency, noise, dropouts, outliers and blackout
   CHECK_THROWS_WITH(dt::Perception(plugin, {{"dropout", "2"}}, 1), Contains("option dropout: expected a number in [0"));
 }
 
-TEST_CASE("UDP pose stream: datagrams in the documented format; the newest wins, malformed and stale are dropped",
+TEST_CASE("UDP pose stream: datagrams in the documented format, the newest wins, malformed and stale are dropped",
           "[deploy][perception]") {
   // A free port: bind to 0, read it back, close, hand it to the plugin.
   int probe = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -576,7 +576,7 @@ TEST_CASE("deploy dry run: losing perception holds the hand, then gives the sequ
   CHECK(held == s.held_cycles);
 }
 
-TEST_CASE("deploy dry run: clean perception reproduces eval; the log replays to the same score; wrist config",
+TEST_CASE("deploy dry run: clean perception reproduces eval, the log replays to the same score, wrist config",
           "[deploy]") {
   const dt::Experiment e = leap_experiment("target: command, finger_max_velocity: 100, wrist_max_speed: 100, wrist_max_angular_speed: 100");
   const auto& refs = leap_references();

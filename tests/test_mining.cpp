@@ -54,7 +54,7 @@ class ConstantController : public dt::Controller {
 
 }  // namespace
 
-TEST_CASE("the tracking prior: a zero-residual prior's baseline is the reference; another one is its rollout",
+TEST_CASE("the tracking prior: a zero-residual prior's baseline is the reference, another one is its rollout",
           "[mining]") {
   const dt::Experiment e = mining_experiment();
   const dt::Reference& ref = *references().split("train").front();

@@ -91,7 +91,7 @@ TEST_CASE("a plugin's library stays loaded while anything made from it lives", "
   CHECK(hand.dof_count() == 7);
 }
 
-TEST_CASE("a search directory that does not exist is skipped; the same library is loaded once", "[host]") {
+TEST_CASE("a search directory that does not exist is skipped, the same library is loaded once", "[host]") {
   dt::PluginHost host;
   host.load_from({"/nonexistent/dextrack", DEXTRACK_FIXTURE_DIR, DEXTRACK_FIXTURE_DIR});
   CHECK(host.plugins().size() == 4);

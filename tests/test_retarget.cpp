@@ -202,7 +202,7 @@ TEST_CASE("a wrist that leaves the hand's reach is reported by joint, limit and 
                                    Catch::Contains("100 %") && Catch::Contains("--table-height"));
 }
 
-TEST_CASE("a hand-only capture (object 'none') retargets; the stages that track an object refuse it", "[retarget]") {
+TEST_CASE("a hand-only capture (object 'none') retargets, the stages that track an object refuse it", "[retarget]") {
   const dt::Experiment e = experiment_for(
       "dextrack.hand.allegro", "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1,"
                                " frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}");

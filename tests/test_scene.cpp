@@ -62,7 +62,7 @@ TEST_CASE("gain overrides from the config replace the plugin's", "[scene]") {
   CHECK(hand.wrist_rotation.kd == 3.0);
 }
 
-TEST_CASE("initial joints are clamped into their limits; a wrong count is an error", "[scene]") {
+TEST_CASE("initial joints are clamped into their limits, a wrong count is an error", "[scene]") {
   dt::SceneConfig config;
   const dt::Scene scene = dt::build_scene(allegro(), config);
   CHECK(scene.hand_initial_qpos[18] == Approx(0.263));  // thj0's range starts at 0.263

@@ -115,7 +115,7 @@ TEST_CASE("metrics: identical trajectories have zero error and succeed", "[metri
   CHECK(m.success == std::vector<bool>{true, true});
 }
 
-TEST_CASE("metrics: a constant offset is that offset; a 30 degree rotation is 0.5236 rad", "[metrics]") {
+TEST_CASE("metrics: a constant offset is that offset, a 30 degree rotation is 0.5236 rad", "[metrics]") {
   dt::MetricsAccumulator acc;
   const dt::Pose ref{Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity()};
   const dt::Pose moved{Eigen::Vector3d(0.03, 0.0, 0.04), Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitY()))};
@@ -660,7 +660,7 @@ TEST_CASE("a sequence that ends early is a failure and its missing frames count"
   CHECK(split.ended_early() == 2);
 }
 
-TEST_CASE("a split named 'all' (an importer's default) is one split; the summary row is then 'total'", "[metrics]") {
+TEST_CASE("a split named 'all' (an importer's default) is one split, the summary row is then 'total'", "[metrics]") {
   dt::Reference a, b;
   a.name = "a";
   a.split = "all";
@@ -852,7 +852,7 @@ TEST_CASE("the observation layout names what write_observation writes, contiguou
   CHECK((owed * object).angularDistance(ref.object_pose(env_goal.frame(0) + 1).rotation) < 1e-9);
 }
 
-TEST_CASE("eval.sequences picks sequences by name instead of the splits; an unknown one is named", "[env]") {
+TEST_CASE("eval.sequences picks sequences by name instead of the splits, an unknown one is named", "[env]") {
   const dt::ReferenceSet& set = benchmark();
   dt::ExperimentConfig c;
   c.eval.splits = {"S0"};
@@ -904,7 +904,7 @@ TEST_CASE("the sampling tracker improves on its baseline and writes a demonstrat
   CHECK(dt::track_sampling(e, set, ref).demonstration.actions == d.actions);
 }
 
-TEST_CASE("replaying a demonstration's targets reproduces its result; offset fingers change it", "[track]") {
+TEST_CASE("replaying a demonstration's targets reproduces its result, offset fingers change it", "[track]") {
   dt::Experiment e = experiment("track: {samples: 16, horizon: 8, noise: 0.3, threads: 2}\n");
   e.config.env.reward.object_rotation_weight = 1.0;
   const dt::ReferenceSet& set = benchmark();
@@ -933,7 +933,7 @@ TEST_CASE("replaying a demonstration's targets reproduces its result; offset fin
   CHECK_THROWS_WITH(dt::demonstration_baselines(chosen, bad), Contains(ref.name) && Contains("control steps"));
 }
 
-TEST_CASE("robust scoring rolls every candidate out 1 + robust_draws times, deterministically; warm_start off plans afresh", "[track]") {
+TEST_CASE("robust scoring rolls every candidate out 1 + robust_draws times, deterministically, warm_start off plans afresh", "[track]") {
   dt::Experiment e = experiment("track: {samples: 8, horizon: 4, noise: 0.3, threads: 2}\n");
   const dt::ReferenceSet& set = benchmark();
   const dt::Reference& ref = *set.split("S0").back();
@@ -1264,7 +1264,7 @@ TEST_CASE("TensorBoard events: CRC-32C's check value, one framed scalar record b
   CHECK(value == 0.25f);
 }
 
-TEST_CASE("demonstrations read back as written; a wrong file is refused by name", "[learn]") {
+TEST_CASE("demonstrations read back as written, a wrong file is refused by name", "[learn]") {
   const dt::ReferenceSet& set = benchmark();
   dt::Experiment e = experiment("track: {samples: 4, horizon: 2, threads: 2}\n");
   const dt::Demonstration d = dt::track_sampling(e, set, *set.split("S0").front()).demonstration;
@@ -1282,7 +1282,7 @@ TEST_CASE("demonstrations read back as written; a wrong file is refused by name"
   CHECK_THROWS_WITH(dt::read_demonstrations(temp("refs_not_demos.h5")), Contains("expected 'dextrack.demonstrations'"));
 }
 
-TEST_CASE("checkpoints load back bit-exactly; truncated, corrupt and foreign files are refused", "[learn]") {
+TEST_CASE("checkpoints load back bit-exactly, truncated, corrupt and foreign files are refused", "[learn]") {
   const dt::Experiment e = learning_experiment();
   const std::size_t O = dt::observation_size(kDofs, 4, false);
   auto learner = dt::make_learner(e, O, kDofs);

@@ -174,7 +174,7 @@ TEST_CASE("the imitation term is masked: unlabelled rows and c_sup = 0 do not im
   }
 }
 
-TEST_CASE("the untrained policy's mean is exactly zero (replay); imitation_only learns the labels without PPO") {
+TEST_CASE("the untrained policy's mean is exactly zero (replay), imitation_only learns the labels without PPO") {
   Fixed f;
   ppo::Options o;
   o.hidden = {32, 32};
@@ -289,7 +289,7 @@ TEST_CASE("PPO learns to hold a residual on an integrator (the cumulative residu
   CHECK(curve.back() > 0.2 * before);                         // measured: -0.06 -> -0.003
 }
 
-TEST_CASE("the critic warm-up leaves the actor alone for its updates; kl_stop bounds an update's KL") {
+TEST_CASE("the critic warm-up leaves the actor alone for its updates, kl_stop bounds an update's KL") {
   Fixed f;
   for (double& r : f.r) r = 1.0;
   ppo::Options o;
@@ -354,7 +354,7 @@ TEST_CASE("adapt_imitation_steps: the adaptive step follows the KL of a warm-up 
   CHECK(lr_adapted < 0.01 / 1.5 + 1e-12);   // with the option it falls after each such update
 }
 
-TEST_CASE("an annealed sigma goes linearly to sigma_final, then holds; the stats and a resumed learner show it") {
+TEST_CASE("an annealed sigma goes linearly to sigma_final, then holds, the stats and a resumed learner show it") {
   ppo::Options o = ppo::parse_options({{"sigma", "0.2"}, {"sigma_final", "0.05"}, {"sigma_anneal_updates", "3"}});
   CHECK(ppo::annealed_sigma(o, 0) == Approx(0.2));
   CHECK(ppo::annealed_sigma(o, 1) == Approx(0.15));
