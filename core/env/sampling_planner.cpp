@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/task/finger_offset.hpp"
+
 namespace dt {
 namespace {
 
@@ -49,7 +51,7 @@ SamplingPlanner::SamplingPlanner(const TrackConfig& config, const ControlStep& s
       noise_(N_ * H_ * D_, 0.0),
       returns_(N_ * R_, 0.0),
       weights_(N_, 0.0),
-      offset_baselines_(R_ * (H_ + 1) * D_, 0.0),
+      offset_baselines_((R_ - 1) * (H_ + 1) * D_, 0.0),
       arena_(static_cast<int>(std::max(1u, config.threads))) {}
 
 std::vector<Rollout>& SamplingPlanner::candidates(PhysicsModel& model) {
@@ -58,32 +60,26 @@ std::vector<Rollout>& SamplingPlanner::candidates(PhysicsModel& model) {
   return c;
 }
 
-namespace {
-constexpr std::size_t kWristDofs = 3 + 3;  // the hand's DoF order: wrist x, y, z, 3 rotations, fingers
-}
-
 void SamplingPlanner::refine(PhysicsModel& model, const std::vector<double>& saved, const double* cum,
                              const Reference& ref, const double* baseline, std::size_t t, std::mt19937_64& rng) {
   std::vector<Rollout>& worlds = candidates(model);
   const std::size_t steps = std::min(H_, ref.frames() - 1 - t);
-  // Draw j's baseline over frames t .. t + steps (j = 0: the exact one); the finger offsets are drawn
-  // once per call, so every candidate meets the same ones.
-  std::normal_distribution<double> offset(0.0, c_.robust_offset);
-  for (std::size_t j = 0; j < R_; ++j) {
-    double* b = &offset_baselines_[j * (H_ + 1) * D_];
+  // Draw 0 rolls out on the baseline itself; draw j > 0 on its frames t .. t + steps with finger
+  // offsets, drawn once per call so that every candidate meets the same ones.
+  const auto baseline_of = [&](std::size_t j) {
+    return j == 0 ? baseline + t * D_ : &offset_baselines_[(j - 1) * (H_ + 1) * D_];
+  };
+  for (std::size_t j = 1; j < R_; ++j) {
+    double* b = &offset_baselines_[(j - 1) * (H_ + 1) * D_];
     std::copy(baseline + t * D_, baseline + (t + steps + 1) * D_, b);
-    if (j == 0) continue;
-    for (std::size_t d = kWristDofs; d < D_; ++d) {
-      const double shift = offset(rng);
-      for (std::size_t h = 0; h <= steps; ++h) b[h * D_ + d] += shift;
-    }
+    offset_fingers(b, steps + 1, D_, c_.robust_offset, rng);
   }
   for (unsigned pass = 0; pass < c_.refinements; ++pass) {
     draw_noise(noise_, N_, H_, D_, c_.knots, c_.noise, rng);
     arena_.execute([&] {
       oneapi::tbb::parallel_for(std::size_t{0}, N_ * R_, [&](std::size_t i) {
         const std::size_t k = i / R_, j = i % R_;
-        const double* b = &offset_baselines_[j * (H_ + 1) * D_];
+        const double* b = baseline_of(j);
         Rollout& r = worlds[i];
         r.world->restore(saved);
         std::copy(cum, cum + D_, r.cum.begin());

@@ -70,7 +70,7 @@ class SamplingPlanner {
   const std::size_t D_, N_, H_, tips_;
   const std::size_t R_;  // rollouts per candidate: 1 + robust_draws
   std::vector<double> plan_, noise_, returns_, weights_;
-  std::vector<double> offset_baselines_;  // R x (H + 1) x D: the baseline from frame t, each draw's offsets added
+  std::vector<double> offset_baselines_;  // (R - 1) x (H + 1) x D: the baseline from frame t, a draw's offsets added
   std::map<const PhysicsModel*, std::vector<Rollout>> candidates_;
   oneapi::tbb::task_arena arena_;
   long physics_steps_ = 0;

@@ -1,14 +1,9 @@
 #include "core/stages/demonstration_replay.hpp"
 
-#include <random>
-
 #include "core/common/error.hpp"
+#include "core/task/finger_offset.hpp"
 
 namespace dt {
-
-namespace {
-constexpr std::size_t kWristDofs = 3 + 3;  // the hand's DoF order: wrist x, y, z, 3 rotations, fingers
-}
 
 std::vector<const Reference*> demonstrated(const std::vector<const Reference*>& sequences,
                                            const DemonstrationSet& demonstrations) {
@@ -22,7 +17,6 @@ Baselines demonstration_baselines(const std::vector<const Reference*>& sequences
                                   const DemonstrationSet& demonstrations, double finger_offset_rad, unsigned seed) {
   Baselines out;
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> offset(0.0, 1.0);
   for (const Reference* r : demonstrated(sequences, demonstrations)) {
     const Demonstration& d = demonstrations.by_reference.at(r->name);
     const std::size_t D = r->dofs;
@@ -34,10 +28,7 @@ Baselines demonstration_baselines(const std::vector<const Reference*>& sequences
                        " control steps, its reference has " + std::to_string(r->frames()) + " frames");
     std::vector<double> b(r->hand_qpos.begin(), r->hand_qpos.end());
     std::copy(d.targets.begin(), d.targets.end(), b.begin() + static_cast<std::ptrdiff_t>(D));  // step f's target is frame f + 1's
-    for (std::size_t k = kWristDofs; k < D; ++k) {
-      const double shift = finger_offset_rad * offset(rng);
-      for (std::size_t f = 1; f < r->frames(); ++f) b[f * D + k] += shift;
-    }
+    offset_fingers(b.data() + D, r->frames() - 1, D, finger_offset_rad, rng);
     out[r->name] = std::move(b);
   }
   return out;
