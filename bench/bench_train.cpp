@@ -1,9 +1,13 @@
 // End-to-end training throughput at the default sizes (32 worlds, horizon 32, PPO MLP 256-128-64,
 // 213-value observation (no object features),
 // 5 mini-epochs of 1024-row minibatches): transitions per second of `dextrack train`, with the
-// split between simulation (physics), observation/reward and the learner, on-policy (the default)
-// and with the update overlapped; and, as the baseline measured in the same run (before and after
-// training, the faster counts), the environment alone collecting the same transitions (replay).
+// split of the training thread's wall time between waiting for simulation (physics), observation/
+// reward, the learner's act and update: on-policy without hiding act (every world acts, then
+// every world steps: the loop before act was hidden), on-policy (the default) and with the update
+// overlapped;
+// and, as the baseline measured in the same run (before and after training, the faster counts),
+// the environment alone collecting the same transitions (replay). Half the worlds step while the
+// learner acts for the other half, so the simulation row is only the physics that act did not hide.
 //
 //   bench_train [config.yaml] [iterations]
 //
@@ -60,8 +64,9 @@ int main(int argc, char** argv) {
   const double env_before = environment_alone();
 
   // Training, strictly on-policy (the default) and with the update overlapped with the next rollout.
-  const auto train_and_report = [&](const dt::Experiment& with, const char* label) {
+  const auto train_and_report = [&](const dt::Experiment& with, const char* label, bool hide_act = true) {
     dt::TrainRun run;
+    run.hide_act = hide_act;
     run.references = train;
     run.run_dir = (std::filesystem::temp_directory_path() / "dextrack_bench_train").string();
     std::filesystem::remove_all(run.run_dir);
@@ -74,16 +79,19 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : with.config.learner.options) std::printf(" %s: %s", k.c_str(), v.c_str());
     std::printf(" }\n");
     std::printf("%-34s %12s %10s\n", "", "seconds", "share");
-    std::printf("%-34s %12.2f %9.1f%%\n", "simulation (physics)", physics_wall, 100 * physics_wall / r.wall_s);
+    std::printf("%-34s %12.2f %9.1f%%\n", "simulation (physics), waited for", physics_wall, 100 * physics_wall / r.wall_s);
     std::printf("%-34s %12.2f %9.1f%%\n", "observation, reward, action rule", r.env_s - physics_wall,
                 100 * (r.env_s - physics_wall) / r.wall_s);
-    std::printf("%-34s %12.2f %9.1f%%\n", "learner (act + update)", r.learner_s, 100 * r.learner_s / r.wall_s);
+    std::printf("%-34s %12.2f %9.1f%%\n", "learner act (sampling the actions)", r.act_s, 100 * r.act_s / r.wall_s);
+    std::printf("%-34s %12.2f %9.1f%%\n", "learner update", r.learner_s - r.act_s,
+                100 * (r.learner_s - r.act_s) / r.wall_s);
     const std::string resets = "episode resets (" + std::to_string(r.worlds_created) + " worlds created)";
     std::printf("%-34s %12.2f %9.1f%%\n", resets.c_str(), r.reset_s, 100 * r.reset_s / r.wall_s);
     std::printf("%-34s %12.2f %9.1f%%\n", "host (buffers, labels, checkpoint)", other, 100 * other / r.wall_s);
     std::printf("%-34s %12.2f\n\n", "total", r.wall_s);
     return static_cast<double>(r.transitions) / r.wall_s;
   };
+  const double act_in_line = train_and_report(e, "on-policy, act not hidden (every world acts, then every world steps)", false);
   const double on_policy = train_and_report(e, "on-policy");
   dt::Experiment overlapped = e;
   overlapped.config.learner.options["overlap"] = "true";
@@ -92,6 +100,7 @@ int main(int argc, char** argv) {
   const double env_rate = static_cast<double>(transitions) / env_only;
   std::printf("environment alone %.0f transitions/s (the faster of %.0f before and %.0f after)\n", env_rate,
               static_cast<double>(transitions) / env_before, static_cast<double>(transitions) / env_after);
+  std::printf("training on-policy, act not hidden %.0f transitions/s, ratio %.3f\n", act_in_line, act_in_line / env_rate);
   std::printf("training on-policy %.0f transitions/s, ratio %.3f; overlapped %.0f transitions/s, ratio %.3f\n", on_policy,
               on_policy / env_rate, overlap, overlap / env_rate);
   // The learner's speed depends on them (core/common/blas_kernels.hpp).

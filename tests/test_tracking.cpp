@@ -794,6 +794,41 @@ TEST_CASE("a world that moves to another object is kept and reused, and steps as
   for (std::size_t k = 0; k < env.observation_dim(); ++k) REQUIRE(env.observations()[k] == fresh.observations()[k]);
 }
 
+TEST_CASE("worlds started in interleaved halves and finished step exactly as all at once", "[env]") {
+  const dt::Experiment e = experiment();
+  const dt::ReferenceSet& set = benchmark();
+  dt::TrackingEnv whole(e, set), halves(e, set);
+  REQUIRE(whole.worlds() == 4);
+  for (std::size_t w = 0; w < 4; ++w) {
+    const dt::Reference& r = set.sequences[w % set.sequences.size()];
+    whole.reset(w, r, 3 * w);
+    halves.reset(w, r, 3 * w);
+  }
+  std::vector<double> actions(whole.worlds() * whole.dofs());
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 15; ++k) {
+    for (double& a : actions) a = u(rng);
+    whole.step(actions.data());
+    if (k % 2 == 0) {  // one half in flight at a time, as training steps them
+      halves.start_step(actions.data(), 0, 2);
+      halves.finish_steps();
+      halves.start_step(actions.data(), 1, 2);
+      halves.finish_steps();
+    } else {  // all in flight, a stride of 3: worlds 1; 0 and 3; 2
+      halves.start_step(actions.data(), 1, 3);
+      halves.start_step(actions.data(), 0, 3);
+      halves.start_step(actions.data(), 2, 3);
+      halves.finish_steps();
+    }
+    for (std::size_t i = 0; i < whole.worlds() * whole.observation_dim(); ++i)
+      REQUIRE(whole.observations()[i] == halves.observations()[i]);
+    for (std::size_t w = 0; w < 4; ++w) REQUIRE(whole.rewards()[w] == halves.rewards()[w]);
+  }
+  CHECK_THROWS_WITH(halves.start_step(actions.data(), 4, 2), Contains("world 4 with stride 2 of 4 worlds"));
+  CHECK_THROWS_WITH(halves.start_step(actions.data(), 0, 0), Contains("world 0 with stride 0 of 4 worlds"));
+}
+
 TEST_CASE("the observation layout names what write_observation writes, contiguously", "[env]") {
   const dt::Experiment e = experiment();
   const dt::ReferenceSet& set = benchmark();
@@ -1370,6 +1405,40 @@ TEST_CASE("training writes its log and checkpoints, imitates demonstrations and 
   const dt::Demonstration rollout = dt::rollout_demonstration(e, set, ref, controller);
   CHECK(rollout.rewards.size() == ref.frames() - 1);
   for (double a : rollout.actions) REQUIRE(std::abs(a) <= 1.0);
+}
+
+TEST_CASE("training with one environment thread or two gives the same policy", "[learn]") {
+  const dt::ReferenceSet& set = benchmark();
+  std::vector<double> probe;
+  for (unsigned threads : {1u, 2u}) {
+    dt::Experiment e = learning_experiment();
+    e.config.env.threads = threads;
+    const std::string dir = temp("dextrack_train_threads_" + std::to_string(threads));
+    std::filesystem::remove_all(dir);
+    dt::TrainRun run;
+    run.references = dt::training_references(e.config.train, e.config.source, set);
+    run.run_dir = dir;
+    run.show_progress = false;
+    const dt::TrainResult r = dt::train_policy(e, set, run);
+    CHECK(r.act_s > 0);
+    CHECK(r.act_s < r.learner_s);
+    // The trained policy's deterministic actions on one observation of every training reference.
+    auto learner = dt::load_policy(e, dir + "/last.ckpt", dt::observation_size(kDofs, 4, false), kDofs);
+    dt::TrackingEnv env(e, set, 1);
+    std::vector<double> actions(kDofs);
+    std::vector<double> seen;
+    for (const dt::Reference* ref : run.references) {
+      env.reset(0, *ref, 5);
+      learner->act(env.observations(), 1, true, actions.data(), nullptr, nullptr, nullptr);
+      seen.insert(seen.end(), actions.begin(), actions.end());
+    }
+    if (probe.empty()) {
+      probe = seen;
+    } else {
+      REQUIRE(seen.size() == probe.size());
+      for (std::size_t i = 0; i < seen.size(); ++i) REQUIRE(seen[i] == probe[i]);
+    }
+  }
 }
 
 TEST_CASE("train.dagger_labels: the sampling planner labels states of the policy's own rollout, deterministically",

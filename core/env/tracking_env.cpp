@@ -71,7 +71,14 @@ TrackingEnv::TrackingEnv(const Experiment& experiment, const ReferenceSet& refer
   arena_ = std::make_unique<oneapi::tbb::task_arena>(static_cast<int>(std::max(1u, config_.threads)));
 }
 
-TrackingEnv::~TrackingEnv() = default;
+TrackingEnv::~TrackingEnv() {
+  // A step still in flight uses the slots: wait for it. Its error, if any, was the caller's to
+  // collect in finish_steps(); a destructor has nowhere to report it.
+  try {
+    finish_steps();
+  } catch (...) {
+  }
+}
 
 std::size_t TrackingEnv::worlds() const { return slots_.size(); }
 bool TrackingEnv::done(std::size_t world) const { return slots_[world].done; }
@@ -187,15 +194,34 @@ void TrackingEnv::update_tips(Slot& s, bool first) {
 }
 
 void TrackingEnv::step(const double* actions) {
-  arena_->execute([&] {
-    oneapi::tbb::parallel_for(std::size_t{0}, slots_.size(), [&](std::size_t i) {
-      Slot& s = slots_[i];
-      if (s.done || s.reference == nullptr) {
-        rewards_[i] = 0;
-        return;
-      }
-      step_world(s, actions + i * dofs_);
-    });
+  arena_->execute([&] { step_worlds(actions, 0, 1); });
+}
+
+void TrackingEnv::start_step(const double* actions, std::size_t first, std::size_t stride) {
+  if (stride == 0 || first >= slots_.size())
+    throw Error("start_step: world " + std::to_string(first) + " with stride " + std::to_string(stride) + " of " +
+                std::to_string(slots_.size()) + " worlds");
+  // The task runs on the arena's worker while this thread returns; a one-thread arena has none, so
+  // it waits for finish_steps().
+  arena_->execute([&, actions, first, stride] {
+    started_.run([this, actions, first, stride] { step_worlds(actions, first, stride); });
+  });
+}
+
+void TrackingEnv::finish_steps() {
+  arena_->execute([&] { started_.wait(); });
+}
+
+void TrackingEnv::step_worlds(const double* actions, std::size_t first, std::size_t stride) {
+  const std::size_t count = (slots_.size() - first + stride - 1) / stride;
+  oneapi::tbb::parallel_for(std::size_t{0}, count, [&](std::size_t k) {
+    const std::size_t i = first + k * stride;
+    Slot& s = slots_[i];
+    if (s.done || s.reference == nullptr) {
+      rewards_[i] = 0;
+      return;
+    }
+    step_world(s, actions + i * dofs_);
   });
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 
 #include <map>
 #include <memory>
@@ -46,6 +47,14 @@ class TrackingEnv {
   void reset(std::size_t world, const Reference& reference, std::size_t frame = 0, const double* baseline = nullptr);
   // One control step of every world that is not done; actions: worlds x dofs in [-1, 1].
   void step(const double* actions);
+  // The same for worlds first, first + stride, ... only, started on the environment's threads and
+  // returned from at once, so that the caller can act for the other worlds meanwhile (training
+  // hides the learner's act behind physics this way). finish_steps() waits for every step started,
+  // the calling thread helping; until then `actions` must stay valid and the started worlds
+  // untouched. With env.threads = 1 the step runs inside finish_steps(): the same results, nothing
+  // overlapped.
+  void start_step(const double* actions, std::size_t first, std::size_t stride);
+  void finish_steps();
 
   const double* observations() const { return observations_.data(); }
   const double* rewards() const { return rewards_.data(); }
@@ -91,6 +100,7 @@ class TrackingEnv {
  private:
   struct Slot;
   void step_world(Slot& s, const double* action);
+  void step_worlds(const double* actions, std::size_t first, std::size_t stride);
   void observe(Slot& s, double* out) const;
   void update_tips(Slot& s, bool first);
   std::shared_ptr<PhysicsModel> model_for(const std::string& object_id);
@@ -116,6 +126,7 @@ class TrackingEnv {
   std::vector<Slot> slots_;
   std::vector<double> observations_, rewards_;
   std::unique_ptr<oneapi::tbb::task_arena> arena_;
+  oneapi::tbb::task_group started_;  // the steps start_step() began
   std::map<std::string, std::vector<double>> features_;  // by object id
   std::size_t feature_dim_ = 0;
   bool recording_ = false;

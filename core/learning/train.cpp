@@ -247,6 +247,10 @@ class RolloutCollector {
         mask_(B_ * H_),
         clamped_(B_ * D_),
         scratch_(B_ * D_),
+        gathered_obs_(B_ * O_),
+        gathered_act_(B_ * D_),
+        gathered_logp_(B_),
+        gathered_value_(B_),
         done_(B_ * H_),
         dagger_(B_ * H_, 0) {
     if (e.config.train.dagger_labels > 0) {
@@ -273,35 +277,30 @@ class RolloutCollector {
   Totals collect(Learner& learner) {
     Totals t;
     if (planner_) choose_relabelled_rows();
-    for (std::size_t step = 0; step < H_; ++step) {
-      const std::size_t row = step * B_;
-      std::copy(env_.observations(), env_.observations() + B_ * O_, obs_.begin() + static_cast<long>(row * O_));
-      auto t0 = Clock::now();
-      learner.act(&obs_[row * O_], B_, false, &act_[row * D_], nullptr, &logp_[row], &value_[row]);
-      t.learner_s += seconds_since(t0);
-      for (std::size_t w = 0; w < B_; ++w) label(row + w, w);
-      if (planner_) {
-        t0 = Clock::now();  // the expert's planning is simulation: counted with the environment's time
-        for (std::size_t w = 0; w < B_; ++w)
-          if (dagger_[row + w]) relabel(row + w, w);
-        t.env_s += seconds_since(t0);
-      }
-      for (std::size_t i = 0; i < B_ * D_; ++i) clamped_[i] = std::clamp(act_[row * D_ + i], -1.0, 1.0);
-      t0 = Clock::now();
-      env_.step(clamped_.data());
+    // The worlds in two halves, the even and the odd ones: one half acts while the other steps
+    // (TrackingEnv::start_step), so the learner's act hides behind physics. Each world still acts
+    // on its own latest observation; the halves only take turns. With env.threads = 1 nothing
+    // overlaps and the results are the same. Interleaved, not contiguous, halves keep a group's
+    // act calls on the same worlds whatever the ranks (the learner draws a call's noise for the
+    // group's rows in rank order). TrainRun::hide_act = false: every world acts, then every world
+    // steps.
+    const std::size_t stride = B_ > 1 && run_.hide_act ? 2 : 1, phases = H_ * stride;
+    const auto finish = [&](std::size_t phase) {
+      const auto t0 = Clock::now();
+      env_.finish_steps();
       t.env_s += seconds_since(t0);
-      for (std::size_t w = 0; w < B_; ++w) {
-        reward_[row + w] = env_.rewards()[w];
-        t.reward += env_.rewards()[w];
-        done_[row + w] = env_.done(w) ? 1 : 0;
-        if (!env_.done(w)) continue;
-        ++t.episodes;
-        t.episode_reward += env_.episode_reward(w);
-        const SequenceMetrics m = env_.metrics(w);
-        t.successes += !m.success.empty() && m.success[0];
-        reset_world(w);
-      }
+      after_step((phase / stride) * B_, phase % stride, stride, t);
+    };
+    for (std::size_t phase = 0; phase < phases; ++phase) {
+      const std::size_t first = phase % stride;
+      if (stride == 1 && phase > 0) finish(phase - 1);  // these worlds' last step first
+      act((phase / stride) * B_, first, stride, learner, t);
+      if (stride == 2 && phase > 0) finish(phase - 1);  // the other half's, stepped meanwhile
+      const auto t0 = Clock::now();
+      env_.start_step(clamped_.data(), first, stride);
+      t.env_s += seconds_since(t0);
     }
+    finish(phases - 1);
     const auto t0 = Clock::now();
     learner.act(env_.observations(), B_, false, scratch_.data(), nullptr, nullptr, last_.data());
     t.learner_s += seconds_since(t0);
@@ -328,6 +327,52 @@ class RolloutCollector {
   std::size_t rows() const { return B_ * H_; }
 
  private:
+  // Worlds first, first + stride, ... of the step whose rows start at `row`: their
+  // observations, the learner's sampled actions (gathered into one call), the expert labels and
+  // the clamped actions they step with.
+  void act(std::size_t row, std::size_t first, std::size_t stride, Learner& learner, Totals& t) {
+    std::size_t n = 0;
+    for (std::size_t w = first; w < B_; w += stride, ++n) {
+      const double* o = env_.observations() + w * O_;
+      std::copy(o, o + O_, obs_.begin() + static_cast<long>((row + w) * O_));
+      std::copy(o, o + O_, gathered_obs_.begin() + static_cast<long>(n * O_));
+    }
+    auto t0 = Clock::now();
+    learner.act(gathered_obs_.data(), n, false, gathered_act_.data(), nullptr, gathered_logp_.data(),
+                gathered_value_.data());
+    t.learner_s += seconds_since(t0);
+    n = 0;
+    for (std::size_t w = first; w < B_; w += stride, ++n) {
+      std::copy(&gathered_act_[n * D_], &gathered_act_[(n + 1) * D_], &act_[(row + w) * D_]);
+      logp_[row + w] = gathered_logp_[n];
+      value_[row + w] = gathered_value_[n];
+      label(row + w, w);
+      for (std::size_t d = 0; d < D_; ++d) clamped_[w * D_ + d] = std::clamp(act_[(row + w) * D_ + d], -1.0, 1.0);
+    }
+    if (planner_) {
+      t0 = Clock::now();  // the expert's planning is simulation: counted with the environment's time
+      for (std::size_t w = first; w < B_; w += stride)
+        if (dagger_[row + w]) relabel(row + w, w);
+      t.env_s += seconds_since(t0);
+    }
+  }
+
+  // After worlds first, first + stride, ... stepped: their rewards and ends; a world whose
+  // episode ended starts another.
+  void after_step(std::size_t row, std::size_t first, std::size_t stride, Totals& t) {
+    for (std::size_t w = first; w < B_; w += stride) {
+      reward_[row + w] = env_.rewards()[w];
+      t.reward += env_.rewards()[w];
+      done_[row + w] = env_.done(w) ? 1 : 0;
+      if (!env_.done(w)) continue;
+      ++t.episodes;
+      t.episode_reward += env_.episode_reward(w);
+      const SequenceMetrics m = env_.metrics(w);
+      t.successes += !m.success.empty() && m.success[0];
+      reset_world(w);
+    }
+  }
+
   // A demonstrated reference starts at frame 0, as its demonstration did: the labels are relative
   // to the cumulative residual, and a mid-reference start (residual 0, the demonstration's not)
   // would label a jump back onto the demonstration's accumulated targets, clamped at +-1.
@@ -400,6 +445,7 @@ class RolloutCollector {
   std::vector<std::mt19937_64> rngs_;  // by world
   const bool label_by_action_;
   std::vector<double> obs_, act_, logp_, value_, reward_, last_, expert_, mask_, clamped_, scratch_;
+  std::vector<double> gathered_obs_, gathered_act_, gathered_logp_, gathered_value_;  // one act call's worlds
   std::vector<uint8_t> done_;
   std::vector<uint8_t> dagger_;  // rows relabelled this iteration
   std::unique_ptr<SamplingPlanner> planner_;  // train.dagger_labels > 0
@@ -519,7 +565,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   Progress progress(run.label, iterations, "it", start);
   const TrackingEnv::Timing before_loop = env.timing();
   const auto started = Clock::now();
-  double env_s = 0, learner_s = 0;
+  double env_s = 0, learner_s = 0, act_s = 0;
   for (unsigned it = start; it < iterations; ++it) {
     const auto it_start = Clock::now();
     IterationRecord record;
@@ -527,6 +573,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
     const auto t0 = Clock::now();
     record.stats = learner->update(rollouts.batch());
     env_s += record.rollout.env_s;
+    act_s += record.rollout.learner_s;
     learner_s += record.rollout.learner_s + seconds_since(t0);
     result.transitions += static_cast<long>(rows);
 
@@ -566,6 +613,7 @@ TrainResult train_policy(const Experiment& e, const ReferenceSet& refs, const Tr
   result.wall_s = seconds_since(started);
   result.env_s = env_s;
   result.learner_s = learner_s;
+  result.act_s = act_s;
   const TrackingEnv::Timing timing = env.timing();
   result.physics_cpu_s = timing.physics_s;
   result.env_cpu_s = timing.step_s;

@@ -41,6 +41,9 @@ struct TrainRun {
   unsigned iterations = 0;  // 0 = train.iterations
   bool resume = false;
   bool show_progress = true;
+  // Half the worlds step while the learner acts for the other half (the default); false: every
+  // world acts, then every world steps (bench_train's baseline). The draws differ, not the method.
+  bool hide_act = true;
   std::string label = "train";
   const Collective* group = nullptr;  // the ranks that train together (null: alone)
 };
@@ -51,6 +54,7 @@ struct TrainResult {
   long transitions = 0;     // since the first iteration, resumed runs included
   double wall_s = 0;  // of this run
   double env_s = 0, physics_cpu_s = 0, env_cpu_s = 0, learner_s = 0;  // where the time went
+  double act_s = 0;  // of learner_s, in the rollouts' act calls (the rest: updates)
   double reset_s = 0;               // of the loop's wall time, in episode resets
   std::size_t worlds_created = 0;  // by those resets (a world moved to an object with no spare)
   double best_success = -1, best_translation_error = 0;               // of the validation
