@@ -396,7 +396,10 @@ head -1 runs/synth/retarget_residuals.csv | grep -q "^sequence,frame,wrist_mm,.*
 rows=$(wc -l < runs/synth/retarget_residuals.csv); [ "$rows" -ge 201 ] && [ "$rows" -le 481 ] || fail "residuals csv rows (2 sequences of 100-240 frames + header): $rows"
 "$dextrack" eval synth.yaml > se.log 2>&1 || fail "eval of the retargeted synthetic human: $(cat se.log)"
 # Deployment: a dry run of the replay controller on a tiny LEAP benchmark, in real time at 60 Hz.
-printf 'experiment: dep\nplugins: {hand: dextrack.hand.leap}\nreferences: {path: runs/dep/refs.h5}\ngenerate: {seed: 4, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\nenv: {worlds: 1}\neval: {controller: replay}\ndeploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}\n' > dep.yaml
+# The watchdog at 0.5 s, not 50 ms: ctest runs two tests at once, and a cycle that a loaded machine
+# delayed (63 ms measured beside other work) would stop the run in its safe state; the watchdog's
+# own behaviour is tests/test_deploy.cpp's.
+printf 'experiment: dep\nplugins: {hand: dextrack.hand.leap}\nreferences: {path: runs/dep/refs.h5}\ngenerate: {seed: 4, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1, instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}\nenv: {worlds: 1}\neval: {controller: replay}\ndeploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1, watchdog_s: 0.5}\n' > dep.yaml
 "$dextrack" generate dep.yaml > dg.log 2>&1 || fail "generate LEAP: $(cat dg.log)"
 "$dextrack" deploy dep.yaml --dry-run > dd.log 2>&1 || fail "deploy --dry-run: $(cat dd.log)"
 grep -q "deploy log replayed in simulation" dd.log || fail "deploy output: $(cat dd.log)"
@@ -422,7 +425,7 @@ grep -q "dextrack.robot.leap_dynamixel: configure: $work/ttyUSB7: cannot open" d
 "$dextrack" deploy hw.yaml --probe > dph.log 2>&1 && fail "probe on a missing serial port succeeded"
 grep -q "probe: $work/ttyUSB7: cannot open" dph.log || fail "probe without hardware: $(cat dph.log)"
 # An 'arm' wrist needs an arm.
-sed 's/deploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1}/deploy: {count: 1}/' dep.yaml > noarm.yaml
+sed 's/deploy: {arm: {plugin: dextrack.robot.simulated_arm}, count: 1, watchdog_s: 0.5}/deploy: {count: 1, watchdog_s: 0.5}/' dep.yaml > noarm.yaml
 "$dextrack" deploy noarm.yaml --dry-run > dn.log 2>&1 && fail "deploy without an arm succeeded"
 grep -q "noarm.yaml: deploy.wrist: 'arm', but dextrack.robot.leap_dynamixel has no wrist DoF" dn.log || fail "no-arm error: $(cat dn.log)"
 # Mining stages: one rank, two MPI ranks (the same demonstrations), and a killed run resumed.
