@@ -2,12 +2,11 @@
 // 213-value observation (no object features),
 // 5 mini-epochs of 1024-row minibatches): transitions per second of `dextrack train`, with the
 // split of the training thread's wall time between waiting for simulation (physics), observation/
-// reward, the learner's act and update: on-policy without hiding act (every world acts, then
-// every world steps: the loop before act was hidden), on-policy (the default) and with the update
-// overlapped;
-// and, as the baseline measured in the same run (before and after training, the faster counts),
-// the environment alone collecting the same transitions (replay). Half the worlds step while the
-// learner acts for the other half, so the simulation row is only the physics that act did not hide.
+// reward, the learner's act and update; three ways: on-policy without hiding act (every world
+// acts, then every world steps), on-policy (the default) and with the update overlapped. The
+// baseline, measured in the same run (before and after training, the faster counts), is the
+// environment alone collecting the same transitions (replay). Half the worlds step while the
+// learner acts for the other half, so the simulation row is only the physics act did not hide.
 //
 //   bench_train [config.yaml] [iterations]
 //
