@@ -21,6 +21,7 @@
 #include "core/env/control_step.hpp"
 #include "core/env/observation.hpp"
 #include "core/env/rollout.hpp"
+#include "core/env/sampling_planner.hpp"
 #include "core/references/human_source.hpp"
 #include "core/references/perturbation.hpp"
 #include "core/references/reference_generator.hpp"
@@ -1444,9 +1445,10 @@ TEST_CASE("training with one environment thread or two gives the same policy", "
 TEST_CASE("train.dagger_labels: the sampling planner labels states of the policy's own rollout, deterministically",
           "[learn]") {
   const dt::ReferenceSet& set = benchmark();
-  const auto imitation_losses = [&](unsigned labels) {
+  const auto imitation_losses = [&](unsigned labels, unsigned kept_worlds = 0) {
     dt::Experiment e = learning_experiment("track: {samples: 4, horizon: 2, threads: 1}\n");
     e.config.train.dagger_labels = labels;
+    e.config.train.dagger_worlds = kept_worlds;
     dt::TrainRun run;
     run.references = dt::training_references(e.config.train, e.config.source, set);
     run.validation = dt::validation_references(e.config.train, e.config.source, set);
@@ -1475,6 +1477,31 @@ TEST_CASE("train.dagger_labels: the sampling planner labels states of the policy
     CHECK(l > 0.0);  // the untrained policy's mean (0) is not the planner's action
   }
   CHECK(imitation_losses(6) == on);
+  // train.dagger_worlds: every step of the first world relabelled by the plan kept from its
+  // previous step; as deterministic, and other labels than fresh plans give.
+  const std::vector<double> kept = imitation_losses(0, 1);
+  REQUIRE(kept.size() == 3);
+  for (double l : kept) {
+    CHECK(std::isfinite(l));
+    CHECK(l > 0.0);
+  }
+  CHECK(imitation_losses(0, 1) == kept);
+  CHECK(kept != on);
+}
+
+TEST_CASE("the sampling planner's plan can be kept and restored, a plan of the wrong size is refused", "[learn]") {
+  dt::Experiment e = learning_experiment("track: {samples: 4, horizon: 3, threads: 1}\n");
+  const dt::ReferenceSet& set = benchmark();
+  dt::TrackingEnv env(e, set, 1);
+  dt::SamplingPlanner planner(e.config.track, env.control_step(), e.scene.substeps, kDofs, env.fingertips());
+  std::vector<double> plan(3 * kDofs);
+  for (std::size_t i = 0; i < plan.size(); ++i) plan[i] = 0.01 * static_cast<double>(i % 7);
+  planner.set_plan(plan);
+  CHECK(planner.plan() == plan);
+  planner.shift();  // the second step's actions come first, zeros at the end
+  CHECK(planner.first_action()[1] == plan[kDofs + 1]);
+  CHECK(planner.plan().back() == 0.0);
+  CHECK_THROWS_WITH(planner.set_plan(std::vector<double>(5)), Catch::Contains("a plan of 5 values"));
 }
 
 TEST_CASE("PPO alone improves on an easy reference: a baseline whose fingers are all off by the same angle",

@@ -331,6 +331,10 @@ void visit(V& v, TrainConfig& c) {
   v.key("dagger_labels", c.dagger_labels,
         "states per iteration the sampling planner (track.*) relabels, DAgger-style, on any training reference; 0 = off",
         Range{0, 1e9});
+  v.key("dagger_worlds", c.dagger_worlds,
+        "worlds (the group's first) whose every step the planner relabels, keeping each one's plan between its "
+        "steps (warm-started, as the tracker plans); 0 = off",
+        Range{0, 1e9});
   v.key("dagger_weight", c.dagger_weight, "imitation weight of a relabelled state (a demonstration's frame: 1)",
         Range{0, 1e6});
   v.key("validation_split", c.validation_split,

@@ -219,6 +219,10 @@ struct TrainConfig {
   // on any training reference, get the sampling planner's first action from that state (track.*
   // settings, a fresh plan) as their label, with weight dagger_weight; 0 = off.
   unsigned dagger_labels = 0;
+  // The planner's memory in DAgger: every step of the group's first dagger_worlds worlds is
+  // relabelled, each by a plan kept from that world's previous step (shifted), as the tracker keeps
+  // its own, instead of a fresh plan; 0 = off.
+  unsigned dagger_worlds = 0;
   double dagger_weight = 1.0;
   std::string validation_split = "val";  // held out: selects best.ckpt; never the training split
   unsigned validation_count = 20;      // references of validation_split evaluated (the first n)

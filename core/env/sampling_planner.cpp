@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "core/task/finger_offset.hpp"
 
@@ -124,5 +126,12 @@ void SamplingPlanner::shift() {
 }
 
 void SamplingPlanner::clear() { std::fill(plan_.begin(), plan_.end(), 0.0); }
+
+void SamplingPlanner::set_plan(const std::vector<double>& plan) {
+  if (plan.size() != plan_.size())
+    throw std::invalid_argument("a plan of " + std::to_string(plan.size()) + " values, the planner's has " +
+                                std::to_string(plan_.size()));
+  std::copy(plan.begin(), plan.end(), plan_.begin());
+}
 
 }  // namespace dt

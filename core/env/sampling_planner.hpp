@@ -59,6 +59,10 @@ class SamplingPlanner {
   const double* first_action() const { return plan_.data(); }
   void shift();  // after its first action was applied: the plan moves one step on
   void clear();  // a plan of zeros (a state the plan was not made for)
+  // The plan itself (horizon x dofs), so that one planner can keep several worlds' plans: DAgger's
+  // expert keeps each labelled world's plan between its steps (train.dagger_worlds).
+  const std::vector<double>& plan() const { return plan_; }
+  void set_plan(const std::vector<double>& plan);  // throws std::invalid_argument on a wrong size
   long physics_steps() const { return physics_steps_; }
 
  private:

@@ -253,9 +253,10 @@ class RolloutCollector {
         gathered_value_(B_),
         done_(B_ * H_),
         dagger_(B_ * H_, 0) {
-    if (e.config.train.dagger_labels > 0) {
+    if (e.config.train.dagger_labels > 0 || e.config.train.dagger_worlds > 0) {
       if (!e.physics->has(DT_PHYSICS_CAP_SAVE_RESTORE))
-        throw ConfigError(e.config.where("train.dagger_labels") + ": the sampling planner needs the capability save_restore");
+        throw ConfigError(e.config.where(e.config.train.dagger_labels > 0 ? "train.dagger_labels" : "train.dagger_worlds") +
+                          ": the sampling planner needs the capability save_restore");
       planner_ = std::make_unique<SamplingPlanner>(e.config.track, env.control_step(), e.scene.substeps, D_,
                                                    env.fingertips());
       // Its own stream: the relabelled rows do not move the worlds' draws.
@@ -265,6 +266,9 @@ class RolloutCollector {
     }
     // One stream per world of the group's worlds: the draws do not depend on how they are split.
     const std::size_t first = rank_of(run.group) * B_;
+    // This rank's worlds among the group's first dagger_worlds: their plans, kept between steps.
+    const std::size_t kept = std::min<std::size_t>(B_, e.config.train.dagger_worlds > first ? e.config.train.dagger_worlds - first : 0);
+    if (planner_) kept_plans_.assign(kept, std::vector<double>(planner_->plan().size(), 0.0));
     for (std::size_t w = 0; w < B_; ++w) {
       const uint64_t seed = e.config.learner.seed;
       std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(start_iteration),
@@ -352,7 +356,7 @@ class RolloutCollector {
     if (planner_) {
       t0 = Clock::now();  // the expert's planning is simulation: counted with the environment's time
       for (std::size_t w = first; w < B_; w += stride)
-        if (dagger_[row + w]) relabel(row + w, w);
+        if (dagger_[row + w] || w < kept_plans_.size()) relabel(row + w, w);
       t.env_s += seconds_since(t0);
     }
   }
@@ -389,6 +393,7 @@ class RolloutCollector {
       if (it != run_.baselines->end()) baseline = it->second.data();
     }
     env_.reset(w, r, frame, baseline);
+    if (w < kept_plans_.size()) std::fill(kept_plans_[w].begin(), kept_plans_[w].end(), 0.0);  // a new episode
   }
 
   // Row `row` (world w's current step): the expert label and mask 1 on a demonstrated frame.
@@ -423,18 +428,27 @@ class RolloutCollector {
       }
   }
 
-  // Row `row` (world w's current step): the sampling planner's first action from this very state,
-  // a fresh plan, as the label (DAgger: the expert labels the states the policy visits).
+  // Row `row` (world w's current step): the sampling planner's first action from this very state
+  // as the label (DAgger: the expert labels the states the policy visits); a fresh plan, or for
+  // the first dagger_worlds worlds the one kept from the world's previous step.
   void relabel(std::size_t row, std::size_t w) {
     const Reference& r = *env_.reference(w);
     const std::size_t f = env_.frame(w);
     if (f + 1 >= r.frames()) return;
+    const bool kept = w < kept_plans_.size();
     env_.save_world(w, saved_);
-    planner_->clear();
+    if (kept)
+      planner_->set_plan(kept_plans_[w]);
+    else
+      planner_->clear();
     planner_->refine(env_.model(w), saved_, env_.cumulative_residual(w), r, env_.baseline(w), f, dagger_rng_);
     // The plan is a weighted mean of clamped actions: already within [-1, 1].
     std::copy(planner_->first_action(), planner_->first_action() + D_, &expert_[row * D_]);
     mask_[row] = e_.config.train.dagger_weight;
+    if (kept) {  // the world steps on: its plan does too
+      planner_->shift();
+      kept_plans_[w] = planner_->plan();
+    }
   }
 
   const Experiment& e_;
@@ -448,7 +462,8 @@ class RolloutCollector {
   std::vector<double> gathered_obs_, gathered_act_, gathered_logp_, gathered_value_;  // one act call's worlds
   std::vector<uint8_t> done_;
   std::vector<uint8_t> dagger_;  // rows relabelled this iteration
-  std::unique_ptr<SamplingPlanner> planner_;  // train.dagger_labels > 0
+  std::unique_ptr<SamplingPlanner> planner_;  // train.dagger_labels or dagger_worlds > 0
+  std::vector<std::vector<double>> kept_plans_;  // this rank's dagger_worlds worlds' plans
   std::mt19937_64 dagger_rng_;
   std::vector<double> saved_;
 };
