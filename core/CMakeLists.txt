@@ -5,7 +5,7 @@ add_library(dextrack_core STATIC
   host/plugin_host.cpp
   config/config.cpp
   scene/mesh.cpp scene/object_model.cpp scene/object_catalog.cpp scene/object_points.cpp scene/object_sdf.cpp scene/scene.cpp scene/kinematics.cpp scene/scene_builder.cpp
-  task/reward.cpp task/residual_action.cpp task/metrics.cpp
+  task/reward.cpp task/residual_action.cpp task/metrics.cpp task/grasp_offset.cpp
   data/hdf5_writer.cpp data/reference.cpp data/demonstrations.cpp data/checkpoint.cpp data/object_features.cpp data/static_floor.cpp data/tensorboard.cpp
   adapters/host_callbacks.cpp adapters/physics.cpp adapters/hand.cpp adapters/learner.cpp adapters/encoder.cpp adapters/generator.cpp adapters/perception.cpp adapters/robot.cpp
   setup/experiment.cpp setup/experiment_references.cpp setup/provenance.cpp

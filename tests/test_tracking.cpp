@@ -1615,3 +1615,43 @@ TEST_CASE("expert labels computed online reproduce the demonstration they come f
   CHECK(worst < 1e-9);
   CHECK(env.episode_reward(0) == Approx(d.episode_reward).epsilon(1e-6));
 }
+
+TEST_CASE("env.action.grasp_offset: the baseline is the reference plus the offset ramped in, a wrong length is named",
+          "[env]") {
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("train").front();
+  dt::Experiment e = experiment();
+  std::vector<double> offset(kDofs, 0.0);
+  for (std::size_t d = 0; d < kDofs; ++d) offset[d] = 0.01 * static_cast<double>(d + 1);
+  e.config.env.action.grasp_offset = offset;
+  e.config.env.action.grasp_offset_ramp = {10.0, 20.0};
+  dt::TrackingEnv env(e, set, 1);
+  env.reset(0, ref);
+  const double* b = env.baseline(0);
+  for (std::size_t d = 0; d < kDofs; ++d) {
+    CHECK(b[5 * kDofs + d] == ref.qpos(5)[d]);  // before the ramp: the reference
+    CHECK(b[15 * kDofs + d] == Approx(ref.qpos(15)[d] + 0.5 * offset[d]));  // half way
+    CHECK(b[30 * kDofs + d] == Approx(ref.qpos(30)[d] + offset[d]));  // after it: the whole offset
+  }
+  // An explicit baseline (a controller's rollout, a demonstration) is used as it is.
+  std::vector<double> given(ref.hand_qpos);
+  given[30 * kDofs] += 1.0;
+  env.reset(0, ref, 0, given.data());
+  CHECK(env.baseline(0)[30 * kDofs] == given[30 * kDofs]);
+  // The offset moves where replay's hand goes: the same steps, other finger positions.
+  dt::Experiment plain = experiment();
+  dt::TrackingEnv without(plain, set, 1);
+  env.reset(0, ref);
+  without.reset(0, ref);
+  std::vector<double> zero(kDofs, 0.0);
+  for (int t = 0; t < 40; ++t) {
+    env.step(zero.data());
+    without.step(zero.data());
+  }
+  const std::size_t O = env.observation_dim();
+  CHECK(std::vector<double>(env.observations(), env.observations() + O) !=
+        std::vector<double>(without.observations(), without.observations() + O));
+  e.config.env.action.grasp_offset.pop_back();
+  dt::TrackingEnv wrong(e, set, 1);
+  CHECK_THROWS_WITH(wrong.reset(0, ref), Catch::Contains("env.action.grasp_offset: expected 22 values"));
+}

@@ -187,6 +187,13 @@ void visit(V& v, ResidualActionConfig& c) {
         "share of the cumulative residual dropped each control step: 0 integrates (DexTrack); > 0 bounds the drift of a "
         "biased or noisy policy",
         Range{0, 1});
+  v.key("grasp_offset", c.grasp_offset,
+        "added to the reference's hand targets to make the residual's baseline (one per DoF, the hand's order; "
+        "tools/demo_offsets.py prints the successful demonstrations' mean); [] = the reference itself",
+        Range{-10, 10});
+  v.key("grasp_offset_ramp", c.grasp_offset_ramp,
+        "reference frames over which grasp_offset ramps in linearly from 0 to its full value (the grasp's closing)",
+        Range{0, 1e7});
 }
 
 template <class V>

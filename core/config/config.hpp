@@ -34,6 +34,10 @@ struct ResidualActionConfig {
   double wrist_rotation_speed = 0.5;     // of the 3 wrist rotations
   double finger_speed = 20.0;            // of every finger joint
   double residual_decay = 0.0;           // share of the cumulative residual dropped each step (DexTrack: 0)
+  // A constant offset of the baseline's hand targets (one per DoF, the hand's order), ramped in
+  // linearly between two reference frames (core/task/grasp_offset.hpp); [] = none.
+  std::vector<double> grasp_offset;
+  std::array<double, 2> grasp_offset_ramp{30.0, 50.0};
 };
 
 struct PluginsConfig {

@@ -8,6 +8,7 @@
 #include "core/common/error.hpp"
 #include "core/data/object_features.hpp"
 #include "core/scene/scene_builder.hpp"
+#include "core/task/grasp_offset.hpp"
 
 namespace dt {
 
@@ -16,6 +17,7 @@ struct TrackingEnv::Slot {
   std::string object_id;
   const Reference* reference = nullptr;
   const double* baseline = nullptr;  // frames x dofs
+  std::vector<double> offset_baseline;  // the reference with env.action.grasp_offset, when set
   const double* feature = nullptr;   // the object's geometry feature (env.object_features)
   std::size_t t = 0, start = 0;  // the current and the first frame of the episode
   bool done = true;
@@ -140,7 +142,14 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   }
   if (feature_dim_ > 0) s.feature = features_.at(ref.object_id).data();
   s.reference = &ref;
-  s.baseline = baseline ? baseline : ref.hand_qpos.data();
+  if (baseline) {
+    s.baseline = baseline;  // a controller's rollout or a demonstration: used as it is
+  } else if (has_grasp_offset(config_.action)) {
+    grasp_offset_baseline(config_.action, ref.hand_qpos.data(), ref.frames(), dofs_, s.offset_baseline);
+    s.baseline = s.offset_baseline.data();
+  } else {
+    s.baseline = ref.hand_qpos.data();
+  }
   s.t = frame;
   s.start = frame;
   s.done = false;

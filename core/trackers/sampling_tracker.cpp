@@ -12,6 +12,7 @@
 #include "core/env/hand_points.hpp"
 #include "core/env/sampling_planner.hpp"
 #include "core/scene/scene_builder.hpp"
+#include "core/task/grasp_offset.hpp"
 #include "core/task/residual_action.hpp"
 
 namespace dt {
@@ -21,6 +22,11 @@ namespace {
 TrackResult track_once(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline,
                        std::mt19937_64& rng) {
   const auto start = std::chrono::steady_clock::now();
+  std::vector<double> offset_baseline;  // the environment's default baseline (tracking_env.cpp)
+  if (baseline == nullptr && has_grasp_offset(e.config.env.action)) {
+    grasp_offset_baseline(e.config.env.action, ref.hand_qpos.data(), ref.frames(), ref.dofs, offset_baseline);
+    baseline = offset_baseline.data();
+  }
   if (baseline == nullptr) baseline = ref.hand_qpos.data();
   const TrackConfig& c = e.config.track;
   const std::size_t D = ref.dofs, T = ref.frames();
