@@ -4,7 +4,7 @@
 // squeezing it, so replay leaves the object where it lay; the successful demonstrations squeeze
 // (their finger targets 0.3-1 rad inside the object) and push the wrist down. Their mean
 // (tools/demo_offsets.py), replayed this way open loop, passes where replay passes nothing
-// (README, "A grasp offset"). The policy's residual then corrects a grasp rather than builds one.
+// (README, "What the demonstrations add to a retargeted reference: a grasp offset"). The policy's residual then corrects a grasp rather than builds one.
 #pragma once
 
 #include <cstddef>
