@@ -10,7 +10,7 @@ add_library(dextrack_core STATIC
   adapters/host_callbacks.cpp adapters/physics.cpp adapters/hand.cpp adapters/learner.cpp adapters/encoder.cpp adapters/generator.cpp adapters/perception.cpp adapters/robot.cpp
   setup/experiment.cpp setup/experiment_references.cpp setup/provenance.cpp
   references/reference_generator.cpp references/human_source.cpp references/retarget.cpp references/perturbation.cpp
-  env/tracking_env.cpp env/control_step.cpp env/observation.cpp env/hand_points.cpp env/controller.cpp env/rollout.cpp env/sampling_planner.cpp
+  env/tracking_env.cpp env/control_step.cpp env/observation.cpp env/hand_points.cpp env/controller.cpp env/rollout.cpp env/sampling_planner.cpp env/reference_baseline.cpp
   stages/demonstration_replay.cpp stages/evaluate.cpp stages/run_dir.cpp stages/sim2sim.cpp stages/simulate.cpp stages/target_script.cpp
   learning/train.cpp learning/policy_controller.cpp learning/features.cpp learning/export.cpp
   trackers/sampling_tracker.cpp trackers/rl_tracker.cpp

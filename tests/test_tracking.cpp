@@ -471,6 +471,27 @@ TEST_CASE("synthesised grasps touch with at least two links and stay within the 
   CHECK(g.hand_qpos.size() == kDofs);
 }
 
+TEST_CASE("generate.settle_in_place: the object stays where it lies until the hand moves it", "[generate]") {
+  // The largest horizontal slide of the object before the reference lifts it 5 mm.
+  const auto slide = [](const dt::ReferenceSet& set) {
+    double most = 0;
+    for (const dt::Reference& r : set.sequences)
+      for (std::size_t t = 0; t < r.frames() && r.object_pos[3 * t + 2] < r.object_pos[2] + 0.005; ++t)
+        most = std::max(most, std::hypot(r.object_pos[3 * t] - r.object_pos[0], r.object_pos[3 * t + 1] - r.object_pos[1]));
+    return most;
+  };
+  const char* generate =
+      "{seed: 5, train: 3, val: 0, s0: 0, s1: 0, s2: 0, s3: 0, instances_seen: 2, instances_novel: 1, frames_min: 100,"
+      " frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540";
+  const dt::ReferenceSet slid = dt::generate_benchmark(experiment("", std::string(generate) + "}"));
+  const dt::ReferenceSet in_place = dt::generate_benchmark(experiment("", std::string(generate) + ", settle_in_place: true}"));
+  INFO("the object slides " << 1000 * slide(slid) << " mm before the lift by default, " << 1000 * slide(in_place)
+                            << " mm settled in place");
+  CHECK(slide(in_place) < 0.001);
+  CHECK(slide(slid) > slide(in_place));
+  REQUIRE(slid.sequences.size() == in_place.sequences.size());
+}
+
 TEST_CASE("a grasp turned 60 degrees says how far the object turns in the hand, and a limit rejects more", "[generate]") {
   dt::Experiment e = experiment();
   std::mt19937_64 rng(1);
@@ -1177,8 +1198,50 @@ TEST_CASE("the penetration term keeps the robot's keypoint links out of the obje
   CHECK(after < 0.3 * before);
 }
 
+TEST_CASE("squeeze targets drive a touching finger into the object, the wrist and untouched frames stay", "[retarget]") {
+  const dt::Experiment e = experiment("", "{seed: 5, train: 0, s0: 1, s1: 0, s2: 0, s3: 0, instances_seen: 1,"
+                                          " instances_novel: 1, frames_min: 100, frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540, val: 0}");
+  const dt::ReferenceSet set = dt::generate_benchmark(e);
+  const dt::Reference& ref = set.sequences.front();
+  const dt::Retargeter hand(e.scene, e.hand);
+  // Two frames of one posture: in the first a ball just touches the index fingertip (1 mm in,
+  // found by bisection along -z), in the second it lies a metre away.
+  const std::size_t D = ref.dofs;
+  std::vector<double> qpos(ref.qpos(60), ref.qpos(60) + D);
+  qpos.insert(qpos.end(), qpos.begin(), qpos.end());
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  const std::vector<double> p = hand.robot_keypoints(qpos.data());
+  for (std::size_t j = 0; j < hand.correspondences(); ++j)
+    if (hand.keypoint_indices()[j] == 8) tip = Eigen::Vector3d(p[3 * j], p[3 * j + 1], p[3 * j + 2]);
+  dt::ObjectModel ball;
+  dt::ObjectPart part;
+  part.type = DT_GEOM_SPHERE;
+  part.size = {0.02, 0, 0};
+  ball.parts = {part};
+  const dt::ObjectSdf sdf(ball);
+  const auto depth_at = [&](const double* q, double below) {
+    return hand.deepest_penetration(q, sdf, Eigen::Matrix3d::Identity(), tip - Eigen::Vector3d(0, 0, below));
+  };
+  double lo = 0.0, hi = 0.1;  // depth_at(lo) > 1 mm > depth_at(hi)
+  for (int k = 0; k < 40; ++k) ((depth_at(qpos.data(), 0.5 * (lo + hi)) > 0.001) ? lo : hi) = 0.5 * (lo + hi);
+  const Eigen::Vector3d centre = tip - Eigen::Vector3d(0, 0, hi);
+  const std::vector<double> position = {centre.x(), centre.y(), centre.z(), centre.x() + 1.0, centre.y(), centre.z()};
+  const std::vector<double> quaternion = {1, 0, 0, 0, 1, 0, 0, 0};
+  const std::vector<double> out =
+      hand.squeeze_targets(qpos, dt::RetargetObject{&sdf, position.data(), quaternion.data()}, 0.01, 0.004);
+  REQUIRE(out.size() == qpos.size());
+  const double before = depth_at(qpos.data(), hi), after = depth_at(out.data(), hi);
+  INFO("deepest finger sphere inside the ball: " << 1000 * before << " mm at the reference, " << 1000 * after
+                                                  << " mm at the squeeze targets");
+  CHECK(before == Approx(0.001).margin(2e-4));
+  CHECK(after > 0.006);
+  for (std::size_t d = 0; d < 6; ++d) CHECK(out[d] == qpos[d]);  // the wrist is held
+  for (std::size_t d = 0; d < D; ++d) CHECK(out[D + d] == qpos[D + d]);  // nothing touches: unchanged
+}
+
 TEST_CASE("the synthetic human hand: adult proportions, rigid bones, digits on the object, retargets onto every hand",
           "[human]") {
+  double lifted_off_any = 0;  // the largest gap without the contact term, over the hands
   for (const std::string& hand : dt::test::host().names_of_kind(DT_KIND_HAND)) {
     INFO(hand);
     const dt::Experiment e = experiment("plugins: {hand: " + hand + "}\n",
@@ -1237,7 +1300,43 @@ TEST_CASE("the synthetic human hand: adult proportions, rigid bones, digits on t
       CHECK(tips / n < 0.03);
       CHECK(rep.max_penetration < 0.01);
     }
+    // Grasped (the last frame), with the contact term the robot's hand touches what the human's
+    // holds; without it (the default) the scaled keypoints lift it off.
+    const dt::ReferenceSet lifted = back;
+    options.contact = 100;
+    std::vector<dt::RetargetReport> touching_reports;
+    const dt::ReferenceSet touching = dt::retarget_references(e, human, options, &touching_reports);
+    for (const dt::RetargetReport& rep : touching_reports) {
+      double tips = 0;
+      int n = 0;
+      for (const auto& [k, v] : rep.median_residual)
+        if (k == 4 || k == 8 || k == 12 || k == 16) tips += v, ++n;
+      INFO(rep.sequence << " with the contact term: median fingertip residual " << 1000 * tips / n
+                        << " mm, deepest penetration " << 1000 * rep.max_penetration << " mm");
+      CHECK(tips / n < 0.04);  // it trades the scaled keypoints' 1-3 cm past the object for touching it
+      CHECK(rep.max_penetration < 0.01);
+    }
+    const dt::Retargeter fk(e.scene, e.hand);
+    double lifted_off = 0;  // the largest gap without the term
+    for (std::size_t i = 0; i < human.sequences.size(); ++i) {
+      const dt::Reference& h = human.sequences[i];
+      const std::size_t t = h.frames() - 1;
+      const dt::ObjectSdf sdf(human.object(h.object_id));
+      const Eigen::Matrix3d to_object =
+          Eigen::Quaterniond(h.object_quat[4 * t], h.object_quat[4 * t + 1], h.object_quat[4 * t + 2], h.object_quat[4 * t + 3])
+              .conjugate()
+              .toRotationMatrix();
+      const Eigen::Vector3d o(h.object_pos[3 * t], h.object_pos[3 * t + 1], h.object_pos[3 * t + 2]);
+      const double with = fk.surface_gap(touching.sequences[i].qpos(t), sdf, to_object, o);
+      const double without = fk.surface_gap(lifted.sequences[i].qpos(t), sdf, to_object, o);
+      INFO(h.name << ": the hand's closest geometry " << 1000 * with << " mm from the object with the contact term, "
+                  << 1000 * without << " mm without it");
+      CHECK(std::abs(with) < 0.003);
+      lifted_off = std::max(lifted_off, without);
+    }
+    lifted_off_any = std::max(lifted_off_any, lifted_off);
   }
+  CHECK(lifted_off_any > 0.01);  // the Allegro's scale (1.2-1.3) lifts its fingers 1.6-3.2 cm off
 }
 
 TEST_CASE("reference perturbations do what they say and stay within the limits", "[robustness]") {
@@ -1614,6 +1713,37 @@ TEST_CASE("expert labels computed online reproduce the demonstration they come f
   CHECK(f == d.frames());
   CHECK(worst < 1e-9);
   CHECK(env.episode_reward(0) == Approx(d.episode_reward).epsilon(1e-6));
+}
+
+TEST_CASE("env.action.squeeze: the baseline's fingers close where they touch the object, ramped in", "[env]") {
+  const dt::ReferenceSet& set = benchmark();
+  const dt::Reference& ref = *set.split("train").front();
+  dt::Experiment e = experiment();
+  e.config.env.action.squeeze = 0.01;
+  e.config.env.action.squeeze_frames = 8;
+  dt::TrackingEnv env(e, set, 1);
+  env.reset(0, ref);
+  const double* b = env.baseline(0);
+  const std::size_t T = ref.frames();
+  std::size_t first = T;  // the first frame whose baseline differs from the reference
+  double most = 0;
+  for (std::size_t t = 0; t < T; ++t)
+    for (std::size_t d = 0; d < kDofs; ++d) {
+      const double change = std::abs(b[t * kDofs + d] - ref.qpos(t)[d]);
+      if (d < 6) CHECK(change == 0.0);  // only the fingers
+      if (change > 0) first = std::min(first, t);
+      most = std::max(most, change);
+    }
+  INFO("first squeezed frame " << first << " of " << T << ", largest change " << most << " rad");
+  REQUIRE(first < T);
+  CHECK(most > 0.05);
+  double at_first = 0;  // ramped: the touch's first frame moves less than the most
+  for (std::size_t d = 6; d < kDofs; ++d) at_first = std::max(at_first, std::abs(b[first * kDofs + d] - ref.qpos(first)[d]));
+  CHECK(at_first < 0.5 * most);
+  // A copy of the reference (not one of the environment's) gets the same baseline.
+  const dt::Reference copy = ref;
+  env.reset(0, copy);
+  CHECK(std::vector<double>(env.baseline(0), env.baseline(0) + T * kDofs) == std::vector<double>(b, b + T * kDofs));
 }
 
 TEST_CASE("env.action.grasp_offset: the baseline is the reference plus the offset ramped in, a wrong length is named",

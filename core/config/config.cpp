@@ -172,6 +172,10 @@ void visit(V& v, GenerateConfig& c) {
         Choices{{"sweep", "pinch"}});
   v.key("max_shove", c.max_shove, "reject a grasp whose closing slides the object further than this (m); 0 = any",
         Range{0, 1});
+  v.key("settle_in_place", c.settle_in_place,
+        "true: the reference's object settles into the grasp where it lies, the hand shifted with it (a capture's hand "
+        "closes on the object where it lies); false: it slides across the table as the synthesised grasp's closing "
+        "shoved it");
   v.key("max_grasp_turn_deg", c.max_grasp_turn_deg,
         "reject a grasp that lets the object turn in the hand further than this (deg, over its symmetries) when the "
         "lifted grasp turns 60 deg about either horizontal axis; 0 = any",
@@ -194,6 +198,14 @@ void visit(V& v, ResidualActionConfig& c) {
   v.key("grasp_offset_ramp", c.grasp_offset_ramp,
         "reference frames over which grasp_offset ramps in linearly from 0 to its full value (the grasp's closing)",
         Range{0, 1e7});
+  v.key("squeeze", c.squeeze,
+        "m the residual's baseline drives each finger sphere that touches the object inside it, so that the hand grips "
+        "what a retargeted reference only touches; 0 = the reference's fingers",
+        Range{0, 0.1});
+  v.key("squeeze_touch", c.squeeze_touch, "m from the object's surface within which a finger sphere touches it",
+        Range{0, 0.05});
+  v.key("squeeze_frames", c.squeeze_frames, "reference frames over which the squeeze ramps in (and out) as a touch "
+        "begins (ends)", Range{1, 1e4});
 }
 
 template <class V>
@@ -310,6 +322,11 @@ void visit(V& v, RetargetConfig& c) {
   v.key("approach_clearance", c.approach_clearance,
         "distance (m) more the hand keeps while the human hand is as far clear of the object (the approach)",
         Range{0, 0.05});
+  v.key("contact", c.contact,
+        "weight of the contact term: where a human keypoint's digit touches the object, the robot's keypoint link keeps "
+        "its gap, so that scaling the keypoints does not lift the fingers off what the human holds (0 = off; 100 keeps "
+        "them on it)",
+        Range{0, 1e6});
 }
 
 template <class V>

@@ -38,6 +38,11 @@ struct ResidualActionConfig {
   // linearly between two reference frames (core/task/grasp_offset.hpp); [] = none.
   std::vector<double> grasp_offset;
   std::array<double, 2> grasp_offset_ramp{30.0, 50.0};
+  // How far the baseline drives each finger that touches the object inside it (m; 0 = not at all),
+  // ramped in over squeeze_frames frames as the touch begins (core/env/reference_baseline.hpp).
+  double squeeze = 0.0;
+  double squeeze_touch = 0.004;  // m: a finger sphere this close to the surface touches it
+  double squeeze_frames = 10.0;
 };
 
 struct PluginsConfig {
@@ -138,6 +143,9 @@ struct GenerateConfig {
   // pinch, the thumb's tip and the other fingertips placed on opposite sides by inverse kinematics.
   std::string grasp = "sweep";
   double max_shove = 0.0;  // reject a grasp whose closing slides the object further than this (m); 0 = any
+  // true: the reference's object settles into the grasp where it lies (the hand shifted with it),
+  // not slid across the table as the synthesised grasp's closing shoved it (4-7 cm by default).
+  bool settle_in_place = false;
   // Reject a grasp that lets the object turn in the hand further than this (deg) when the lifted
   // grasp turns 60 deg about either horizontal axis; 0 = any.
   double max_grasp_turn_deg = 0.0;
@@ -197,6 +205,7 @@ struct RetargetConfig {
   double penetration = 1000.0; // weight of the hand geometry's depth inside the object (squared, m^2)
   double clearance = 0.0;    // m the hand's geometry keeps from the object's surface
   double approach_clearance = 0.01;  // m more while the human hand is that far clear of the object
+  double contact = 0.0;  // weight of the contact term: a touching human digit's robot link keeps its gap; 0 = off
 };
 
 // The learner plugin and its options (text, checked by the plugin: `dextrack schema` lists ours).

@@ -8,7 +8,7 @@
 #include "core/common/error.hpp"
 #include "core/data/object_features.hpp"
 #include "core/scene/scene_builder.hpp"
-#include "core/task/grasp_offset.hpp"
+#include "core/env/reference_baseline.hpp"
 
 namespace dt {
 
@@ -17,7 +17,7 @@ struct TrackingEnv::Slot {
   std::string object_id;
   const Reference* reference = nullptr;
   const double* baseline = nullptr;  // frames x dofs
-  std::vector<double> offset_baseline;  // the reference with env.action.grasp_offset, when set
+  std::vector<double> own_baseline;  // the default baseline of a reference not in the environment's set
   const double* feature = nullptr;   // the object's geometry feature (env.object_features)
   std::size_t t = 0, start = 0;  // the current and the first frame of the episode
   bool done = true;
@@ -122,6 +122,21 @@ std::shared_ptr<PhysicsModel> TrackingEnv::model_for(const std::string& object_i
   return model;
 }
 
+const double* TrackingEnv::default_baseline(Slot& s, const Reference& ref) {
+  // The environment's own references keep theirs (the squeeze solves a least squares per frame);
+  // any other (a caller's copy) gets its own, made at every reset.
+  const auto& sequences = references_.sequences;
+  const bool own = !sequences.empty() && &ref >= sequences.data() && &ref < sequences.data() + sequences.size();
+  if (!own) {
+    dt::default_baseline(experiment_, references_.object(ref.object_id), ref, s.own_baseline);
+    return s.own_baseline.data();
+  }
+  const std::lock_guard<std::mutex> lock(baselines_mutex_);
+  std::vector<double>& kept = baselines_[&ref];
+  if (kept.empty()) dt::default_baseline(experiment_, references_.object(ref.object_id), ref, kept);
+  return kept.data();
+}
+
 void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, const double* baseline) {
   const auto started = std::chrono::steady_clock::now();
   Slot& s = slots_.at(i);
@@ -144,9 +159,8 @@ void TrackingEnv::reset(std::size_t i, const Reference& ref, std::size_t frame, 
   s.reference = &ref;
   if (baseline) {
     s.baseline = baseline;  // a controller's rollout or a demonstration: used as it is
-  } else if (has_grasp_offset(config_.action)) {
-    grasp_offset_baseline(config_.action, ref.hand_qpos.data(), ref.frames(), dofs_, s.offset_baseline);
-    s.baseline = s.offset_baseline.data();
+  } else if (has_default_baseline(config_.action)) {
+    s.baseline = default_baseline(s, ref);
   } else {
     s.baseline = ref.hand_qpos.data();
   }

@@ -12,6 +12,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,7 @@ class TrackingEnv {
   void step_worlds(const double* actions, std::size_t first, std::size_t stride);
   void observe(Slot& s, double* out) const;
   void update_tips(Slot& s, bool first);
+  const double* default_baseline(Slot& s, const Reference& ref);  // reference_baseline.hpp's
   std::shared_ptr<PhysicsModel> model_for(const std::string& object_id);
   // A world a slot gave up, kept as a spare of its object (at most one spare per slot in all).
   void keep_spare(const std::string& object_id, std::unique_ptr<World> world);
@@ -128,6 +130,8 @@ class TrackingEnv {
   std::unique_ptr<oneapi::tbb::task_arena> arena_;
   oneapi::tbb::task_group started_;  // the steps start_step() began
   std::map<std::string, std::vector<double>> features_;  // by object id
+  std::map<const Reference*, std::vector<double>> baselines_;  // the default baselines made so far
+  std::mutex baselines_mutex_;
   std::size_t feature_dim_ = 0;
   bool recording_ = false;
   std::chrono::steady_clock::duration reset_time_{};

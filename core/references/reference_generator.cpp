@@ -249,8 +249,15 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
   std::copy(inst.grasp.touching_qpos.begin() + 6, inst.grasp.touching_qpos.end(), grasp.begin() + 6);
   std::vector<double> open(D);
   for (std::size_t d = 0; d < D; ++d) open[d] = std::clamp(0.0, lower[d], upper[d]);
-  const Pose palm_grasp = palm_pose(grasp.data());
-  const Pose relative = inst.grasp.object.inverse() * palm_grasp;  // palm in the object frame
+  // Where the grasp holds the object; with settle_in_place, less the slide across the table that
+  // the synthesised grasp's closing caused (its fingers swept the object 4-7 cm into the palm): a
+  // captured hand closes on the object where it lies. The settle's lift and turn stay; the hand
+  // shifts with the object.
+  Pose settled = inst.grasp.object;
+  if (g.settle_in_place) settled.position.head<2>() = inst.rest.position.head<2>();
+  Pose palm_grasp = palm_pose(grasp.data());
+  palm_grasp.position += settled.position - inst.grasp.object.position;
+  const Pose relative = settled.inverse() * palm_grasp;  // palm in the object frame
   const std::size_t A = g.approach_frames, C = g.close_frames;
   why.clear();
   std::normal_distribution<double> jitter(0.0, 1.0);
@@ -258,7 +265,7 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
 
   for (std::size_t t = 0; t < frames; ++t) {
     // The object rests on the table during the approach, settles into the grasp while the
-    // fingers close (as it did when the grasp was found), then moves.
+    // fingers close, then moves.
     Pose object = inst.rest;
     Pose palm = palm_grasp;
     double close = 1.0;
@@ -268,10 +275,10 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
       close = 0.0;
     } else if (t < A + C) {
       close = smooth(static_cast<double>(t - A + 1) / static_cast<double>(C));
-      object.position = inst.rest.position + close * (inst.grasp.object.position - inst.rest.position);
-      object.rotation = inst.rest.rotation.slerp(close, inst.grasp.object.rotation);
+      object.position = inst.rest.position + close * (settled.position - inst.rest.position);
+      object.rotation = inst.rest.rotation.slerp(close, settled.rotation);
     } else {
-      object = motion_pose(motion, inst.grasp.object, static_cast<double>(t - A - C) / r.fps);
+      object = motion_pose(motion, settled, static_cast<double>(t - A - C) / r.fps);
       palm = object * relative;
       if (palm.position.z() < palm_grasp.position.z() - 1e-6 && why.empty()) why = "the hand would go below its grasp height";
     }

@@ -71,6 +71,7 @@ struct Retargeter::Chain {
     Eigen::Vector3d offset;  // in the link's body frame
     int keypoint;
     double weight;
+    std::vector<std::size_t> spheres;  // its link's collision spheres: what touches for it (contact term)
   };
   // The hand's collision geometry as spheres (centre in the link's body frame): what the
   // penetration term keeps out of the object, all of the hand and not only its keypoint links.
@@ -142,6 +143,10 @@ struct Frame {
   std::vector<double> previous;
   double previous_wrist[4] = {1, 0, 0, 0};
   double clearance = 0;  // m the hand's geometry keeps from the object this frame
+  // Per keypoint link: the gap its human keypoint's digit keeps from the object (m), where it
+  // touches it; -1 where it does not.
+  std::vector<double> contact_gap;
+  bool touching = false;  // some keypoint link has a gap to keep
   // Spheres within reach of the object or the table at the frame's warm start; the others cannot
   // touch either within one frame's motion and get no residual (most of the hand, most frames):
   // the problem then has rows only for the spheres that can touch.
@@ -156,6 +161,8 @@ constexpr double kSameSolution = 1e-3;  // rad or m (and quaternion components):
 
 // A human keypoint this close to the object's surface is a digit touching it (a phalanx's radius).
 constexpr double kHumanDigitRadius = 0.009;
+// A human digit this close to the surface (beyond its radius) touches it, for the contact term.
+constexpr double kContactMargin = 0.005;
 
 // The keypoint term and, with an object, the penetration term (one residual per hand sphere):
 // one forward kinematics for both.
@@ -165,19 +172,43 @@ struct HandCost {
   const ObjectSdf* sdf;  // null: no penetration residuals
   double penetration;
   bool geometry;  // false: the keypoint term only (the placed spheres get no rows)
+  double contact = 0;  // sqrt(nu); with geometry and sdf, M contact rows follow the keypoints'
   template <class T>
   bool operator()(const T* q, const T* wrist, T* residual) const {
     T points[3 * kMaxPoints];
     const std::size_t M = chain->points.size(), S = chain->spheres.size();
-    const bool placed = geometry && (!frame->table_spheres.empty() || !frame->object_spheres.empty());
+    const bool contact_rows = geometry && sdf && contact > 0;
+    const bool placed = geometry && (!frame->table_spheres.empty() || !frame->object_spheres.empty() ||
+                                     (contact_rows && frame->touching));
     std::vector<T> centres(placed ? 3 * S : 0);
     chain->points_at(q, points, placed ? centres.data() : nullptr, wrist, frame->near.data());
     for (std::size_t j = 0; j < M; ++j) {
       const double w = std::sqrt(chain->points[j].weight);
       for (std::size_t k = 0; k < 3; ++k) residual[3 * j + k] = w * (points[3 * j + k] - frame->target[3 * j + k]);
     }
-    if (!placed) return true;
     std::size_t next = 3 * M;
+    if (contact_rows) {
+      // The link's geometry nearest the object (its point where it has none) keeps the gap.
+      const Mat3<T> R = frame->world_to_object.cast<T>();
+      const Vec3<T> o = frame->object_position.cast<T>();
+      for (std::size_t j = 0; j < M; ++j) {
+        const double gap = frame->contact_gap[j];
+        T r = T(0);
+        if (gap >= 0) {
+          T nearest = T(1e9);
+          for (const std::size_t s : chain->points[j].spheres) {
+            const Vec3<T> c(centres[3 * s], centres[3 * s + 1], centres[3 * s + 2]);
+            const T d = (*sdf)(Vec3<T>(R * (c - o))) - T(chain->spheres[s].radius);
+            if (d < nearest) nearest = d;
+          }
+          if (chain->points[j].spheres.empty())
+            nearest = (*sdf)(Vec3<T>(R * (Vec3<T>(points[3 * j], points[3 * j + 1], points[3 * j + 2]) - o)));
+          if (nearest > T(gap)) r = T(contact) * (nearest - T(gap));
+        }
+        residual[next++] = r;
+      }
+    }
+    if (!placed) return true;
     for (const std::size_t j : frame->table_spheres) {
       const T depth = T(chain->spheres[j].radius + chain->table_top) - centres[3 * j + 2];
       const bool over = std::abs(scalar(centres[3 * j])) < chain->table_half_x && std::abs(scalar(centres[3 * j + 1])) < chain->table_half_y;
@@ -292,7 +323,7 @@ Retargeter::Retargeter(const Scene& scene, const HandDescription& hand, Retarget
   }
   for (const ManoPoint& m : hand.mano) {
     const LinkFrame& f = scene.link(m.link);
-    chain_->points.push_back({link_of.at(static_cast<std::size_t>(f.body)), f.in_body * m.offset, m.keypoint, m.weight});
+    chain_->points.push_back({link_of.at(static_cast<std::size_t>(f.body)), f.in_body * m.offset, m.keypoint, m.weight, {}});
     chain_->keypoints.push_back(m.keypoint);
   }
   for (const Body& b : scene.bodies)
@@ -308,6 +339,9 @@ Retargeter::Retargeter(const Scene& scene, const HandDescription& hand, Retarget
       if (link_of[i] >= 0 && g.collision_group == DT_COLLISION_HAND)
         for (const auto& [centre, radius] : geom_spheres(g))
           chain_->spheres.push_back({link_of[i], g.pose.position + g.pose.rotation * centre, radius});
+  for (Chain::Point& point : chain_->points)
+    for (std::size_t j = 0; j < chain_->spheres.size(); ++j)
+      if (chain_->spheres[j].link == point.link) point.spheres.push_back(j);
   chain_->lower = scene.dof_lower();
   chain_->upper = scene.dof_upper();
   chain_->initial = scene.hand_initial_qpos;
@@ -324,16 +358,112 @@ std::vector<double> Retargeter::robot_keypoints(const double* q) const {
   return out;
 }
 
-double Retargeter::deepest_penetration(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
-                                       const Eigen::Vector3d& object_position) const {
+double Retargeter::surface_gap(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
+                               const Eigen::Vector3d& object_position) const {
   std::vector<double> points(3 * chain_->points.size()), centres(3 * chain_->spheres.size());
   chain_->points_at(q, points.data(), centres.data());
-  double deepest = 0;
+  double gap = 1e9;
   for (std::size_t j = 0; j < chain_->spheres.size(); ++j) {
     const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
-    deepest = std::max(deepest, chain_->spheres[j].radius - sdf(Eigen::Vector3d(world_to_object * (c - object_position))));
+    gap = std::min(gap, sdf(Eigen::Vector3d(world_to_object * (c - object_position))) - chain_->spheres[j].radius);
   }
-  return deepest;
+  return gap;
+}
+
+double Retargeter::deepest_penetration(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
+                                       const Eigen::Vector3d& object_position) const {
+  return std::max(0.0, -surface_gap(q, sdf, world_to_object, object_position));
+}
+
+namespace {
+
+// The squeeze's least squares: each touching finger sphere `squeeze` inside the object (one
+// residual each, two-sided), and every finger joint drawn to the reference's angle (kHold per
+// radian: a radian costs what a centimetre of squeeze does). The wrist is held by the manifold.
+struct SqueezeCost {
+  const Retargeter::Chain* chain;
+  const ObjectSdf* sdf;
+  const std::vector<std::size_t>* touching;
+  const std::vector<char>* only;  // the touching spheres, for points_at
+  const double* reference;        // the frame's qpos
+  Eigen::Matrix3d world_to_object;
+  Eigen::Vector3d object_position;
+  double squeeze;
+  static constexpr double kHold = 0.01;
+  template <class T>
+  bool operator()(const T* q, T* residual) const {
+    T points[3 * kMaxPoints];
+    std::vector<T> centres(3 * chain->spheres.size());
+    chain->points_at(q, points, centres.data(), static_cast<const T*>(nullptr), only->data());
+    const Mat3<T> R = world_to_object.cast<T>();
+    const Vec3<T> o = object_position.cast<T>();
+    std::size_t next = 0;
+    for (const std::size_t j : *touching) {
+      const Vec3<T> c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
+      residual[next++] = (*sdf)(Vec3<T>(R * (c - o))) - T(chain->spheres[j].radius) + T(squeeze);
+    }
+    for (int d = 6; d < kDofs; ++d) residual[next++] = T(kHold) * (q[d] - T(reference[d]));
+    return true;
+  }
+};
+
+}  // namespace
+
+std::vector<double> Retargeter::squeeze_targets(const std::vector<double>& qpos, const RetargetObject& object,
+                                                double squeeze, double touch) const {
+  if (qpos.size() % kDofs != 0) throw Error("squeeze_targets: qpos must be frames x 22");
+  std::vector<double> out = qpos;
+  if (!object.sdf || squeeze <= 0) return out;
+  const std::size_t frames = qpos.size() / kDofs, S = chain_->spheres.size();
+  // The spheres a finger joint moves (links come parent first): the palm's cannot squeeze.
+  std::vector<char> moved(chain_->links.size(), 0);
+  for (std::size_t i = 0; i < chain_->links.size(); ++i) {
+    const Chain::Link& l = chain_->links[i];
+    moved[i] = (l.type == DT_JOINT_REVOLUTE || l.type == DT_JOINT_PRISMATIC) && l.dof >= 6;
+    if (l.parent >= 0 && moved[static_cast<std::size_t>(l.parent)]) moved[i] = 1;
+  }
+  std::vector<double> points(3 * chain_->points.size()), centres(3 * S);
+  std::vector<std::size_t> touching;
+  std::vector<char> only(S, 0);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 30;
+  options.logging_type = ceres::SILENT;
+  options.num_threads = 1;
+  for (std::size_t t = 0; t < frames; ++t) {
+    const double* q = qpos.data() + t * kDofs;
+    const double* o = object.quaternion + 4 * t;
+    const Eigen::Matrix3d world_to_object =
+        Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
+    const Eigen::Vector3d object_position(object.position[3 * t], object.position[3 * t + 1], object.position[3 * t + 2]);
+    chain_->points_at(q, points.data(), centres.data());
+    touching.clear();
+    std::fill(only.begin(), only.end(), 0);
+    for (std::size_t j = 0; j < S; ++j) {
+      if (!moved[static_cast<std::size_t>(chain_->spheres[j].link)]) continue;
+      const Eigen::Vector3d c(centres[3 * j], centres[3 * j + 1], centres[3 * j + 2]);
+      if ((*object.sdf)(Eigen::Vector3d(world_to_object * (c - object_position))) - chain_->spheres[j].radius < touch) {
+        touching.push_back(j);
+        only[j] = 1;
+      }
+    }
+    if (touching.empty()) continue;
+    double* x = out.data() + t * kDofs;
+    ceres::Problem problem;
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<SqueezeCost, ceres::DYNAMIC, kDofs>(
+            new SqueezeCost{chain_.get(), object.sdf, &touching, &only, q, world_to_object, object_position, squeeze},
+            static_cast<int>(touching.size() + kDofs - 6)),
+        nullptr, x);
+    problem.SetManifold(x, new ceres::SubsetManifold(kDofs, {0, 1, 2, 3, 4, 5}));
+    for (int d = 6; d < kDofs; ++d) {
+      problem.SetParameterLowerBound(x, d, chain_->lower[static_cast<std::size_t>(d)]);
+      problem.SetParameterUpperBound(x, d, chain_->upper[static_cast<std::size_t>(d)]);
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+  }
+  return out;
 }
 
 std::size_t Retargeter::hand_spheres() const { return chain_->spheres.size(); }
@@ -389,6 +519,7 @@ class SequenceFit {
         points_(3 * chain.points.size()),
         centres_(3 * chain.spheres.size()) {
     frame.target.resize(3 * chain.points.size());
+    frame.contact_gap.assign(chain.points.size(), -1.0);
     frame.near.assign(chain.spheres.size(), 1);
     later_.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     later_.max_num_iterations = options.max_iterations;
@@ -428,7 +559,17 @@ class SequenceFit {
       gap = std::min(gap, (*object_.sdf)(Eigen::Vector3d(frame.world_to_object * (p - frame.object_position))));
     }
     frame.clearance = options_.clearance + std::clamp(gap - kHumanDigitRadius, 0.0, options_.approach_clearance);
+    frame.touching = false;
+    for (std::size_t j = 0; j < chain_.points.size(); ++j) {
+      const double* kp = k + 3 * chain_.points[j].keypoint;  // unscaled: where the human digit really is
+      const double g = (*object_.sdf)(Eigen::Vector3d(frame.world_to_object * (Eigen::Vector3d(kp[0], kp[1], kp[2]) - frame.object_position))) -
+                       kHumanDigitRadius;
+      frame.contact_gap[j] = contacts() && g < kContactMargin ? std::max(g, 0.0) : -1.0;
+      if (frame.contact_gap[j] >= 0) frame.touching = true;
+    }
   }
+
+  bool contacts() const { return penetration_ && options_.contact > 0; }
 
   // The spheres that get rows, from where the hand is at (q, wrist): those within reach of the
   // table or the object this frame; every one when `all` (the first frame may start anywhere).
@@ -448,6 +589,9 @@ class SequenceFit {
     std::fill(frame.near.begin(), frame.near.end(), 0);
     for (const std::size_t j : frame.table_spheres) frame.near[j] = 1;
     for (const std::size_t j : frame.object_spheres) frame.near[j] = 1;
+    for (std::size_t j = 0; j < chain_.points.size(); ++j)  // the contact term's links
+      if (frame.contact_gap[j] >= 0)
+        for (const std::size_t s : chain_.points[j].spheres) frame.near[s] = 1;
   }
 
   // A problem per solve, with rows for the placed spheres only (none without `with_geometry`):
@@ -455,11 +599,12 @@ class SequenceFit {
   // (J^T J).
   void solve(bool first_frame, bool with_geometry, std::vector<double>& q, double* wrist) {
     const std::size_t M = chain_.points.size();
-    const std::size_t rows = with_geometry ? frame.table_spheres.size() + frame.object_spheres.size() : 0;
+    const std::size_t rows =
+        with_geometry ? frame.table_spheres.size() + frame.object_spheres.size() + (contacts() ? M : 0) : 0;
     ceres::Problem problem;
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HandCost, ceres::DYNAMIC, kDofs, 4>(
                                  new HandCost{&chain_, &frame, penetration_ ? object_.sdf : nullptr,
-                                              std::sqrt(options_.penetration), with_geometry},
+                                              std::sqrt(options_.penetration), with_geometry, contact_weight()},
                                  static_cast<int>(3 * M + rows)),
                              nullptr, q.data(), wrist);
     if (options_.smoothness > 0)
@@ -479,6 +624,8 @@ class SequenceFit {
   }
 
   // The weighted keypoint term at (q, wrist).
+  double contact_weight() const { return contacts() ? std::sqrt(options_.contact) : 0.0; }
+
   double keypoint_cost(const double* q, const double* wrist) {
     residual_.resize(frame.target.size());
     HandCost{&chain_, &frame, nullptr, 0.0, false}(q, wrist, residual_.data());
@@ -487,11 +634,13 @@ class SequenceFit {
     return sum;
   }
 
-  // Whether every sphere at (q, wrist) keeps its clearance from the object and the table.
+  // Whether every sphere at (q, wrist) keeps its clearance from the object and the table, and
+  // every touching keypoint link its human's gap (the shadow, without the geometry, lets go).
   bool clear(const double* q, const double* wrist) {
     place(q, wrist, false);
-    residual_.resize(frame.target.size() + frame.table_spheres.size() + frame.object_spheres.size());
-    HandCost{&chain_, &frame, penetration_ ? object_.sdf : nullptr, 1.0, true}(q, wrist, residual_.data());
+    residual_.resize(frame.target.size() + frame.table_spheres.size() + frame.object_spheres.size() +
+                     (contacts() ? chain_.points.size() : 0));
+    HandCost{&chain_, &frame, penetration_ ? object_.sdf : nullptr, 1.0, true, contact_weight()}(q, wrist, residual_.data());
     return std::all_of(residual_.begin() + static_cast<long>(frame.target.size()), residual_.end(),
                        [](double v) { return v == 0; });
   }
@@ -605,6 +754,7 @@ RetargetOptions retarget_options(const RetargetConfig& c) {
   o.penetration = c.penetration;
   o.clearance = c.clearance;
   o.approach_clearance = c.approach_clearance;
+  o.contact = c.contact;
   return o;
 }
 

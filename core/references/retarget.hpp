@@ -2,14 +2,17 @@
 // MANO correspondences) on the 21 human keypoints. A bounded nonlinear least-squares problem
 // solved with Ceres (Levenberg-Marquardt, automatic derivatives through our own kinematics):
 //   sum_i w_i |p_i(q) - s * k_i|^2  +  lambda |q - q_previous|^2
-//     + mu sum_j max(0, clearance_t + r_j - sdf(c_j(q)))^2,      lower <= q <= upper
+//     + mu sum_j max(0, clearance_t + r_j - sdf(c_j(q)))^2
+//     + nu sum_{i touching} max(0, sdf(p_i(q)) - rho_i - g_i)^2,       lower <= q <= upper
 // warm-started from the previous frame; the first frame starts from the rigid fit of the palm
 // (align_wrist), so the solution does not depend on the world's yaw. The wrist angles stay
 // continuous from frame to frame (no wrap at +-pi; the hands' wrist range spans two turns). The
 // human keypoints are scaled by `scale` about the wrist keypoint (robot hands are larger than
 // human ones); the last term, where the object is known, keeps the whole hand out of it: every
 // collision geom of the hand as spheres (c_j, r_j), in every frame (sdf: core/object_sdf.hpp),
-// and, while the human hand is clear of the object, as clear as it up to approach_clearance.
+// and, while the human hand is clear of the object, as clear as it up to approach_clearance. The
+// contact term holds each keypoint link whose human keypoint touches the object (gap g_i) that
+// close to it: rho_i is how deep the link's point sits inside the link's own geometry.
 #pragma once
 
 #include <vector>
@@ -28,6 +31,12 @@ struct RetargetOptions {
   double penetration = 1000.0;  // mu, against m^2 of keypoint error; 0 = no penetration term
   double clearance = 0.0;     // m the hand's geometry keeps from the object's surface
   double approach_clearance = 0.01;  // m more, while the human hand is that far clear of the object
+  // nu: where a human keypoint touches the object (its digit within kContactMargin of the surface),
+  // the robot's keypoint link keeps the human's gap to it, against m^2 of keypoint error; 0 = off.
+  // The keypoints are scaled about the wrist (robot hands are larger), which carries a grasping
+  // digit's scaled keypoint off the surface: without this term the robot's fingers hover 1-2 cm
+  // from what the human's hold, and a replay of the reference grips nothing.
+  double contact = 0.0;  // 100 keeps the fingers on the object
   int max_iterations = 50;
 };
 
@@ -68,6 +77,18 @@ class Retargeter {
   // The deepest point of the hand's collision geometry inside the object at q (m; 0 = none).
   double deepest_penetration(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
                              const Eigen::Vector3d& object_position) const;
+  // Hand targets that grip: per frame of `qpos` (frames x dofs, a retargeted reference), the
+  // fingers moved so that every finger sphere within `touch` of the object's surface sits
+  // `squeeze` inside it (least squares over the finger joints, within their limits, the wrist
+  // held; frames where nothing touches keep their qpos). A reference retargeted from a human
+  // capture rests the fingers on the object (the penetration term), and a PD hand that aims at
+  // the surface presses with no force: these targets do.
+  std::vector<double> squeeze_targets(const std::vector<double>& qpos, const RetargetObject& object, double squeeze,
+                                      double touch) const;
+  // The hand's collision geometry's smallest distance to the object's surface at q (m; negative:
+  // inside it).
+  double surface_gap(const double* q, const ObjectSdf& sdf, const Eigen::Matrix3d& world_to_object,
+                     const Eigen::Vector3d& object_position) const;
   std::size_t hand_spheres() const;  // spheres standing for the hand's collision geometry
   std::size_t correspondences() const;
   const std::vector<int>& keypoint_indices() const;

@@ -12,7 +12,7 @@
 #include "core/env/hand_points.hpp"
 #include "core/env/sampling_planner.hpp"
 #include "core/scene/scene_builder.hpp"
-#include "core/task/grasp_offset.hpp"
+#include "core/env/reference_baseline.hpp"
 #include "core/task/residual_action.hpp"
 
 namespace dt {
@@ -22,10 +22,10 @@ namespace {
 TrackResult track_once(const Experiment& e, const ReferenceSet& refs, const Reference& ref, const double* baseline,
                        std::mt19937_64& rng) {
   const auto start = std::chrono::steady_clock::now();
-  std::vector<double> offset_baseline;  // the environment's default baseline (tracking_env.cpp)
-  if (baseline == nullptr && has_grasp_offset(e.config.env.action)) {
-    grasp_offset_baseline(e.config.env.action, ref.hand_qpos.data(), ref.frames(), ref.dofs, offset_baseline);
-    baseline = offset_baseline.data();
+  std::vector<double> own_baseline;  // the environment's default baseline (reference_baseline.hpp)
+  if (baseline == nullptr && has_default_baseline(e.config.env.action)) {
+    default_baseline(e, refs.object(ref.object_id), ref, own_baseline);
+    baseline = own_baseline.data();
   }
   if (baseline == nullptr) baseline = ref.hand_qpos.data();
   const TrackConfig& c = e.config.track;
