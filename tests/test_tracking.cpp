@@ -471,12 +471,13 @@ TEST_CASE("synthesised grasps touch with at least two links and stay within the 
   CHECK(g.hand_qpos.size() == kDofs);
 }
 
-TEST_CASE("generate.settle_in_place: the object stays where it lies until the hand moves it", "[generate]") {
-  // The largest horizontal slide of the object before the reference lifts it 5 mm.
+TEST_CASE("generate.settle_in_place: the object does not slide before the motion moves it", "[generate]") {
+  // How far the object slides across the table before the motion starts (approach and closing:
+  // 20 frames here). In place it may still turn as the grasp turned it, its lowest point on the table.
   const auto slide = [](const dt::ReferenceSet& set) {
     double most = 0;
     for (const dt::Reference& r : set.sequences)
-      for (std::size_t t = 0; t < r.frames() && r.object_pos[3 * t + 2] < r.object_pos[2] + 0.005; ++t)
+      for (std::size_t t = 0; t < 20; ++t)
         most = std::max(most, std::hypot(r.object_pos[3 * t] - r.object_pos[0], r.object_pos[3 * t + 1] - r.object_pos[1]));
     return most;
   };
@@ -485,7 +486,7 @@ TEST_CASE("generate.settle_in_place: the object stays where it lies until the ha
       " frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540";
   const dt::ReferenceSet slid = dt::generate_benchmark(experiment("", std::string(generate) + "}"));
   const dt::ReferenceSet in_place = dt::generate_benchmark(experiment("", std::string(generate) + ", settle_in_place: true}"));
-  INFO("the object slides " << 1000 * slide(slid) << " mm before the lift by default, " << 1000 * slide(in_place)
+  INFO("the object slides " << 1000 * slide(slid) << " mm before the motion by default, " << 1000 * slide(in_place)
                             << " mm settled in place");
   CHECK(slide(in_place) < 0.001);
   CHECK(slide(slid) > slide(in_place));

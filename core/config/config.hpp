@@ -143,8 +143,9 @@ struct GenerateConfig {
   // pinch, the thumb's tip and the other fingertips placed on opposite sides by inverse kinematics.
   std::string grasp = "sweep";
   double max_shove = 0.0;  // reject a grasp whose closing slides the object further than this (m); 0 = any
-  // true: the reference's object settles into the grasp where it lies (the hand shifted with it),
-  // not slid across the table as the synthesised grasp's closing shoved it (4-7 cm by default).
+  // true: the reference's object stays where it lies until the motion moves it (the hand comes to
+  // it in the grasp's relative pose), not shoved across the table and up as the synthesised
+  // grasp's closing shoved it (4-7 cm, up to 13 mm up).
   bool settle_in_place = false;
   // Reject a grasp that lets the object turn in the hand further than this (deg) when the lifted
   // grasp turns 60 deg about either horizontal axis; 0 = any.

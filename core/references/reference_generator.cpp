@@ -249,15 +249,19 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
   std::copy(inst.grasp.touching_qpos.begin() + 6, inst.grasp.touching_qpos.end(), grasp.begin() + 6);
   std::vector<double> open(D);
   for (std::size_t d = 0; d < D; ++d) open[d] = std::clamp(0.0, lower[d], upper[d]);
-  // Where the grasp holds the object; with settle_in_place, less the slide across the table that
-  // the synthesised grasp's closing caused (its fingers swept the object 4-7 cm into the palm): a
-  // captured hand closes on the object where it lies. The settle's lift and turn stay; the hand
-  // shifts with the object.
-  Pose settled = inst.grasp.object;
-  if (g.settle_in_place) settled.position.head<2>() = inst.rest.position.head<2>();
+  // Where the grasp holds the object. The synthesised grasp's closing shoved it (4-7 cm across
+  // the table into the palm, up to 13 mm up); with settle_in_place it keeps the grasp's turn but
+  // stays where it lies, its lowest point on the table, and the hand comes to it there in the
+  // grasp's pose relative to it: a captured hand closes on the object where it lies.
   Pose palm_grasp = palm_pose(grasp.data());
-  palm_grasp.position += settled.position - inst.grasp.object.position;
-  const Pose relative = settled.inverse() * palm_grasp;  // palm in the object frame
+  const Pose relative = inst.grasp.object.inverse() * palm_grasp;  // palm in the object frame
+  Pose settled = inst.grasp.object;
+  if (g.settle_in_place) {
+    const double below = inst.object.extent(settled.rotation.conjugate() * -Eigen::Vector3d::UnitZ());
+    const double rest_below = inst.object.extent(inst.rest.rotation.conjugate() * -Eigen::Vector3d::UnitZ());
+    settled.position = inst.rest.position + Eigen::Vector3d(0, 0, below - rest_below);
+    palm_grasp = settled * relative;
+  }
   const std::size_t A = g.approach_frames, C = g.close_frames;
   why.clear();
   std::normal_distribution<double> jitter(0.0, 1.0);
