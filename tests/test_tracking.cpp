@@ -64,6 +64,16 @@ dt::Experiment experiment(const std::string& extra = "", const std::string& gene
   return dt::prepare_experiment(c, dt::test::host());
 }
 
+// A ball object of `radius` (m).
+dt::ObjectModel ball(double radius) {
+  dt::ObjectModel b;
+  dt::ObjectPart part;
+  part.type = DT_GEOM_SPHERE;
+  part.size = {radius, 0, 0};
+  b.parts = {part};
+  return b;
+}
+
 // One small benchmark, generated once for the whole test process.
 const dt::ReferenceSet& benchmark() {
   static const dt::ReferenceSet set = dt::generate_benchmark(experiment());
@@ -1180,12 +1190,7 @@ TEST_CASE("the penetration term keeps the robot's keypoint links out of the obje
     position.insert(position.end(), {tip.x(), tip.y(), tip.z()});
     quaternion.insert(quaternion.end(), {1.0, 0.0, 0.0, 0.0});
   }
-  dt::ObjectModel ball;
-  dt::ObjectPart p;
-  p.type = DT_GEOM_SPHERE;
-  p.size = {0.015, 0, 0};
-  ball.parts = {p};
-  const dt::ObjectSdf sdf(ball);
+  const dt::ObjectSdf sdf(ball(0.015));
   const dt::RetargetObject object{&sdf, position.data(), quaternion.data()};
   const std::vector<double> start(ref.qpos(first), ref.qpos(first) + ref.dofs);
   const dt::RetargetResult without = free.solve(keypoints, start, object);
@@ -1209,17 +1214,12 @@ TEST_CASE("squeeze targets drive a touching finger into the object, the wrist an
   // found by bisection along -z), in the second it lies a metre away.
   const std::size_t D = ref.dofs;
   std::vector<double> qpos(ref.qpos(60), ref.qpos(60) + D);
-  qpos.insert(qpos.end(), qpos.begin(), qpos.end());
+  qpos.insert(qpos.end(), ref.qpos(60), ref.qpos(60) + D);
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();
   const std::vector<double> p = hand.robot_keypoints(qpos.data());
   for (std::size_t j = 0; j < hand.correspondences(); ++j)
     if (hand.keypoint_indices()[j] == 8) tip = Eigen::Vector3d(p[3 * j], p[3 * j + 1], p[3 * j + 2]);
-  dt::ObjectModel ball;
-  dt::ObjectPart part;
-  part.type = DT_GEOM_SPHERE;
-  part.size = {0.02, 0, 0};
-  ball.parts = {part};
-  const dt::ObjectSdf sdf(ball);
+  const dt::ObjectSdf sdf(ball(0.02));
   const auto depth_at = [&](const double* q, double below) {
     return hand.deepest_penetration(q, sdf, Eigen::Matrix3d::Identity(), tip - Eigen::Vector3d(0, 0, below));
   };

@@ -432,10 +432,8 @@ std::vector<double> Retargeter::squeeze_targets(const std::vector<double>& qpos,
   options.num_threads = 1;
   for (std::size_t t = 0; t < frames; ++t) {
     const double* q = qpos.data() + t * kDofs;
-    const double* o = object.quaternion + 4 * t;
-    const Eigen::Matrix3d world_to_object =
-        Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
-    const Eigen::Vector3d object_position(object.position[3 * t], object.position[3 * t + 1], object.position[3 * t + 2]);
+    const Eigen::Matrix3d world_to_object = object.world_to_object(t);
+    const Eigen::Vector3d object_position = object.position_at(t);
     chain_->points_at(q, points.data(), centres.data());
     touching.clear();
     std::fill(only.begin(), only.end(), 0);
@@ -548,9 +546,8 @@ class SequenceFit {
     }
     frame.smoothness = t > 0 ? std::sqrt(options_.smoothness) : 0.0;
     if (!object_.sdf) return;
-    const double* o = object_.quaternion + 4 * t;
-    frame.world_to_object = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
-    frame.object_position = Eigen::Vector3d(object_.position[3 * t], object_.position[3 * t + 1], object_.position[3 * t + 2]);
+    frame.world_to_object = object_.world_to_object(t);
+    frame.object_position = object_.position_at(t);
     // Where the human hand is clear of the object, the robot's keeps (up to approach_clearance)
     // the human's own gap: a tracking error on the approach then does not push the object.
     double gap = 1e9;

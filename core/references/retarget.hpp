@@ -46,6 +46,12 @@ struct RetargetObject {
   const ObjectSdf* sdf = nullptr;
   const double* position = nullptr;
   const double* quaternion = nullptr;
+  // Frame t's world-to-object rotation and object position.
+  Eigen::Matrix3d world_to_object(std::size_t t) const {
+    const double* o = quaternion + 4 * t;
+    return Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().conjugate().toRotationMatrix();
+  }
+  Eigen::Vector3d position_at(std::size_t t) const { return Eigen::Vector3d(position[3 * t], position[3 * t + 1], position[3 * t + 2]); }
 };
 
 struct RetargetResult {
