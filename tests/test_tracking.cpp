@@ -149,7 +149,12 @@ TEST_CASE("metrics: turns a shape cannot show are no error, others are", "[metri
   };
   const Eigen::Quaterniond I = Eigen::Quaterniond::Identity(), r = turn(25, Eigen::Vector3d(1, 2, 3));
   const auto deg = [&](const Eigen::Quaterniond& q, const dt::RotationSymmetry& s) {
-    return dt::symmetric_rotation_angle(q * r, r, s) * 180 / M_PI;  // q applied in the world frame
+    const double angle = dt::symmetric_rotation_angle(q * r, r, s);  // q applied in the world frame
+    // The nearest orientation that looks like q r is that far from r, and looks like q r.
+    const Eigen::Quaterniond nearest = dt::nearest_equivalent(q * r, r, s);
+    CHECK(dt::rotation_angle(nearest, r) == Approx(angle).margin(1e-6));
+    CHECK(dt::symmetric_rotation_angle(nearest, q * r, s) == Approx(0).margin(1e-6));
+    return angle * 180 / M_PI;
   };
   // A sphere: every turn.
   const dt::RotationSymmetry sphere = dt::RotationSymmetry::of_primitive(DT_GEOM_SPHERE, {0.04, 0, 0}, I);
@@ -481,14 +486,25 @@ TEST_CASE("synthesised grasps touch with at least two links and stay within the 
   CHECK(g.hand_qpos.size() == kDofs);
 }
 
-TEST_CASE("generate.settle_in_place: the object does not slide before the motion moves it", "[generate]") {
-  // How far the object slides across the table before the motion starts (approach and closing:
-  // 20 frames here). In place it may still turn as the grasp turned it, its lowest point on the table.
+TEST_CASE("generate.settle_in_place: the object does not slide, rise or turn before the motion moves it", "[generate]") {
+  // How far the object moves (m) and turns (rad) before the motion starts (approach and closing:
+  // 20 frames here).
   const auto slide = [](const dt::ReferenceSet& set) {
     double most = 0;
     for (const dt::Reference& r : set.sequences)
       for (std::size_t t = 0; t < 20; ++t)
-        most = std::max(most, std::hypot(r.object_pos[3 * t] - r.object_pos[0], r.object_pos[3 * t + 1] - r.object_pos[1]));
+        most = std::max(most, std::hypot(r.object_pos[3 * t] - r.object_pos[0], r.object_pos[3 * t + 1] - r.object_pos[1],
+                                          r.object_pos[3 * t + 2] - r.object_pos[2]));
+    return most;
+  };
+  const auto turn = [](const dt::ReferenceSet& set) {
+    double most = 0;
+    const auto quat = [](const dt::Reference& r, std::size_t t) {
+      const double* q = r.object_quat.data() + 4 * t;
+      return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    };
+    for (const dt::Reference& r : set.sequences)
+      for (std::size_t t = 0; t < 20; ++t) most = std::max(most, dt::rotation_angle(quat(r, t), quat(r, 0)));
     return most;
   };
   const char* generate =
@@ -496,10 +512,13 @@ TEST_CASE("generate.settle_in_place: the object does not slide before the motion
       " frames_max: 240, approach_frames: 10, close_frames: 10, max_speed_mps: 1.5, max_angular_speed_dps: 540";
   const dt::ReferenceSet slid = dt::generate_benchmark(experiment("", std::string(generate) + "}"));
   const dt::ReferenceSet in_place = dt::generate_benchmark(experiment("", std::string(generate) + ", settle_in_place: true}"));
-  INFO("the object slides " << 1000 * slide(slid) << " mm before the motion by default, " << 1000 * slide(in_place)
-                            << " mm settled in place");
+  INFO("the object moves " << 1000 * slide(slid) << " mm and turns " << turn(slid) * 180 / M_PI
+                           << " deg before the motion by default, " << 1000 * slide(in_place) << " mm and "
+                           << turn(in_place) * 180 / M_PI << " deg settled in place");
   CHECK(slide(in_place) < 0.001);
+  CHECK(turn(in_place) < 1e-6);
   CHECK(slide(slid) > slide(in_place));
+  CHECK(turn(slid) > 0.1);  // the synthesised closing turns it
   REQUIRE(slid.sequences.size() == in_place.sequences.size());
 }
 

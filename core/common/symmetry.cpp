@@ -59,4 +59,25 @@ double symmetric_rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quater
   return rotation_angle(q, r);
 }
 
+Eigen::Quaterniond nearest_equivalent(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r, const RotationSymmetry& s) {
+  switch (s.kind) {
+    case RotationSymmetry::Kind::full: return r;
+    case RotationSymmetry::Kind::axial: {
+      // Every orientation taking the axis where q takes it looks like q; the nearest r is r followed
+      // (in r's frame) by the smallest turn of the axis onto q's direction (or its reverse).
+      Eigen::Vector3d to = r.conjugate() * (q * s.axis);
+      if (s.ends_alike && to.dot(s.axis) < 0) to = -to;
+      return (r * Eigen::Quaterniond::FromTwoVectors(s.axis, to)).normalized();
+    }
+    case RotationSymmetry::Kind::discrete: {
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < s.turn_count; ++k)
+        if (rotation_angle(q * s.turns[k], r) < rotation_angle(q * s.turns[best], r)) best = k;
+      return s.turn_count > 0 ? (q * s.turns[best]).normalized() : q;
+    }
+    case RotationSymmetry::Kind::none: break;
+  }
+  return q;
+}
+
 }  // namespace dt

@@ -32,4 +32,8 @@ double rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r);
 // for Kind::none rotation_angle(q, r).
 double symmetric_rotation_angle(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r, const RotationSymmetry& s);
 
+// The orientation nearest r that looks like q (q itself for Kind::none): what a grasp's turned
+// object is, told apart only by the shape, when it is compared with (or put back to) r.
+Eigen::Quaterniond nearest_equivalent(const Eigen::Quaterniond& q, const Eigen::Quaterniond& r, const RotationSymmetry& s);
+
 }  // namespace dt

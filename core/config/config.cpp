@@ -173,9 +173,9 @@ void visit(V& v, GenerateConfig& c) {
   v.key("max_shove", c.max_shove, "reject a grasp whose closing slides the object further than this (m); 0 = any",
         Range{0, 1});
   v.key("settle_in_place", c.settle_in_place,
-        "true: the reference's object stays where it lies until the motion moves it (turned as the grasp turned it, its "
-        "lowest point on the table), the hand coming to it in the grasp's relative pose (a capture's hand closes on the "
-        "object where it lies); false: it slides across the table and up as the synthesised grasp's closing shoved it");
+        "true: the reference's object lies still where it lay until the motion moves it (turned only about the vertical "
+        "as the grasp turned it), the hand coming to it in the grasp's relative pose (a capture's hand closes on the "
+        "object where it lies); false: it slides, rises and turns as the synthesised grasp's closing shoved it");
   v.key("max_grasp_turn_deg", c.max_grasp_turn_deg,
         "reject a grasp that lets the object turn in the hand further than this (deg, over its symmetries) when the "
         "lifted grasp turns 60 deg about either horizontal axis; 0 = any",

@@ -250,18 +250,24 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
   std::vector<double> open(D);
   for (std::size_t d = 0; d < D; ++d) open[d] = std::clamp(0.0, lower[d], upper[d]);
   // Where the grasp holds the object. The synthesised grasp's closing shoved it (4-7 cm across
-  // the table into the palm, up to 13 mm up); with settle_in_place it keeps the grasp's turn but
-  // stays where it lies, its lowest point on the table, and the hand comes to it there in the
-  // grasp's pose relative to it: a captured hand closes on the object where it lies.
+  // the table into the palm, up to 13 mm up) and turned it (a box's median 52 degrees, a hammer's
+  // 50). With settle_in_place the object lies where it lay, turned only about the vertical as the
+  // grasp turned it (another rest on the table), and the hand comes to it there in the grasp's
+  // pose relative to it (over the turns the shape cannot show, the nearest the object's rest): a
+  // captured hand closes on the object where it lies.
   Pose palm_grasp = palm_pose(grasp.data());
-  const Pose relative = inst.grasp.object.inverse() * palm_grasp;  // palm in the object frame
   Pose settled = inst.grasp.object;
   if (g.settle_in_place) {
-    const double below = inst.object.extent(settled.rotation.conjugate() * -Eigen::Vector3d::UnitZ());
-    const double rest_below = inst.object.extent(inst.rest.rotation.conjugate() * -Eigen::Vector3d::UnitZ());
-    settled.position = inst.rest.position + Eigen::Vector3d(0, 0, below - rest_below);
+    settled.rotation = nearest_equivalent(settled.rotation, inst.rest.rotation, r.object_symmetry);
+    const Pose relative = settled.inverse() * palm_grasp;  // palm in the object frame
+    const Eigen::Quaterniond turn = settled.rotation * inst.rest.rotation.conjugate();
+    const Eigen::Vector2d twist(turn.w(), turn.z());  // the turn's part about the vertical
+    const Eigen::Quaterniond yaw = twist.norm() < 1e-9 ? Eigen::Quaterniond::Identity()  // a half turn about a level axis
+                                                       : Eigen::Quaterniond(twist.x(), 0, 0, twist.y()).normalized();
+    settled = Pose{inst.rest.position, (yaw * inst.rest.rotation).normalized()};
     palm_grasp = settled * relative;
   }
+  const Pose relative = settled.inverse() * palm_grasp;
   const std::size_t A = g.approach_frames, C = g.close_frames;
   why.clear();
   std::normal_distribution<double> jitter(0.0, 1.0);
@@ -269,8 +275,8 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
 
   for (std::size_t t = 0; t < frames; ++t) {
     // The object rests on the table during the approach, settles into the grasp while the
-    // fingers close, then moves.
-    Pose object = inst.rest;
+    // fingers close (in place: lies still), then moves.
+    Pose object = g.settle_in_place ? settled : inst.rest;
     Pose palm = palm_grasp;
     double close = 1.0;
     if (t < A) {
@@ -279,8 +285,10 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
       close = 0.0;
     } else if (t < A + C) {
       close = smooth(static_cast<double>(t - A + 1) / static_cast<double>(C));
-      object.position = inst.rest.position + close * (settled.position - inst.rest.position);
-      object.rotation = inst.rest.rotation.slerp(close, settled.rotation);
+      if (!g.settle_in_place) {
+        object.position = inst.rest.position + close * (settled.position - inst.rest.position);
+        object.rotation = inst.rest.rotation.slerp(close, settled.rotation);
+      }
     } else {
       object = motion_pose(motion, settled, static_cast<double>(t - A - C) / r.fps);
       palm = object * relative;
