@@ -25,6 +25,7 @@ namespace {
 constexpr int kInstanceAttempts = 6;
 constexpr int kMotionAttempts = 40;
 constexpr int kSettleSteps = 12;  // control steps a closed hand settles
+constexpr double kMaxInPlaceTilt = 20 * M_PI / 180;  // settle_in_place: the most a grasp's closing may tip the object
 constexpr double kMaxTurnSlip = 0.03;  // m the object's centre may move in the hand during that test before it counts as lost
 
 // The grasp's palm orientation: palm down (the hand's palm normal along world -z), fingers along
@@ -152,6 +153,13 @@ class MotionSampler {
   std::mt19937_64& rng_;
 };
 
+// A world-frame turn's twist about the vertical (swing-twist): the part that leaves an object
+// resting on the table as it rests. A half turn about a level axis has none.
+Eigen::Quaterniond vertical_part(const Eigen::Quaterniond& turn) {
+  const Eigen::Vector2d twist(turn.w(), turn.z());
+  return twist.norm() < 1e-9 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(twist.x(), 0, 0, twist.y()).normalized();
+}
+
 // The object's pose `time_s` after the manipulation starts, from its pose at the grasp.
 Pose motion_pose(const Motion& m, const Pose& start, double time_s) {
   Pose p = start;
@@ -260,10 +268,7 @@ Reference make_reference(const Experiment& e, const Instance& inst, const std::s
   if (g.settle_in_place) {
     settled.rotation = nearest_equivalent(settled.rotation, inst.rest.rotation, r.object_symmetry);
     const Pose relative = settled.inverse() * palm_grasp;  // palm in the object frame
-    const Eigen::Quaterniond turn = settled.rotation * inst.rest.rotation.conjugate();
-    const Eigen::Vector2d twist(turn.w(), turn.z());  // the turn's part about the vertical
-    const Eigen::Quaterniond yaw = twist.norm() < 1e-9 ? Eigen::Quaterniond::Identity()  // a half turn about a level axis
-                                                       : Eigen::Quaterniond(twist.x(), 0, 0, twist.y()).normalized();
+    const Eigen::Quaterniond yaw = vertical_part(settled.rotation * inst.rest.rotation.conjugate());
     settled = Pose{inst.rest.position, (yaw * inst.rest.rotation).normalized()};
     palm_grasp = settled * relative;
   }
@@ -426,6 +431,16 @@ GraspResult synthesise_grasp(const Experiment& e, const ObjectModel& object, con
     if (e.config.generate.max_shove > 0 && result.shove_m > e.config.generate.max_shove) {
       ++failures["the closing slides the object further than generate.max_shove"];
       return result;
+    }
+    if (e.config.generate.settle_in_place) {
+      // The reference lays the object back flat and turns the hand with it: a closing that tipped
+      // the object far (over its symmetries) would bring the hand in through the table.
+      const Eigen::Quaterniond tipped =
+          nearest_equivalent(result.object.rotation, pose.rotation, symmetry) * pose.rotation.conjugate();
+      if (rotation_angle(tipped, vertical_part(tipped)) > kMaxInPlaceTilt) {
+        ++failures["the closing tips the object over (generate.settle_in_place)"];
+        return result;
+      }
     }
     const double z0 = state.object_pose[2], rise = 0.08;
     for (int k = 1; k <= 48; ++k) {
@@ -667,38 +682,46 @@ ReferenceSet generate_benchmark(const Experiment& e, GenerateReport* report) {
     if (plan.count > 0 && pool.empty())
       throw Error(std::string("generate: no usable object for split ") + plan.name + " (every grasp failed)");
     for (unsigned i = 0; i < plan.count; ++i) {
-      const Instance& inst = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(rng)];
+      const std::size_t drawn = std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(rng);
       const std::string& type =
           (*plan.motions)[std::uniform_int_distribution<std::size_t>(0, plan.motions->size() - 1)(rng)];
-      std::ostringstream name;
-      name << plan.name << "_" << std::setw(4) << std::setfill('0') << i << "_" << inst.object.category << "_" << type;
       // A motion the hand cannot follow, that does not fit frames_max, or that an object left on
-      // the table would pass as tracked, is drawn again.
+      // the table would pass as tracked, is drawn again; an instance whose grasp cannot follow any
+      // draw of it (its wrist would leave its limits) hands the sequence to the pool's next one.
       std::string why;
-      for (int attempt = 0; attempt < kMotionAttempts; ++attempt) {
-        const Motion motion = sampler.sample(type);
-        const double hold_s = std::uniform_real_distribution<double>(0.3, 1.0)(rng);
-        const std::size_t frames = std::max<std::size_t>(
-            g.frames_min, g.approach_frames + g.close_frames + static_cast<std::size_t>(std::ceil((motion.duration_s() + hold_s) * fps)));
-        if (frames > g.frames_max) {
-          why = "longer than generate.frames_max (" + std::to_string(frames) + " frames)";
-        } else {
-          Reference r = make_reference(e, inst, name.str(), plan.name, motion, frames, rng, why);
-          if (why.empty()) {
-            const SequenceMetrics floor = static_object_metrics(r, default_thresholds());
-            if (std::any_of(floor.success.begin(), floor.success.end(), [](bool b) { return b; }))
-              why = "an object left on the table would pass it";
+      for (std::size_t k = 0; k < pool.size(); ++k) {
+        const Instance& inst = pool[(drawn + k) % pool.size()];
+        std::ostringstream name;
+        name << plan.name << "_" << std::setw(4) << std::setfill('0') << i << "_" << inst.object.category << "_" << type;
+        for (int attempt = 0; attempt < kMotionAttempts; ++attempt) {
+          const Motion motion = sampler.sample(type);
+          const double hold_s = std::uniform_real_distribution<double>(0.3, 1.0)(rng);
+          const std::size_t frames = std::max<std::size_t>(
+              g.frames_min, g.approach_frames + g.close_frames + static_cast<std::size_t>(std::ceil((motion.duration_s() + hold_s) * fps)));
+          if (frames > g.frames_max) {
+            why = "longer than generate.frames_max (" + std::to_string(frames) + " frames)";
+          } else {
+            Reference r = make_reference(e, inst, name.str(), plan.name, motion, frames, rng, why);
+            if (why.empty()) {
+              const SequenceMetrics floor = static_object_metrics(r, default_thresholds());
+              if (std::any_of(floor.success.begin(), floor.success.end(), [](bool b) { return b; }))
+                why = "an object left on the table would pass it";
+            }
+            if (why.empty()) {
+              set.sequences.push_back(std::move(r));
+              break;
+            }
           }
-          if (why.empty()) {
-            set.sequences.push_back(std::move(r));
-            break;
-          }
+          ++rep.redrawn_motions[why.substr(0, why.find(" ("))];
         }
-        ++rep.redrawn_motions[why.substr(0, why.find(" ("))];
+        if (why.empty()) break;
+        log::write(log::Level::warning, "generate", "no usable " + type + " motion for " + inst.object.id + " in " +
+                                                        std::to_string(kMotionAttempts) + " draws (the last: " + why +
+                                                        "); the sequence takes another instance");
       }
       if (!why.empty())
-        throw Error("generate: no usable " + type + " motion for " + inst.object.id + " (split " + plan.name + ") in " +
-                    std::to_string(kMotionAttempts) + " draws; the last: " + why +
+        throw Error("generate: no usable " + type + " motion for any " + std::string(plan.pool) + " object (split " +
+                    plan.name + ") in " + std::to_string(kMotionAttempts) + " draws each; the last: " + why +
                     " (see generate.lift_m, carry_m, rotation_deg, frames_max)");
     }
   }
