@@ -2,8 +2,8 @@
 // hand when no controller's rollout or demonstration is given. The reference's hand qpos, with
 //   - env.action.grasp_offset ramped in (core/task/grasp_offset.hpp), and
 //   - env.action.squeeze: each finger that touches the object in the reference driven that far
-//     inside it (Retargeter::squeeze_targets), the change ramped in over squeeze_frames frames as
-//     the touch begins (a trailing mean, so it also ramps out as the touch ends).
+//     inside it (Retargeter::squeeze_targets), the change ramped in over the squeeze_frames frames
+//     before the touch begins (a leading mean, so it also ramps out before the touch ends).
 // A reference retargeted from a human capture rests the fingers on the object's surface; a PD hand
 // aimed there grips with no force, and replay leaves the object where it lay. The squeeze is
 // worked out from the reference's own geometry, so it serves a reference no demonstration saw.
